@@ -1,0 +1,59 @@
+cmake_minimum_required(VERSION 3.20)
+project(contrail VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+set(CONTRAIL_TOP_LEVEL OFF)
+if(CMAKE_SOURCE_DIR STREQUAL PROJECT_SOURCE_DIR)
+  set(CONTRAIL_TOP_LEVEL ON)
+endif()
+
+option(CONTRAIL_BUILD_TESTS "Build the GoogleTest suite" ${CONTRAIL_TOP_LEVEL})
+option(CONTRAIL_BUILD_BENCHMARKS "Build the Google Benchmark targets" ${CONTRAIL_TOP_LEVEL})
+option(CONTRAIL_BUILD_APPS "Build the contrail command-line tool" ON)
+option(CONTRAIL_WERROR "Treat warnings as errors" OFF)
+option(CONTRAIL_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(yaml-cpp REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(MUPARSER REQUIRED IMPORTED_TARGET muparser)
+find_package(Threads REQUIRED)
+
+if(CONTRAIL_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+add_subdirectory(src)
+if(CONTRAIL_BUILD_APPS)
+  add_subdirectory(apps)
+endif()
+if(CONTRAIL_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(CONTRAIL_BUILD_BENCHMARKS)
+  add_subdirectory(bench)
+endif()
+
+# Package export: find_package(contrail) gives contrail::contrail.
+install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(EXPORT contrailTargets NAMESPACE contrail:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/contrail)
+configure_package_config_file(cmake/contrailConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/contrailConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/contrail)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/contrailConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/contrailConfig.cmake
+  ${CMAKE_CURRENT_BINARY_DIR}/contrailConfigVersion.cmake
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/contrail)

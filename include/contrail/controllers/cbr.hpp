@@ -1,0 +1,161 @@
+#pragma once
+/// @file
+/// Contraction-based robust (CBR) controllers of the paper: the direct
+/// incremental feedback of Theorem 1 (16), the dual one of Theorem 2 (21),
+/// both integrated along the straight-line geodesic (24), and the linear
+/// special case of Theorem 3 (25). Spec sections 3, 3.1, 4, 5.
+
+#include <Eigen/Cholesky>
+
+#include "contrail/controllers/controller.hpp"
+#include "contrail/models/plant.hpp"
+
+namespace contrail {
+
+/// Quadrature rule for the geodesic integral du/ds = K(s x, u(s)) x (spec 3.1).
+enum class GeodesicRule {
+  kEuler,     ///< the paper's left-point sum (24): first order in 1/N_g
+  kMidpoint,  ///< explicit midpoint: second order
+  kRk4,       ///< classical Runge-Kutta: fourth order
+};
+GeodesicRule parse_geodesic_rule(const std::string& name);  ///< "euler" | "midpoint" | "rk4"
+std::string to_string(GeodesicRule rule);
+
+/// Settings of the geodesic integration (24).
+struct GeodesicOptions {
+  int steps = 10;  ///< N_g >= 1, the paper's number of iterations (Remark 6)
+  GeodesicRule rule = GeodesicRule::kEuler;
+};
+
+/// Common machinery of the integrated CBR controllers.
+///
+/// Both (16) and (21) have the form K(x, u) x = (1 + eps) R^-1 N(q) (-df2/dx x - v)
+/// with a vector v that depends on the gains and x only (not on the node of
+/// the geodesic). Since df2/dx x = -N^-1 (dN[e] a + dh[e, ed]) with a = FD(q, qd, u),
+/// one forward-mode pass of the model along x gives everything:
+///
+///     K x = (1 + eps) R^-1 (dN[e] a + dh[e, ed] - N v).
+///
+/// The straight line from the target (x* = 0, u* = ID(qr, qrd, qrdd)) to x is
+/// integrated with GeodesicOptions, the node at s evaluating the model at
+/// q = qr + s e, qd = qrd + s ed with the input accumulated so far.
+class IncrementalController : public Controller {
+ public:
+  struct Workspace final : ControllerWorkspace {
+    explicit Workspace(int n);
+    Vec e, ed, v, q, qd, N, h, dN, dh, a, w, ustar, uj, k1, k2, k3, k4, tmp;
+    Mat Nm, dNm;
+    Eigen::LLT<Mat> llt;
+  };
+
+  IncrementalController(std::shared_ptr<const Plant> nominal, double eps, GeodesicOptions geodesic);
+  int dof() const override { return plant_->dof(); }
+  std::unique_ptr<ControllerWorkspace> make_workspace() const override;
+  void compute(double t, CVecRef q, CVecRef qd, const ReferenceSample& ref, ControllerWorkspace& ws,
+               VecRef u) const override;
+
+  const Plant& nominal() const { return *plant_; }
+  double eps() const { return eps_; }
+  const GeodesicOptions& geodesic() const { return geodesic_; }
+
+  /// The incremental gain K(x, u) (n x 2n) at the point (q, qd) with input u,
+  /// for the error direction x = [e; ed] (v depends on x for the dual law,
+  /// through W^-1 x, but K itself does not). Allocates; for analysis and tests.
+  virtual Mat gain(CVecRef q, CVecRef qd, CVecRef u) const = 0;
+
+ protected:
+  /// v(e, ed): the gain term, constant along the geodesic.
+  virtual void gain_term(CVecRef e, CVecRef ed, VecRef v) const = 0;
+  /// K = (1 + eps) R^-1 N [ -df2/de - Ge, -df2/ded - Ged ]: shared by gain().
+  Mat gain_from_blocks(CVecRef q, CVecRef qd, CVecRef u, CMatRef Ge, CMatRef Ged) const;
+
+ private:
+  /// du/ds at node s: (1 + eps) R^-1 (dN[e] a + dh - N v), a = FD(q_s, qd_s, u).
+  void node(double s, CVecRef qr, CVecRef qrd, CVecRef u, Workspace& w, VecRef du) const;
+
+  std::shared_ptr<const Plant> plant_;
+  double eps_;
+  GeodesicOptions geodesic_;
+};
+
+/// Theorem 1 (16): K = (1 + eps) R^-1 N [ -df2/de - J, -df2/ded - P ],
+/// J, P symmetric positive definite n x n, eps >= 1. v = J e + P ed.
+class CbrDirect final : public IncrementalController {
+ public:
+  CbrDirect(std::shared_ptr<const Plant> nominal, Mat J, Mat P, double eps, GeodesicOptions geodesic = {});
+  std::string type() const override { return "cbr_direct"; }
+  Mat gain(CVecRef q, CVecRef qd, CVecRef u) const override;
+  const Mat& J() const { return J_; }
+  const Mat& P() const { return P_; }
+
+ protected:
+  void gain_term(CVecRef e, CVecRef ed, VecRef v) const override;
+
+ private:
+  Mat J_, P_;
+};
+
+/// Flat dual metric W = [[w11 I, w12 I], [w12 I, w22 I]] of Theorem 2.
+struct DualMetric {
+  double w11 = 1.0, w12 = -0.5, w22 = 1.0;
+};
+
+/// Theorem 2 (21), in the reading of spec 4:
+///   K1 = Ne ( -w11 df2/de - w12 df2/ded - (2 w22 + beta w12) I )
+///   K2 = Ne ( -T - w12 df2/de - w22 df2/ded - (beta w22 / 2) I ),  K = [K1 K2] W^-1,
+/// Ne = (1 + eps) R^-1 N. Because W has scalar blocks, K x reduces to
+/// Ne (-df2/dx x - v) with z = W^-1 x and v = (2 w22 + beta w12) z1 + (T + beta w22 / 2) z2.
+class CbrDual final : public IncrementalController {
+ public:
+  CbrDual(std::shared_ptr<const Plant> nominal, DualMetric W, double beta, Mat T, double eps,
+          GeodesicOptions geodesic = {});
+  std::string type() const override { return "cbr_dual"; }
+  Mat gain(CVecRef q, CVecRef qd, CVecRef u) const override;
+  const DualMetric& W() const { return W_; }
+  double beta() const { return beta_; }
+  const Mat& T() const { return T_; }
+  /// W as a 2n x 2n matrix.
+  Mat W_matrix() const;
+
+ protected:
+  void gain_term(CVecRef e, CVecRef ed, VecRef v) const override;
+
+ private:
+  DualMetric W_;
+  double beta_;
+  Mat T_;
+};
+
+/// Theorem 3 (25): K = (1 + eps) R^-1 N [ -J, -Ph - P ], constant when N is
+/// constant, and u = u* + K x (no geodesic integration). For a plant whose N
+/// varies, N is frozen at N(qr(t)): an approximation, named as such.
+/// Ph is the bound on df2/ded of Theorem 3 (default 0).
+class CbrLinear final : public Controller {
+ public:
+  struct Workspace final : ControllerWorkspace {
+    explicit Workspace(int n);
+    Vec e, ed, v, ustar, h, tmp;
+    Mat N;
+  };
+  CbrLinear(std::shared_ptr<const Plant> nominal, Mat J, Mat P, Mat Ph, double eps);
+  std::string type() const override { return "cbr_linear"; }
+  int dof() const override { return plant_->dof(); }
+  std::unique_ptr<ControllerWorkspace> make_workspace() const override;
+  void compute(double t, CVecRef q, CVecRef qd, const ReferenceSample& ref, ControllerWorkspace& ws,
+               VecRef u) const override;
+  /// K at the reference configuration qr.
+  Mat gain(CVecRef qr) const;
+
+ private:
+  std::shared_ptr<const Plant> plant_;
+  Mat J_, P_, Ph_;
+  double eps_;
+};
+
+/// Checks that A is an n x n symmetric positive definite matrix; throws a
+/// usage Error "where: ... (expected a symmetric positive definite n x n matrix)".
+void check_spd(CMatRef A, int n, const std::string& where);
+/// Checks eps >= 1 (Assumption 2); throws a usage Error naming `where`.
+void check_eps(double eps, const std::string& where);
+
+}  // namespace contrail

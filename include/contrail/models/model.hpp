@@ -1,0 +1,91 @@
+#pragma once
+/// @file
+/// The model interface for fully-actuated mechanical systems
+///
+///     R u = N(q) qdd + C(q, qd) qd + G(q)                                 (4)
+///
+/// A Model is the immutable *structure* of a machine: its equations as a
+/// function of a parameter vector `theta` (masses, lengths, gravity ...). The
+/// same Model serves the nominal model (theta fixed, see Plant) and the true
+/// plant (theta possibly time-varying, see TruePlant), and it is shared
+/// read-only across threads. Every evaluation takes theta explicitly.
+
+#include <memory>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "contrail/core/types.hpp"
+
+namespace contrail {
+
+/// Description of one model parameter.
+struct ParameterInfo {
+  std::string name;         ///< key used in scenario files, e.g. "M"
+  std::string unit;         ///< SI unit, e.g. "kg"
+  bool positive = true;     ///< must be strictly positive (masses, lengths)
+  std::string description;  ///< one line for help texts
+};
+
+/// Abstract model of (4). Dimensions: q, qd in R^n, theta in R^p, N is n x n.
+class Model {
+ public:
+  virtual ~Model() = default;
+
+  /// Registry name, e.g. "cart_pendulum".
+  virtual std::string name() const = 0;
+  /// Number of degrees of freedom n.
+  virtual int dof() const = 0;
+  /// The p parameters, in the order of theta.
+  virtual const std::vector<ParameterInfo>& parameters() const = 0;
+  /// Names of the n generalised coordinates (for help texts and plots).
+  virtual std::vector<std::string> coordinate_names() const;
+  /// Units of the n generalised coordinates ("m", "rad").
+  virtual std::vector<std::string> coordinate_units() const;
+
+  /// Index of parameter `name` in theta, or -1.
+  int parameter_index(std::string_view name) const;
+  /// Throws a usage Error naming the parameter if theta has the wrong size,
+  /// a non-finite entry, or a non-positive entry where positivity is required.
+  /// `where` prefixes the message (e.g. "model.parameters").
+  void validate_parameters(CVecRef theta, const std::string& where) const;
+
+  /// Inertia N(q) (n x n, SPD) and bias h(q, qd) = C(q, qd) qd + G(q) (n).
+  virtual void inertia_bias(CVecRef theta, CVecRef q, CVecRef qd, MatRef N, VecRef h) const = 0;
+
+  /// N, h and their directional derivatives along (dq, dqd):
+  /// dN = sum_k dN/dq_k dq_k,  dh = dh/dq dq + dh/dqd dqd.
+  /// The default implementation uses central finite differences (a fallback
+  /// for models that cannot do better); LagrangianModel overrides it with exact
+  /// forward-mode automatic differentiation.
+  virtual void inertia_bias_jvp(CVecRef theta, CVecRef q, CVecRef qd, CVecRef dq, CVecRef dqd, MatRef N, VecRef h,
+                                MatRef dN, VecRef dh) const;
+
+  /// The CBR kernel at one geodesic node (spec 3.1): with
+  /// a = N(q)^-1 (Ru - h(q, qd)), sets w = dN[dq] a + dh[dq, dqd] - N(q) v,
+  /// i.e. -N (dFD/dx [dq; dqd] + v) at fixed u. Returns false when N(q) is not
+  /// positive definite. Raw arrays of length n (theta: p) because this is the
+  /// innermost call of every CBR control step; it must not allocate for
+  /// n <= kMaxDof (the default uses inertia_bias_jvp and stack storage;
+  /// LagrangianModel fuses it into one forward-mode pass).
+  virtual bool incremental_kernel(const double* theta, const double* q, const double* qd, const double* dq,
+                                  const double* dqd, const double* Ru, const double* v, double* w) const;
+
+  /// Coriolis/centripetal matrix C(q, qd) with Ndot - 2C skew-symmetric.
+  virtual void coriolis(CVecRef theta, CVecRef q, CVecRef qd, MatRef C) const = 0;
+  /// Gravity vector G(q) = dV/dq.
+  virtual void gravity(CVecRef theta, CVecRef q, VecRef G) const = 0;
+  /// Potential energy V(q) with G = dV/dq (for energy checks).
+  virtual double potential_energy(CVecRef theta, CVecRef q) const = 0;
+
+  /// True when inertia_bias_jvp is exact (analytic or automatic differentiation).
+  virtual bool exact_derivatives() const { return false; }
+};
+
+/// Creates a built-in model by registry name ("cart_pendulum", "two_link_arm",
+/// "linear" with `dof` degrees of freedom). Throws a usage Error for an unknown name.
+std::shared_ptr<const Model> make_model(const std::string& name, int dof = 0);
+/// Names of the built-in models.
+std::vector<std::string> builtin_model_names();
+
+}  // namespace contrail

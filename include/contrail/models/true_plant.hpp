@@ -1,0 +1,155 @@
+#pragma once
+/// @file
+/// The true plant (5): the same structure as the nominal model with other,
+/// possibly time-varying, parameter values and an external disturbance
+///
+///     R u = N^(q) qdd + C^(q, qd) qd + G^(q) + F^(t, q, qd).               (5)
+///
+/// The simulator integrates this; the controller never sees it. A TruePlant
+/// may hold expressions (muParser), so it is per run: copy it per thread.
+
+#include <memory>
+#include <optional>
+#include <vector>
+
+#include <Eigen/Cholesky>
+
+#include "contrail/expr/expression.hpp"
+#include "contrail/models/model.hpp"
+
+namespace contrail {
+
+/// One parameter of the true plant: a constant or an expression in t.
+struct ParameterSource {
+  double value = 0.0;
+  std::optional<Expression> expr;  ///< when set, the value is expr(t)
+  double at(double t) const { return expr ? (*expr)(t) : value; }
+};
+
+/// Parameter values theta(t) of the true plant, one source per model parameter.
+class ParameterSchedule {
+ public:
+  ParameterSchedule() = default;
+  explicit ParameterSchedule(std::vector<ParameterSource> sources) : sources_(std::move(sources)) {}
+  /// Constant schedule.
+  static ParameterSchedule constant(CVecRef theta);
+  void eval(double t, VecRef theta) const;
+  Vec at(double t) const;
+  int size() const { return static_cast<int>(sources_.size()); }
+  const std::vector<ParameterSource>& sources() const { return sources_; }
+  bool is_constant() const;
+  /// Samples theta(t) on [t0, t1] (`samples` points) and throws a usage Error
+  /// (naming `where`.<parameter> and the time) if a value is non-finite or, for
+  /// a parameter that must be positive, not positive.
+  void check_over(const Model& model, double t0, double t1, int samples, const std::string& where) const;
+
+ private:
+  std::vector<ParameterSource> sources_;
+};
+
+/// External disturbance F^(t, q, qd) of (5) (a generalised force, n-vector).
+class Disturbance {
+ public:
+  virtual ~Disturbance() = default;
+  /// Adds F(t, q, qd) to `F`.
+  virtual void add(double t, CVecRef q, CVecRef qd, VecRef F) const = 0;
+  virtual std::unique_ptr<Disturbance> clone() const = 0;
+  virtual std::string kind() const = 0;
+};
+
+/// F = c (constant generalised force).
+class ConstantDisturbance final : public Disturbance {
+ public:
+  explicit ConstantDisturbance(Vec c) : c_(std::move(c)) {}
+  void add(double, CVecRef, CVecRef, VecRef F) const override { F += c_; }
+  std::unique_ptr<Disturbance> clone() const override { return std::make_unique<ConstantDisturbance>(*this); }
+  std::string kind() const override { return "constant"; }
+
+ private:
+  Vec c_;
+};
+
+/// F_i = a_i sin(w_i t + phi_i).
+class SinusoidDisturbance final : public Disturbance {
+ public:
+  SinusoidDisturbance(Vec amplitude, Vec omega, Vec phase)
+      : a_(std::move(amplitude)), w_(std::move(omega)), p_(std::move(phase)) {}
+  void add(double t, CVecRef, CVecRef, VecRef F) const override;
+  std::unique_ptr<Disturbance> clone() const override { return std::make_unique<SinusoidDisturbance>(*this); }
+  std::string kind() const override { return "sinusoid"; }
+
+ private:
+  Vec a_, w_, p_;
+};
+
+/// Viscous plus smooth Coulomb friction, resisting motion:
+/// F_i = b_i qd_i + fc_i tanh(qd_i / v_s).
+class FrictionDisturbance final : public Disturbance {
+ public:
+  FrictionDisturbance(Vec viscous, Vec coulomb, double smoothing_velocity)
+      : b_(std::move(viscous)), fc_(std::move(coulomb)), vs_(smoothing_velocity) {}
+  void add(double t, CVecRef q, CVecRef qd, VecRef F) const override;
+  std::unique_ptr<Disturbance> clone() const override { return std::make_unique<FrictionDisturbance>(*this); }
+  std::string kind() const override { return "friction"; }
+
+ private:
+  Vec b_, fc_;
+  double vs_;
+};
+
+/// F_i = expr_i(t, q1..qn, dq1..dqn) (user expressions).
+class ExpressionDisturbance final : public Disturbance {
+ public:
+  /// Variable order of each expression: t, q1..qn, dq1..dqn.
+  explicit ExpressionDisturbance(std::vector<Expression> components) : f_(std::move(components)) {}
+  static std::vector<std::string> variable_names(int n);
+  void add(double t, CVecRef q, CVecRef qd, VecRef F) const override;
+  std::unique_ptr<Disturbance> clone() const override { return std::make_unique<ExpressionDisturbance>(*this); }
+  std::string kind() const override { return "expression"; }
+
+ private:
+  std::vector<Expression> f_;
+};
+
+/// Scratch for TruePlant::acceleration (preallocated, reused every call).
+struct TruePlantWorkspace {
+  explicit TruePlantWorkspace(int n, int p) : theta(p), N(n, n), h(n), F(n), rhs(n), llt(n) {}
+  Vec theta;
+  Mat N;
+  Vec h, F, rhs;
+  Eigen::LLT<Mat> llt;
+};
+
+class TruePlant {
+ public:
+  TruePlant(std::shared_ptr<const Model> model, Mat R, ParameterSchedule schedule,
+            std::vector<std::unique_ptr<Disturbance>> disturbances = {});
+  TruePlant(const TruePlant& other);
+  TruePlant& operator=(const TruePlant& other);
+  TruePlant(TruePlant&&) noexcept = default;
+  TruePlant& operator=(TruePlant&&) noexcept = default;
+
+  const Model& model() const { return *model_; }
+  const std::shared_ptr<const Model>& model_ptr() const { return model_; }
+  int dof() const { return model_->dof(); }
+  const Mat& R() const { return R_; }
+  const ParameterSchedule& schedule() const { return schedule_; }
+  const std::vector<std::unique_ptr<Disturbance>>& disturbances() const { return disturbances_; }
+  TruePlantWorkspace make_workspace() const { return TruePlantWorkspace(dof(), schedule_.size()); }
+
+  /// qdd = N^(q)^-1 (R u - h^(q, qd) - F^(t, q, qd)). Returns false (qdd left
+  /// unspecified) when N^ is not positive definite at this state and time.
+  bool acceleration(double t, CVecRef q, CVecRef qd, CVecRef u, TruePlantWorkspace& ws, VecRef qdd) const;
+  /// The true plant's inertia N^(q) at time t.
+  Mat inertia(double t, CVecRef q) const;
+  /// The disturbance F^(t, q, qd) (sum of all terms).
+  Vec disturbance(double t, CVecRef q, CVecRef qd) const;
+
+ private:
+  std::shared_ptr<const Model> model_;
+  Mat R_;
+  ParameterSchedule schedule_;
+  std::vector<std::unique_ptr<Disturbance>> disturbances_;
+};
+
+}  // namespace contrail

@@ -1,0 +1,76 @@
+#pragma once
+/// @file
+/// Reference trajectories qr(t), qrd(t), qrdd(t) (the paper's q*, qdot*, and
+/// the desired acceleration; spec section 2).
+
+#include <memory>
+#include <vector>
+
+#include "contrail/core/types.hpp"
+#include "contrail/expr/expression.hpp"
+
+namespace contrail {
+
+class Reference {
+ public:
+  virtual ~Reference() = default;
+  virtual int dof() const = 0;
+  /// qr, qrd, qrdd at time t (n-vectors, preallocated by the caller).
+  virtual void eval(double t, VecRef qr, VecRef qrd, VecRef qrdd) const = 0;
+  /// Deep copy (expression references re-compile: one copy per thread).
+  virtual std::unique_ptr<Reference> clone() const = 0;
+  virtual std::string kind() const = 0;
+};
+
+/// Per-coordinate sinusoid qr_i = offset_i + a_i sin(w_i t) + b_i cos(w_i t).
+/// The paper's reference is offset = [0, 1.5], a = [1, 0], b = [0, -1], w = [1, 1].
+class SinusoidReference final : public Reference {
+ public:
+  SinusoidReference(Vec offset, Vec sin_amplitude, Vec cos_amplitude, Vec omega);
+  int dof() const override { return static_cast<int>(offset_.size()); }
+  void eval(double t, VecRef qr, VecRef qrd, VecRef qrdd) const override;
+  std::unique_ptr<Reference> clone() const override { return std::make_unique<SinusoidReference>(*this); }
+  std::string kind() const override { return "sinusoid"; }
+
+ private:
+  Vec offset_, a_, b_, w_;
+};
+
+/// Smooth point-to-point motion from q0 (held until t0) to q1 (reached at t1,
+/// held after), with the quintic (minimum-jerk) profile
+/// s(tau) = 10 tau^3 - 15 tau^4 + 6 tau^5: zero velocity and acceleration at both ends.
+class PointToPointReference final : public Reference {
+ public:
+  PointToPointReference(Vec q0, Vec q1, double t0, double t1);
+  int dof() const override { return static_cast<int>(q0_.size()); }
+  void eval(double t, VecRef qr, VecRef qrd, VecRef qrdd) const override;
+  std::unique_ptr<Reference> clone() const override { return std::make_unique<PointToPointReference>(*this); }
+  std::string kind() const override { return "point_to_point"; }
+
+ private:
+  Vec q0_, q1_;
+  double t0_, t1_;
+};
+
+/// User expressions in t for each component of qr, qrd and qrdd.
+class ExpressionReference final : public Reference {
+ public:
+  ExpressionReference(std::vector<Expression> qr, std::vector<Expression> qrd, std::vector<Expression> qrdd);
+  int dof() const override { return static_cast<int>(qr_.size()); }
+  void eval(double t, VecRef qr, VecRef qrd, VecRef qrdd) const override;
+  std::unique_ptr<Reference> clone() const override { return std::make_unique<ExpressionReference>(*this); }
+  std::string kind() const override { return "expression"; }
+
+ private:
+  std::vector<Expression> qr_, qrd_, qrdd_;
+};
+
+/// Checks on [t0, t1] that qrd is the time derivative of qr and qrdd that of
+/// qrd, by central differences at `samples` points: an error is flagged when
+/// |qrd - dqr/dt| > tol * (1 + |qrd|) (likewise for qrdd), and when any value
+/// is not finite. Throws a usage Error naming `where`, the component and the
+/// time. Needed for expression references, harmless for the others.
+void check_reference_consistency(const Reference& ref, double t0, double t1, int samples, double tol,
+                                 const std::string& where);
+
+}  // namespace contrail

@@ -1,0 +1,44 @@
+#pragma once
+/// @file
+/// The closed loop as a function of the error state x = [e; ed]:
+///     xdot = F(t, x) = [ed; FD^(t, qr + e, qrd + ed, u(t, x)) - qrdd]
+/// (the true plant's error dynamics under the controller, spec 8), its
+/// Jacobian Acl = dF/dx and the contraction rate in a flat metric M.
+
+#include <memory>
+
+#include "contrail/controllers/controller.hpp"
+#include "contrail/models/true_plant.hpp"
+#include "contrail/references/reference.hpp"
+
+namespace contrail {
+
+/// Contraction rate of xdot = A x in the flat metric M (2n x 2n SPD; empty:
+/// identity): beta = -lambda_max(M^-1/2 (A' M + M A) M^-1/2), so that
+/// d/dt (dx' M dx) <= -beta dx' M dx (spec 8, Definition 1 of the paper).
+double contraction_rate(CMatRef A, CMatRef M);
+
+/// Evaluates F and its Jacobian. Holds its own workspaces: one per thread.
+class ClosedLoop {
+ public:
+  ClosedLoop(const TruePlant& plant, const Reference& ref, const Controller& controller);
+  int dof() const { return n_; }
+  /// xdot = F(t, x). Returns false if the true plant's inertia is not SPD.
+  bool error_rhs(double t, CVecRef x, VecRef xdot);
+  /// Acl = dF/dx by central differences with relative step `rel_step`
+  /// (a fallback valid for every controller; see contraction/ for exact ones).
+  bool jacobian_fd(double t, CVecRef x, MatRef A, double rel_step = 1e-6);
+  long controller_evaluations() const { return controller_evals_; }
+
+ private:
+  const TruePlant& plant_;
+  const Reference& ref_;
+  const Controller& ctrl_;
+  int n_;
+  TruePlantWorkspace pws_;
+  std::unique_ptr<ControllerWorkspace> cws_;
+  Vec qr_, qrd_, qrdd_, q_, qd_, u_, qdd_, xp_, xm_, fp_, fm_;
+  long controller_evals_ = 0;
+};
+
+}  // namespace contrail

@@ -1,0 +1,40 @@
+# Sources are grouped by concept (one folder per include/contrail/<concept>).
+file(GLOB_RECURSE CONTRAIL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+add_library(contrail ${CONTRAIL_SOURCES})
+add_library(contrail::contrail ALIAS contrail)
+target_include_directories(contrail PUBLIC
+  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(contrail
+  PUBLIC Eigen3::Eigen Threads::Threads
+  PRIVATE yaml-cpp nlohmann_json::nlohmann_json PkgConfig::MUPARSER)
+target_compile_features(contrail PUBLIC cxx_std_20)
+# sin and cos of one angle fuse into one sincos call only when they cannot set errno.
+target_compile_options(contrail PRIVATE -fno-math-errno)
+set_target_properties(contrail PROPERTIES POSITION_INDEPENDENT_CODE ON)
+if(CONTRAIL_TOP_LEVEL)
+  target_compile_options(contrail PRIVATE -Wall -Wextra -Wpedantic)
+  if(CONTRAIL_WERROR)
+    target_compile_options(contrail PRIVATE -Werror)
+  endif()
+endif()
+install(TARGETS contrail EXPORT contrailTargets
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+
+# DSDP (semidefinite programming, used by contraction/synthesis.cpp). An
+# imported target so that the exported contrail (a static library) carries
+# $<LINK_ONLY:contrail::dsdp>; contrailConfig.cmake recreates the target.
+find_library(DSDP_LIBRARY NAMES dsdp REQUIRED)
+find_path(DSDP_INCLUDE_DIR dsdp5.h PATH_SUFFIXES dsdp REQUIRED)
+if(NOT TARGET contrail::dsdp)
+  add_library(contrail::dsdp UNKNOWN IMPORTED GLOBAL)
+  set_target_properties(contrail::dsdp PROPERTIES
+    IMPORTED_LOCATION ${DSDP_LIBRARY}
+    INTERFACE_INCLUDE_DIRECTORIES ${DSDP_INCLUDE_DIR})
+  if(DSDP_LIBRARY MATCHES "\\.a$")  # a static DSDP needs LAPACK/BLAS explicitly
+    find_package(LAPACK REQUIRED)
+    set_property(TARGET contrail::dsdp PROPERTY INTERFACE_LINK_LIBRARIES ${LAPACK_LIBRARIES})
+  endif()
+endif()
+target_link_libraries(contrail PRIVATE contrail::dsdp)

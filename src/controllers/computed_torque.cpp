@@ -1,0 +1,32 @@
+#include "contrail/controllers/computed_torque.hpp"
+
+#include "contrail/controllers/cbr.hpp"
+
+namespace contrail {
+
+ComputedTorque::ComputedTorque(std::shared_ptr<const Plant> nominal, Mat Kp, Mat Kd)
+    : plant_(std::move(nominal)), Kp_(std::move(Kp)), Kd_(std::move(Kd)) {
+  check_spd(Kp_, dof(), "Kp");
+  check_spd(Kd_, dof(), "Kd");
+}
+
+void ComputedTorque::compute(double, CVecRef q, CVecRef qd, const ReferenceSample& ref, ControllerWorkspace& wsb,
+                             VecRef u) const {
+  auto& w = static_cast<Workspace&>(wsb);
+  const Plant& p = *plant_;
+  w.e = q - ref.qr;
+  w.ed = qd - ref.qrd;
+  p.model().inertia_bias(p.theta(), q, qd, w.N, w.h);
+  w.a = ref.qrdd;
+  w.a.noalias() -= Kd_ * w.ed;
+  w.a.noalias() -= Kp_ * w.e;
+  w.tmp = w.h;
+  w.tmp.noalias() += w.N * w.a;
+  if (p.R_is_identity()) {
+    u = w.tmp;
+  } else {
+    u.noalias() = p.R_inv() * w.tmp;
+  }
+}
+
+}  // namespace contrail

@@ -1,0 +1,138 @@
+#include "contrail/models/model.hpp"
+
+#include <Eigen/Cholesky>
+#include <cmath>
+#include <sstream>
+
+#include "contrail/core/error.hpp"
+#include "contrail/models/builtin.hpp"
+
+namespace contrail {
+
+std::vector<std::string> Model::coordinate_names() const {
+  std::vector<std::string> names;
+  for (int i = 0; i < dof(); ++i) names.push_back("q" + std::to_string(i + 1));
+  return names;
+}
+
+std::vector<std::string> Model::coordinate_units() const { return std::vector<std::string>(dof(), ""); }
+
+int Model::parameter_index(std::string_view name) const {
+  const auto& ps = parameters();
+  for (std::size_t i = 0; i < ps.size(); ++i)
+    if (ps[i].name == name) return static_cast<int>(i);
+  return -1;
+}
+
+void Model::validate_parameters(CVecRef theta, const std::string& where) const {
+  const auto& ps = parameters();
+  if (theta.size() != static_cast<Eigen::Index>(ps.size())) {
+    std::ostringstream os;
+    os << where << ": model '" << name() << "' has " << ps.size() << " parameters, got " << theta.size();
+    throw_usage(os.str());
+  }
+  for (std::size_t i = 0; i < ps.size(); ++i) {
+    const double v = theta[static_cast<Eigen::Index>(i)];
+    if (!std::isfinite(v)) throw_usage(where + "." + ps[i].name + ": must be finite (got " + std::to_string(v) + ")");
+    if (ps[i].positive && !(v > 0.0)) {
+      std::ostringstream os;
+      os << where << "." << ps[i].name << ": must be > 0 (got " << v << ")";
+      throw_usage(os.str());
+    }
+  }
+}
+
+void Model::inertia_bias_jvp(CVecRef theta, CVecRef q, CVecRef qd, CVecRef dq, CVecRef dqd, MatRef N, VecRef h,
+                             MatRef dN, VecRef dh) const {
+  // Central differences with a step scaled to the direction's size.
+  const int n = dof();
+  const double scale = std::max(1.0, std::sqrt(dq.squaredNorm() + dqd.squaredNorm()));
+  const double eps = 1e-6 / scale;
+  Vec qp = q + eps * dq, qm = q - eps * dq, qdp = qd + eps * dqd, qdm = qd - eps * dqd;
+  Mat Np(n, n), Nm(n, n);
+  Vec hp(n), hm(n);
+  inertia_bias(theta, qp, qdp, Np, hp);
+  inertia_bias(theta, qm, qdm, Nm, hm);
+  inertia_bias(theta, q, qd, N, h);
+  dN = (Np - Nm) / (2.0 * eps);
+  dh = (hp - hm) / (2.0 * eps);
+}
+
+bool Model::incremental_kernel(const double* theta, const double* q, const double* qd, const double* dq,
+                               const double* dqd, const double* Ru, const double* v, double* w) const {
+  const int n = dof();
+  const auto p = static_cast<Eigen::Index>(parameters().size());
+  using CMap = Eigen::Map<const Vec>;
+  SMat<double> N(n, n), dN(n, n);
+  SVec<double> h(n), dh(n);
+  inertia_bias_jvp(CMap(theta, p), CMap(q, n), CMap(qd, n), CMap(dq, n), CMap(dqd, n), N, h, dN, dh);
+  Eigen::LLT<SMat<double>> llt(N);
+  if (llt.info() != Eigen::Success) return false;
+  const SVec<double> a = llt.solve(CMap(Ru, n) - h);
+  Eigen::Map<Vec>(w, n) = dh + dN * a - N * CMap(v, n);
+  return true;
+}
+
+// --- built-in models --------------------------------------------------------
+
+const std::vector<ParameterInfo>& CartPendulum::parameters() const {
+  static const std::vector<ParameterInfo> p = {
+      {"M", "kg", true, "cart mass"},
+      {"m", "kg", true, "pendulum mass"},
+      {"l", "m", true, "pendulum length"},
+      {"g", "m/s^2", false, "gravitational acceleration"},
+  };
+  return p;
+}
+
+double CartPendulum::potential_energy(CVecRef th, CVecRef q) const {
+  return th[km] * th[kg] * th[kl] * std::sin(q[1]);
+}
+
+const std::vector<ParameterInfo>& TwoLinkArm::parameters() const {
+  static const std::vector<ParameterInfo> p = {
+      {"m1", "kg", true, "mass of link 1"},
+      {"m2", "kg", true, "mass of link 2"},
+      {"l1", "m", true, "length of link 1"},
+      {"l2", "m", true, "length of link 2"},
+      {"lc1", "m", true, "distance from joint 1 to the centre of mass of link 1"},
+      {"lc2", "m", true, "distance from joint 2 to the centre of mass of link 2"},
+      {"I1", "kg m^2", true, "inertia of link 1 about its centre of mass"},
+      {"I2", "kg m^2", true, "inertia of link 2 about its centre of mass"},
+      {"g", "m/s^2", false, "gravitational acceleration (along -y)"},
+  };
+  return p;
+}
+
+double TwoLinkArm::potential_energy(CVecRef th, CVecRef q) const {
+  const double m1 = th[km1], m2 = th[km2], l1 = th[kl1], lc1 = th[klc1], lc2 = th[klc2], g = th[kg];
+  return (m1 * lc1 + m2 * l1) * g * std::sin(q[0]) + m2 * lc2 * g * std::sin(q[0] + q[1]);
+}
+
+LinearModel::LinearModel(int n) : n_(n) {
+  if (n < 1 || n > kMaxDof)
+    throw_usage("model.dof: the linear model needs 1 <= dof <= " + std::to_string(kMaxDof) + " (got " +
+                std::to_string(n) + ")");
+  for (int i = 1; i <= n; ++i) params_.push_back({"m" + std::to_string(i), "kg", true, "mass of coordinate " + std::to_string(i)});
+  for (int i = 1; i <= n; ++i)
+    params_.push_back({"d" + std::to_string(i), "N s/m", false, "viscous damping of coordinate " + std::to_string(i)});
+  for (int i = 1; i <= n; ++i)
+    params_.push_back({"k" + std::to_string(i), "N/m", false, "stiffness of coordinate " + std::to_string(i)});
+}
+
+double LinearModel::potential_energy(CVecRef th, CVecRef q) const {
+  double v = 0.0;
+  for (int i = 0; i < n_; ++i) v += 0.5 * th[2 * n_ + i] * q[i] * q[i];
+  return v;
+}
+
+std::shared_ptr<const Model> make_model(const std::string& name, int dof) {
+  if (name == "cart_pendulum") return std::make_shared<CartPendulum>();
+  if (name == "two_link_arm") return std::make_shared<TwoLinkArm>();
+  if (name == "linear") return std::make_shared<LinearModel>(dof > 0 ? dof : 1);
+  throw_usage("model.type: unknown model '" + name + "' (expected one of: cart_pendulum, two_link_arm, linear)");
+}
+
+std::vector<std::string> builtin_model_names() { return {"cart_pendulum", "two_link_arm", "linear"}; }
+
+}  // namespace contrail

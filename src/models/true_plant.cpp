@@ -1,0 +1,133 @@
+#include "contrail/models/true_plant.hpp"
+
+#include <cmath>
+#include <sstream>
+
+#include "contrail/core/error.hpp"
+#include "contrail/models/plant.hpp"
+
+namespace contrail {
+
+ParameterSchedule ParameterSchedule::constant(CVecRef theta) {
+  std::vector<ParameterSource> s(static_cast<std::size_t>(theta.size()));
+  for (Eigen::Index i = 0; i < theta.size(); ++i) s[static_cast<std::size_t>(i)].value = theta[i];
+  return ParameterSchedule(std::move(s));
+}
+
+void ParameterSchedule::eval(double t, VecRef theta) const {
+  for (std::size_t i = 0; i < sources_.size(); ++i) theta[static_cast<Eigen::Index>(i)] = sources_[i].at(t);
+}
+
+Vec ParameterSchedule::at(double t) const {
+  Vec th(size());
+  eval(t, th);
+  return th;
+}
+
+bool ParameterSchedule::is_constant() const {
+  for (const auto& s : sources_)
+    if (s.expr) return false;
+  return true;
+}
+
+void ParameterSchedule::check_over(const Model& model, double t0, double t1, int samples,
+                                   const std::string& where) const {
+  const auto& info = model.parameters();
+  for (std::size_t i = 0; i < sources_.size(); ++i) {
+    const int k = sources_[i].expr ? samples : 1;
+    for (int j = 0; j < k; ++j) {
+      const double t = k > 1 ? t0 + (t1 - t0) * j / (k - 1) : t0;
+      const double v = sources_[i].at(t);
+      std::ostringstream os;
+      if (!std::isfinite(v)) {
+        os << where << "." << info[i].name << ": evaluates to " << v << " at t = " << t << " (expected a finite value)";
+        throw_usage(os.str());
+      }
+      if (info[i].positive && !(v > 0.0)) {
+        os << where << "." << info[i].name << ": must be > 0, got " << v;
+        if (sources_[i].expr) os << " at t = " << t;
+        throw_usage(os.str());
+      }
+    }
+  }
+}
+
+void SinusoidDisturbance::add(double t, CVecRef, CVecRef, VecRef F) const {
+  for (Eigen::Index i = 0; i < F.size(); ++i) F[i] += a_[i] * std::sin(w_[i] * t + p_[i]);
+}
+
+void FrictionDisturbance::add(double, CVecRef, CVecRef qd, VecRef F) const {
+  for (Eigen::Index i = 0; i < F.size(); ++i) F[i] += b_[i] * qd[i] + fc_[i] * std::tanh(qd[i] / vs_);
+}
+
+std::vector<std::string> ExpressionDisturbance::variable_names(int n) {
+  std::vector<std::string> v{"t"};
+  for (int i = 1; i <= n; ++i) v.push_back("q" + std::to_string(i));
+  for (int i = 1; i <= n; ++i) v.push_back("dq" + std::to_string(i));
+  return v;
+}
+
+void ExpressionDisturbance::add(double t, CVecRef q, CVecRef qd, VecRef F) const {
+  const Eigen::Index n = F.size();
+  double vals[1 + 2 * kMaxDof];
+  vals[0] = t;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    vals[1 + i] = q[i];
+    vals[1 + n + i] = qd[i];
+  }
+  for (Eigen::Index i = 0; i < n; ++i) F[i] += f_[static_cast<std::size_t>(i)].eval(vals);
+}
+
+TruePlant::TruePlant(std::shared_ptr<const Model> model, Mat R, ParameterSchedule schedule,
+                     std::vector<std::unique_ptr<Disturbance>> disturbances)
+    : model_(std::move(model)), R_(std::move(R)), schedule_(std::move(schedule)),
+      disturbances_(std::move(disturbances)) {
+  check_input_matrix(R_, model_->dof(), "plant.R");
+  if (schedule_.size() != static_cast<int>(model_->parameters().size()))
+    throw_usage("plant.parameters: expected " + std::to_string(model_->parameters().size()) + " values, got " +
+                std::to_string(schedule_.size()));
+  if (model_->dof() > kMaxDof) throw_usage("model: at most " + std::to_string(kMaxDof) + " degrees of freedom");
+}
+
+TruePlant::TruePlant(const TruePlant& o) : model_(o.model_), R_(o.R_), schedule_(o.schedule_) {
+  for (const auto& d : o.disturbances_) disturbances_.push_back(d->clone());
+}
+
+TruePlant& TruePlant::operator=(const TruePlant& o) {
+  if (this != &o) {
+    TruePlant tmp(o);
+    *this = std::move(tmp);
+  }
+  return *this;
+}
+
+bool TruePlant::acceleration(double t, CVecRef q, CVecRef qd, CVecRef u, TruePlantWorkspace& ws, VecRef qdd) const {
+  schedule_.eval(t, ws.theta);
+  model_->inertia_bias(ws.theta, q, qd, ws.N, ws.h);
+  ws.F.setZero();
+  for (const auto& d : disturbances_) d->add(t, q, qd, ws.F);
+  ws.llt.compute(ws.N);
+  if (ws.llt.info() != Eigen::Success) return false;
+  ws.rhs.noalias() = R_ * u;
+  ws.rhs -= ws.h;
+  ws.rhs -= ws.F;
+  qdd = ws.rhs;
+  ws.llt.solveInPlace(qdd);
+  return true;
+}
+
+Mat TruePlant::inertia(double t, CVecRef q) const {
+  const int n = dof();
+  Mat N(n, n);
+  Vec h(n);
+  model_->inertia_bias(schedule_.at(t), q, Vec::Zero(n), N, h);
+  return N;
+}
+
+Vec TruePlant::disturbance(double t, CVecRef q, CVecRef qd) const {
+  Vec F = Vec::Zero(dof());
+  for (const auto& d : disturbances_) d->add(t, q, qd, F);
+  return F;
+}
+
+}  // namespace contrail

@@ -1,0 +1,418 @@
+#include "contrail/simulation/simulate.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+#include "contrail/core/error.hpp"
+
+namespace contrail {
+
+IntegratorKind parse_integrator(const std::string& name) {
+  if (name == "rk4") return IntegratorKind::kRk4;
+  if (name == "dopri5") return IntegratorKind::kDopri5;
+  throw_usage("simulation.integrator: unknown integrator '" + name + "' (expected rk4 or dopri5)");
+}
+
+std::string to_string(IntegratorKind kind) {
+  switch (kind) {
+    case IntegratorKind::kRk4: return "rk4";
+    case IntegratorKind::kDopri5: return "dopri5";
+  }
+  return "?";
+}
+
+std::string to_string(RunStatus status) {
+  switch (status) {
+    case RunStatus::kOk: return "ok";
+    case RunStatus::kDiverged: return "diverged";
+    case RunStatus::kInertiaNotSpd: return "inertia_not_spd";
+    case RunStatus::kStepUnderflow: return "step_underflow";
+    case RunStatus::kMaxSteps: return "max_steps";
+    case RunStatus::kInterrupted: return "interrupted";
+  }
+  return "?";
+}
+
+void validate(const SimulationOptions& o) {
+  auto positive = [](double v, const char* key) {
+    if (!std::isfinite(v) || !(v > 0.0)) {
+      std::ostringstream os;
+      os << "simulation." << key << ": must be > 0 (got " << v << ")";
+      throw_usage(os.str());
+    }
+  };
+  if (!std::isfinite(o.t0)) throw_usage("simulation.t0: must be finite");
+  positive(o.horizon, "horizon");
+  positive(o.output_dt, "output_dt");
+  positive(o.state_bound, "state_bound");
+  if (o.integrator == IntegratorKind::kRk4) positive(o.dt, "dt");
+  if (o.integrator == IntegratorKind::kDopri5) {
+    positive(o.rtol, "rtol");
+    positive(o.atol, "atol");
+  }
+  if (!std::isfinite(o.h_max) || o.h_max < 0.0) throw_usage("simulation.h_max: must be >= 0 (0: no limit)");
+  if (!std::isfinite(o.control_rate) || o.control_rate < 0.0)
+    throw_usage("simulation.control_rate: must be >= 0 (0: continuous control)");
+  if (o.output_dt > o.horizon) throw_usage("simulation.output_dt: must not exceed the horizon");
+  if (o.max_steps < 1) throw_usage("simulation.max_steps: must be >= 1");
+}
+
+namespace {
+
+// Dormand-Prince 5(4) tableau (Dormand & Prince 1980) and the continuous
+// extension of Shampine (1986) / Hairer-Norsett-Wanner (dense output, order 4).
+constexpr double c2 = 1.0 / 5, c3 = 3.0 / 10, c4 = 4.0 / 5, c5 = 8.0 / 9;
+constexpr double a21 = 1.0 / 5;
+constexpr double a31 = 3.0 / 40, a32 = 9.0 / 40;
+constexpr double a41 = 44.0 / 45, a42 = -56.0 / 15, a43 = 32.0 / 9;
+constexpr double a51 = 19372.0 / 6561, a52 = -25360.0 / 2187, a53 = 64448.0 / 6561, a54 = -212.0 / 729;
+constexpr double a61 = 9017.0 / 3168, a62 = -355.0 / 33, a63 = 46732.0 / 5247, a64 = 49.0 / 176,
+                 a65 = -5103.0 / 18656;
+constexpr double a71 = 35.0 / 384, a73 = 500.0 / 1113, a74 = 125.0 / 192, a75 = -2187.0 / 6784, a76 = 11.0 / 84;
+constexpr double e1 = 71.0 / 57600, e3 = -71.0 / 16695, e4 = 71.0 / 1920, e5 = -17253.0 / 339200, e6 = 22.0 / 525,
+                 e7 = -1.0 / 40;
+constexpr double d1 = -12715105075.0 / 11282082432, d3 = 87487479700.0 / 32700410799,
+                 d4 = -10690763975.0 / 1880347072, d5 = 701980252875.0 / 199316789632,
+                 d6 = -1453857185.0 / 822651844, d7 = 69997945.0 / 29380423;
+
+class Runner {
+ public:
+  Runner(const TruePlant& plant, const Reference& ref, const Controller& ctrl, const SimulationOptions& o,
+         Observer& obs, SimulationStats& stats)
+      : plant_(plant), ref_(ref), ctrl_(ctrl), o_(o), obs_(obs), stats_(stats), n_(plant.dof()),
+        pws_(plant.make_workspace()), cws_(ctrl.make_workspace()), qr_(n_), qrd_(n_), qrdd_(n_), u_(n_),
+        qdd_(n_) {
+    const int m = 2 * n_;
+    for (auto* v : {&k1_, &k2_, &k3_, &k4_, &k5_, &k6_, &k7_, &ytmp_, &ynew_, &yerr_, &r2_, &r3_, &r4_, &r5_, &yout_})
+      v->resize(m);
+    tf_ = o.t0 + o.horizon;
+    const double ratio = o.horizon / o.output_dt;
+    n_out_ = static_cast<long>(std::floor(ratio + 1e-9));
+    extra_final_ = std::abs(ratio - static_cast<double>(n_out_)) > 1e-9;
+  }
+
+  SimulationResult run(CVecRef q0, CVecRef qd0) {
+    SimulationResult res;
+    Vec y(2 * n_);
+    y << q0, qd0;
+    t_ = o_.t0;
+    next_out_ = 0;
+    if (o_.control_rate > 0.0) sample_control(t_, y);
+    if (!check_state(y, res)) return finish(res);
+    emit_until(t_, y, nullptr);  // the initial sample
+    const double Ts = o_.control_rate > 0.0 ? 1.0 / o_.control_rate : o_.horizon;
+    long seg = 0;
+    h_ = 0.0;
+    while (t_ < tf_ - 1e-12 * std::max(1.0, std::abs(tf_))) {
+      const double tb = std::min(tf_, o_.t0 + static_cast<double>(seg + 1) * Ts);
+      ++seg;
+      if (o_.control_rate > 0.0 && seg > 1) sample_control(t_, y);
+      const bool ok = o_.integrator == IntegratorKind::kDopri5 ? segment_dopri(tb, y, res) : segment_rk4(tb, y, res);
+      if (!ok) return finish(res);
+    }
+    res.status = RunStatus::kOk;
+    res.t_end = t_;
+    return finish(res);
+  }
+
+ private:
+  SimulationResult& finish(SimulationResult& r) {
+    if (r.status != RunStatus::kOk) r.t_end = t_fail_;
+    return r;
+  }
+
+  void sample_control(double t, const Vec& y) {
+    ref_.eval(t, qr_, qrd_, qrdd_);
+    ctrl_.compute(t, y.head(n_), y.tail(n_), ReferenceSample{qr_, qrd_, qrdd_}, *cws_, u_);
+    ++stats_.controller_evaluations;
+    hold_ = true;
+  }
+
+  void rhs(double t, const Vec& y, Vec& dy) {
+    ++stats_.rhs_evaluations;
+    if (!hold_) {
+      ref_.eval(t, qr_, qrd_, qrdd_);
+      ctrl_.compute(t, y.head(n_), y.tail(n_), ReferenceSample{qr_, qrd_, qrdd_}, *cws_, u_);
+      ++stats_.controller_evaluations;
+    }
+    if (!plant_.acceleration(t, y.head(n_), y.tail(n_), u_, pws_, qdd_)) {
+      plant_fail_ = true;
+      if (!std::isfinite(t_fail_plant_)) t_fail_plant_ = t;
+      qdd_.setConstant(std::numeric_limits<double>::quiet_NaN());
+    }
+    dy.head(n_) = y.tail(n_);
+    dy.tail(n_) = qdd_;
+  }
+
+  double grid_time(long k) const {
+    if (k > n_out_) return tf_;
+    return o_.t0 + static_cast<double>(k) * o_.output_dt;
+  }
+  long last_index() const { return extra_final_ ? n_out_ + 1 : n_out_; }
+
+  void emit(double t, const Vec& y) {
+    ref_.eval(t, qr_, qrd_, qrdd_);
+    if (!hold_) {
+      ctrl_.compute(t, y.head(n_), y.tail(n_), ReferenceSample{qr_, qrd_, qrdd_}, *cws_, u_);
+      ++stats_.controller_evaluations;
+    }
+    obs_.on_sample(Sample{t, y.head(n_), y.tail(n_), qr_, qrd_, qrdd_, u_});
+    ++stats_.output_samples;
+  }
+
+  /// Emits every grid point with time <= t1 not yet emitted, interpolating in
+  /// the step [t0s, t1] with `interp(theta)` (nullptr: only t1 itself, exact).
+  template <class Interp>
+  void emit_range(double t0s, double t1, const Vec& y1, Interp&& interp) {
+    const double hstep = t1 - t0s;
+    while (next_out_ <= last_index()) {
+      const double tk = grid_time(next_out_);
+      if (tk > t1 + 1e-12 * std::max(1.0, std::abs(t1))) break;
+      const double theta = hstep > 0 ? (tk - t0s) / hstep : 1.0;
+      if (theta >= 1.0 - 1e-12) {
+        emit(tk, y1);
+      } else {
+        interp(theta, yout_);
+        emit(tk, yout_);
+      }
+      ++next_out_;
+    }
+  }
+  void emit_until(double t, const Vec& y, std::nullptr_t) {
+    emit_range(t, t, y, [](double, Vec&) {});
+  }
+
+
+  bool check_state(const Vec& y, SimulationResult& res) {
+    if (plant_fail_) {
+      res.status = RunStatus::kInertiaNotSpd;
+      t_fail_ = t_fail_plant_;
+      std::ostringstream os;
+      os << "the true plant's inertia matrix is not positive definite at t = " << t_fail_plant_;
+      res.message = os.str();
+      return false;
+    }
+    if (!y.allFinite() || y.cwiseAbs().maxCoeff() > o_.state_bound) {
+      res.status = RunStatus::kDiverged;
+      t_fail_ = t_;
+      std::ostringstream os;
+      os << "the state " << (y.allFinite() ? "left the bound " + std::to_string(o_.state_bound) : "became NaN/Inf")
+         << " at t = " << t_;
+      res.message = os.str();
+      return false;
+    }
+    if (o_.cancel && o_.cancel->load(std::memory_order_relaxed)) {
+      res.status = RunStatus::kInterrupted;
+      t_fail_ = t_;
+      res.message = "interrupted";
+      return false;
+    }
+    if (stats_.steps > o_.max_steps) {
+      res.status = RunStatus::kMaxSteps;
+      t_fail_ = t_;
+      res.message = "more than " + std::to_string(o_.max_steps) + " integrator steps";
+      return false;
+    }
+    if (o_.progress) {
+      const double frac = (t_ - o_.t0) / o_.horizon;
+      if (frac >= next_progress_) {
+        o_.progress(frac);
+        next_progress_ = frac + 0.01;
+      }
+    }
+    return true;
+  }
+
+  bool segment_rk4(double tb, Vec& y, SimulationResult& res) {
+    const double span = tb - t_;
+    const long m = std::max<long>(1, static_cast<long>(std::ceil(span / o_.dt - 1e-9)));
+    const double h = span / static_cast<double>(m);
+    rhs(t_, y, k1_);
+    for (long i = 0; i < m; ++i) {
+      const double t0s = t_;
+      ytmp_ = y + 0.5 * h * k1_;
+      rhs(t0s + 0.5 * h, ytmp_, k2_);
+      ytmp_ = y + 0.5 * h * k2_;
+      rhs(t0s + 0.5 * h, ytmp_, k3_);
+      ytmp_ = y + h * k3_;
+      rhs(t0s + h, ytmp_, k4_);
+      ynew_ = y + (h / 6.0) * (k1_ + 2.0 * k2_ + 2.0 * k3_ + k4_);
+      const double t1 = (i + 1 == m) ? tb : t0s + h;
+      rhs(t1, ynew_, k7_);  // f at the new point: Hermite data and the next k1
+      ++stats_.steps;
+      t_ = t1;
+      if (!check_state(ynew_, res)) return false;
+      // Cubic Hermite interpolation (order 4, consistent with RK4).
+      emit_range(t0s, t1, ynew_, [&](double th, Vec& out) {
+        const double th2 = th * th, th3 = th2 * th;
+        out = (2 * th3 - 3 * th2 + 1) * y + (th3 - 2 * th2 + th) * h * k1_ + (-2 * th3 + 3 * th2) * ynew_ +
+              (th3 - th2) * h * k7_;
+      });
+      y.swap(ynew_);
+      k1_.swap(k7_);
+    }
+    return true;
+  }
+
+  double error_norm(const Vec& y0, const Vec& y1, const Vec& err) const {
+    double s = 0.0;
+    for (Eigen::Index i = 0; i < y0.size(); ++i) {
+      const double sc = o_.atol + o_.rtol * std::max(std::abs(y0[i]), std::abs(y1[i]));
+      const double r = err[i] / sc;
+      s += r * r;
+    }
+    return std::sqrt(s / static_cast<double>(y0.size()));
+  }
+
+  double initial_step(const Vec& y, const Vec& f0, double span) {
+    // Hairer, Norsett & Wanner, "Solving ODEs I", II.4: a first guess from the
+    // sizes of y and f, refined by one explicit Euler step.
+    const auto norm = [&](const Vec& v) {
+      double s = 0.0;
+      for (Eigen::Index i = 0; i < v.size(); ++i) {
+        const double sc = o_.atol + o_.rtol * std::abs(y[i]);
+        s += (v[i] / sc) * (v[i] / sc);
+      }
+      return std::sqrt(s / static_cast<double>(v.size()));
+    };
+    const double dn0 = norm(y), dn1 = norm(f0);
+    double h0 = (dn0 < 1e-5 || dn1 < 1e-5) ? 1e-6 : 0.01 * dn0 / dn1;
+    h0 = std::min(h0, span);
+    ytmp_ = y + h0 * f0;
+    rhs(t_ + h0, ytmp_, k2_);
+    const double dn2 = norm(k2_ - f0) / h0;
+    const double mx = std::max(dn1, dn2);
+    const double h1 = mx <= 1e-15 ? std::max(1e-6, h0 * 1e-3) : std::pow(0.01 / mx, 0.2);
+    return std::min({100.0 * h0, h1, span});
+  }
+
+  bool segment_dopri(double tb, Vec& y, SimulationResult& res) {
+    rhs(t_, y, k1_);
+    if (h_ <= 0.0) h_ = initial_step(y, k1_, tb - t_);
+    double err_old = 1e-4;
+    bool rejected_last = false;
+    constexpr double safe = 0.9, beta = 0.04, expo1 = 0.2 - beta * 0.75;
+    constexpr double facc1 = 1.0 / 0.2, facc2 = 1.0 / 10.0;
+    while (t_ < tb) {
+      if (o_.h_max > 0.0) h_ = std::min(h_, o_.h_max);
+      bool last = false;
+      double h = h_;
+      if (t_ + h >= tb - 1e-12 * std::max(1.0, std::abs(tb))) {
+        h = tb - t_;
+        last = true;
+      }
+      if (h < 1e-14 * std::max(1.0, std::abs(t_)) * 16.0) {
+        res.status = RunStatus::kStepUnderflow;
+        t_fail_ = t_;
+        std::ostringstream os;
+        os << "step size underflow (h = " << h << ") at t = " << t_ << ": the tolerance cannot be met";
+        res.message = os.str();
+        return false;
+      }
+      ytmp_ = y + h * a21 * k1_;
+      rhs(t_ + c2 * h, ytmp_, k2_);
+      ytmp_ = y + h * (a31 * k1_ + a32 * k2_);
+      rhs(t_ + c3 * h, ytmp_, k3_);
+      ytmp_ = y + h * (a41 * k1_ + a42 * k2_ + a43 * k3_);
+      rhs(t_ + c4 * h, ytmp_, k4_);
+      ytmp_ = y + h * (a51 * k1_ + a52 * k2_ + a53 * k3_ + a54 * k4_);
+      rhs(t_ + c5 * h, ytmp_, k5_);
+      ytmp_ = y + h * (a61 * k1_ + a62 * k2_ + a63 * k3_ + a64 * k4_ + a65 * k5_);
+      rhs(t_ + h, ytmp_, k6_);
+      ynew_ = y + h * (a71 * k1_ + a73 * k3_ + a74 * k4_ + a75 * k5_ + a76 * k6_);
+      rhs(t_ + h, ynew_, k7_);
+      yerr_ = h * (e1 * k1_ + e3 * k3_ + e4 * k4_ + e5 * k5_ + e6 * k6_ + e7 * k7_);
+      double err = error_norm(y, ynew_, yerr_);
+      if (!std::isfinite(err)) err = 1e10;  // NaN from a blown-up stage: reject and shrink
+      if (plant_fail_ && err <= 1.0) err = 1e10;
+      if (err <= 1.0) {
+        // Accepted: dense-output coefficients, then emit grid points.
+        const double t0s = t_;
+        r2_ = ynew_ - y;
+        r3_ = h * k1_ - r2_;
+        r4_ = r2_ - h * k7_ - r3_;
+        r5_ = h * (d1 * k1_ + d3 * k3_ + d4 * k4_ + d5 * k5_ + d6 * k6_ + d7 * k7_);
+        ++stats_.steps;
+        t_ = last ? tb : t_ + h;
+        plant_fail_ = false;
+        t_fail_plant_ = std::numeric_limits<double>::quiet_NaN();
+        if (!check_state(ynew_, res)) return false;
+        emit_range(t0s, t_, ynew_, [&](double th, Vec& out) {
+          const double th1 = 1.0 - th;
+          out = y + th * (r2_ + th1 * (r3_ + th * (r4_ + th1 * r5_)));
+        });
+        y.swap(ynew_);
+        k1_.swap(k7_);
+        const double fac11 = std::pow(err, expo1);
+        double fac = fac11 / std::pow(err_old, beta);
+        fac = std::max(facc2, std::min(facc1, fac / safe));
+        double hnew = h / fac;
+        if (rejected_last) hnew = std::min(hnew, h);
+        err_old = std::max(err, 1e-4);
+        rejected_last = false;
+        if (!last) h_ = hnew;
+      } else {
+        ++stats_.rejected_steps;
+        const double fac11 = std::pow(std::min(err, 1e10), expo1);
+        h_ = h / std::min(facc1, fac11 / safe);
+        rejected_last = true;
+        plant_fail_ = false;
+        // A failing plant that cannot be stepped past: report it when steps vanish.
+        if (h_ < 16e-14 * std::max(1.0, std::abs(t_)) && std::isfinite(t_fail_plant_)) {
+          plant_fail_ = true;
+          return check_state(y, res);
+        }
+        t_fail_plant_ = std::numeric_limits<double>::quiet_NaN();
+        if (stats_.rejected_steps > o_.max_steps) {
+          stats_.steps = o_.max_steps + 1;  // reported as kMaxSteps
+          return check_state(y, res);
+        }
+      }
+    }
+    return true;
+  }
+
+  const TruePlant& plant_;
+  const Reference& ref_;
+  const Controller& ctrl_;
+  const SimulationOptions& o_;
+  Observer& obs_;
+  SimulationStats& stats_;
+  int n_;
+  TruePlantWorkspace pws_;
+  std::unique_ptr<ControllerWorkspace> cws_;
+  Vec qr_, qrd_, qrdd_, u_, qdd_;
+  Vec k1_, k2_, k3_, k4_, k5_, k6_, k7_, ytmp_, ynew_, yerr_, r2_, r3_, r4_, r5_, yout_;
+  bool hold_ = false;
+  bool plant_fail_ = false;
+  double t_fail_plant_ = std::numeric_limits<double>::quiet_NaN();
+  double t_ = 0.0, tf_ = 0.0, h_ = 0.0, t_fail_ = 0.0;
+  double next_progress_ = 0.0;
+  long next_out_ = 0, n_out_ = 0;
+  bool extra_final_ = false;
+};
+
+}  // namespace
+
+SimulationResult simulate(const TruePlant& plant, const Reference& ref, const Controller& controller, CVecRef q0,
+                          CVecRef qd0, const SimulationOptions& options, Observer& observer) {
+  validate(options);
+  const int n = plant.dof();
+  if (ref.dof() != n || controller.dof() != n)
+    throw_usage("simulation: plant, reference and controller disagree on the number of degrees of freedom");
+  if (q0.size() != n || qd0.size() != n)
+    throw_usage("initial_state: q and dq must have " + std::to_string(n) + " components");
+  const auto start = std::chrono::steady_clock::now();
+  SimulationStats stats;
+  Runner runner(plant, ref, controller, options, observer, stats);
+  SimulationResult res = runner.run(q0, qd0);
+  res.stats = stats;
+  res.stats.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return res;
+}
+
+}  // namespace contrail
+

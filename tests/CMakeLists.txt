@@ -1,0 +1,18 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# One executable per library concept (tests/<concept>/*.cpp), so a failure
+# names its area and the suite builds in parallel.
+function(contrail_add_test name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE contrail::contrail GTest::gtest GTest::gtest_main)
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+endfunction()
+
+foreach(area IN ITEMS models references controllers simulation analysis io contraction cli plot)
+  file(GLOB _srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/*.cpp)
+  if(_srcs)
+    contrail_add_test(test_${area} ${_srcs})
+  endif()
+endforeach()
