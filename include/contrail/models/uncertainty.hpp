@@ -1,0 +1,61 @@
+#pragma once
+/// @file
+/// The declared uncertainty set of a scenario: a range per uncertain
+/// parameter (the paper's: M in [10, 12], l in [0.8, 1.0], m = 1.1,
+/// g = 9.8 + sin t). Parameters not declared are taken as exactly known
+/// (their nominal value). Used by LBR's `auto` bound (spec 6), by the
+/// certificates (spec 8) and by Monte Carlo studies.
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "contrail/expr/expression.hpp"
+#include "contrail/models/model.hpp"
+
+namespace contrail {
+
+/// One declared parameter: [lo, hi] (lo == hi: a known value), or an
+/// expression in t (a known, time-varying value).
+struct ParameterRange {
+  std::string name;
+  double lo = 0.0, hi = 0.0;
+  std::optional<std::string> expr;
+};
+
+class UncertaintySet {
+ public:
+  UncertaintySet() = default;
+  /// Validates names against the model (unknown name, lo > hi, non-finite,
+  /// non-positive where the parameter must be positive: usage Errors naming
+  /// `where`.<name>). `nominal` fills the parameters that are not declared.
+  UncertaintySet(const Model& model, CVecRef nominal, std::vector<ParameterRange> ranges,
+                 const std::string& where = "uncertainty");
+
+  bool empty() const { return ranges_.empty(); }
+  int size() const { return static_cast<int>(nominal_.size()); }
+  const std::vector<ParameterRange>& ranges() const { return ranges_; }
+  /// Parameters with lo < hi (the dimensions of the box).
+  int uncertain_count() const { return static_cast<int>(box_.size()); }
+  /// 2^uncertain_count() vertices of the box.
+  long vertex_count() const { return 1L << box_.size(); }
+  /// Parameter vector of vertex k at time t (expressions evaluated at t).
+  void vertex(long k, double t, VecRef theta) const;
+  /// Parameter vector at the unit-box point s in [0, 1]^uncertain_count().
+  void point(const double* s, double t, VecRef theta) const;
+  /// Lower and upper value of box dimension j, and the model index it sets.
+  double lo(int j) const { return lo_[static_cast<std::size_t>(j)]; }
+  double hi(int j) const { return hi_[static_cast<std::size_t>(j)]; }
+  int box_index(int j) const { return box_[static_cast<std::size_t>(j)]; }
+
+ private:
+  void fill_fixed(double t, VecRef theta) const;
+  Vec nominal_;
+  std::vector<ParameterRange> ranges_;
+  std::vector<int> box_;       // model indices of the ranged parameters
+  std::vector<double> lo_, hi_;
+  std::vector<std::pair<int, double>> fixed_;       // declared constants
+  std::vector<std::pair<int, Expression>> exprs_;   // declared expressions (copied per thread)
+};
+
+}  // namespace contrail
