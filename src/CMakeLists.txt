@@ -38,3 +38,12 @@ if(NOT TARGET contrail::dsdp)
   endif()
 endif()
 target_link_libraries(contrail PRIVATE contrail::dsdp)
+
+# The built-in default scenario (contrail scenario print/run without a file) is
+# examples/paper_cart_pendulum.yaml, embedded at build time so the two never drift.
+set(_contrail_default_scenario ${PROJECT_SOURCE_DIR}/examples/paper_cart_pendulum.yaml)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${_contrail_default_scenario})
+file(READ ${_contrail_default_scenario} CONTRAIL_DEFAULT_SCENARIO_YAML)
+configure_file(${CMAKE_CURRENT_SOURCE_DIR}/io/default_scenario.cpp.in
+  ${CMAKE_CURRENT_BINARY_DIR}/generated/default_scenario.cpp @ONLY)
+target_sources(contrail PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated/default_scenario.cpp)

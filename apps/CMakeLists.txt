@@ -1,0 +1,10 @@
+# The `contrail` command-line tool: argument parsing only, all work is done by
+# the library (io/scenario.hpp, io/run.hpp).
+find_package(CLI11 CONFIG REQUIRED)
+add_executable(contrail_cli contrail.cpp)
+target_link_libraries(contrail_cli PRIVATE contrail::contrail CLI11::CLI11)
+set_target_properties(contrail_cli PROPERTIES OUTPUT_NAME contrail)
+if(CONTRAIL_TOP_LEVEL)
+  target_compile_options(contrail_cli PRIVATE -Wall -Wextra -Wpedantic)
+endif()
+install(TARGETS contrail_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -1,0 +1,171 @@
+/// @file
+/// The `contrail` command-line tool. It only parses arguments and calls the
+/// library; each subcommand is one add_*_command() (options) plus one
+/// function doing the work. To add a subcommand (plot, certify, montecarlo,
+/// rate ...), write both and register it in main().
+
+#include <unistd.h>
+
+#include <atomic>
+#include <csignal>
+#include <functional>
+#include <iostream>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+#include "contrail/core/error.hpp"
+#include "contrail/io/run.hpp"
+#include "contrail/io/scenario.hpp"
+
+namespace {
+
+using contrail::Error;
+using contrail::ErrorKind;
+
+constexpr const char* kExitCodes =
+    "Exit codes:\n"
+    "  0  success\n"
+    "  1  internal error (a bug; please report it)\n"
+    "  2  bad input: command line or scenario file (the message says FILE:LINE:COL: key.path: what)\n"
+    "  3  a run did not finish (diverged, step underflow, interrupted ...); results are still\n"
+    "     written and the status is recorded in each summary.json\n"
+    "  4  I/O error: a file could not be read or written\n";
+
+constexpr const char* kScenarioHelp =
+    "Scenario file (YAML, see docs/scenario-format.md); default: the built-in paper example "
+    "(print it with `contrail scenario print`)";
+
+constexpr const char* kSetHelp =
+    "Override a scenario value before validation: KEY.PATH=VALUE, VALUE parsed as YAML; list "
+    "entries by name or index (e.g. --set controllers.cbr.geodesic.steps=20, "
+    "--set 'controllers.cbr.J=[[400,0],[0,300]]', --set simulation.control_rate=500). Repeatable.";
+
+/// Set by SIGINT/SIGTERM: running simulations stop with status "interrupted".
+std::atomic<bool> g_cancel{false};
+extern "C" void on_signal(int) { g_cancel.store(true); }
+
+/// Arguments shared by the commands that read a scenario.
+struct ScenarioArgs {
+  std::string file;               ///< empty: built-in default
+  std::vector<std::string> sets;  ///< --set KEY=VALUE
+};
+
+void add_scenario_args(CLI::App& cmd, ScenarioArgs& args, bool required_file) {
+  auto* opt = cmd.add_option("SCENARIO", args.file, kScenarioHelp);
+  if (required_file) {
+    opt->required();
+    opt->description("Scenario file (YAML, see docs/scenario-format.md)");
+  }
+  cmd.add_option("--set", args.sets, kSetHelp)->type_name("KEY=VALUE")->take_all();
+}
+
+contrail::Scenario load(const ScenarioArgs& args) {
+  if (args.file.empty()) return contrail::load_scenario_string(contrail::default_scenario_yaml(), "<built-in>", args.sets);
+  return contrail::load_scenario_file(args.file, args.sets);
+}
+
+// --- contrail run ------------------------------------------------------------------
+
+struct RunArgs {
+  ScenarioArgs scenario;
+  std::string out = "results";
+  bool quiet = false;
+};
+
+int run_command(const RunArgs& args) {
+  const contrail::Scenario scenario = load(args.scenario);
+  contrail::RunOptions options;
+  options.log = args.quiet ? nullptr : &std::cerr;
+  options.progress = ::isatty(STDERR_FILENO) != 0;
+  options.cancel = &g_cancel;
+  const contrail::RunReport report = contrail::run_scenario(scenario, args.out, options);
+  if (!args.quiet) std::cerr << "results written to " << report.out_dir << "\n";
+  return report.exit_code();
+}
+
+void add_run_command(CLI::App& app, std::function<int()>& action) {
+  auto args = std::make_shared<RunArgs>();
+  auto* cmd = app.add_subcommand("run", "Simulate every controller of a scenario and write the results");
+  add_scenario_args(*cmd, args->scenario, false);
+  cmd->add_option("--out,-o", args->out,
+                  "Output folder (written atomically: it appears complete or not at all; an existing one is "
+                  "replaced). Holds scenario.yaml and, per controller, NAME/trajectory.csv and NAME/summary.json")
+      ->capture_default_str();
+  cmd->add_flag("--quiet,-q", args->quiet, "No progress or per-run lines on stderr");
+  cmd->footer(kExitCodes);
+  cmd->callback([args, &action] { action = [args] { return run_command(*args); }; });
+}
+
+// --- contrail scenario print | check -------------------------------------------------
+
+void add_scenario_command(CLI::App& app, std::function<int()>& action) {
+  auto* group = app.add_subcommand("scenario", "Inspect scenario files");
+  group->require_subcommand(1);
+  group->footer(kExitCodes);
+
+  auto print_args = std::make_shared<ScenarioArgs>();
+  auto* print = group->add_subcommand("print", "Validate a scenario and print its effective YAML (after --set) on stdout");
+  add_scenario_args(*print, *print_args, false);
+  print->footer(kExitCodes);
+  print->callback([print_args, &action] {
+    action = [print_args] {
+      std::cout << load(*print_args).yaml << std::flush;
+      return 0;
+    };
+  });
+
+  auto check_args = std::make_shared<ScenarioArgs>();
+  auto* check = group->add_subcommand("check", "Validate a scenario file without running it (exit 0 when valid)");
+  add_scenario_args(*check, *check_args, true);
+  check->footer(kExitCodes);
+  check->callback([check_args, &action] {
+    action = [check_args] {
+      const contrail::Scenario s = load(*check_args);
+      std::cerr << s.source << ": ok (" << s.name << ", " << s.model->name() << ", " << s.controllers.size()
+                << " controller" << (s.controllers.size() == 1 ? "" : "s") << ")\n";
+      return 0;
+    };
+  });
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{
+      "contrail: contraction-based robust tracking control of uncertain mechanical systems.\n"
+      "Runs scenarios (YAML: model, true plant, reference, controllers) and writes trajectories and metrics.",
+      "contrail"};
+  app.require_subcommand(1);
+  app.footer(std::string("Run `contrail COMMAND --help` for a command's options.\n\n") + kExitCodes);
+
+  std::function<int()> action;
+  add_run_command(app, action);
+  add_scenario_command(app, action);
+
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::string msg = e.what();
+    for (char& c : msg)
+      if (c == '\n') c = ' ';
+    std::cerr << "contrail: error: " << msg << " (run `contrail --help`)\n";
+    return static_cast<int>(ErrorKind::kUsage);
+  }
+  try {
+    return action ? action() : 0;
+  } catch (const Error& e) {
+    std::cerr << "contrail: error: " << e.what() << "\n";
+    return e.exit_code();
+  } catch (const std::exception& e) {
+    std::cerr << "contrail: error: internal error: " << e.what() << "\n";
+    return static_cast<int>(ErrorKind::kInternal);
+  }
+}

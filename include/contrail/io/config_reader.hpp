@@ -1,0 +1,122 @@
+#pragma once
+/// @file
+/// Location-aware reading of scenario YAML nodes, and the registry of
+/// controller types that the scenario loader builds from a `controllers` entry.
+///
+/// This header includes yaml-cpp and is meant for library sources (src/...)
+/// that add controller types; applications use scenario.hpp, which is YAML-free.
+///
+/// Every error thrown here is a one-line usage Error
+///     FILE:LINE:COL: key.path: what is wrong (what was expected)
+/// where the location is the YAML node's (1-based) line and column, or
+/// `--set PATH` for a value that came from a command-line override.
+
+#include <functional>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <yaml-cpp/yaml.h>
+
+#include "contrail/controllers/controller.hpp"
+#include "contrail/core/types.hpp"
+#include "contrail/models/plant.hpp"
+#include "contrail/simulation/simulate.hpp"
+
+namespace contrail {
+
+struct UncertainParameter;
+
+/// Turns YAML nodes into checked values, reporting failures with the node's
+/// location and key path. Cheap to copy; holds no YAML state.
+class ConfigReader {
+ public:
+  /// `source`: the file name printed in locations. `overrides`: key paths set
+  /// on the command line (their values have no file location).
+  explicit ConfigReader(std::string source, std::vector<std::string> overrides = {});
+
+  /// "FILE:LINE:COL" for `node`, or "--set P" when `path` is (inside) an
+  /// overridden path P, or "FILE" when the node has no mark.
+  std::string location(const YAML::Node& node, const std::string& path) const;
+  /// Throws Error(kUsage, "LOCATION: path: what").
+  [[noreturn]] void fail(const YAML::Node& node, const std::string& path, const std::string& what) const;
+  /// Runs f(); a usage Error it throws (e.g. "J: is not positive definite ...")
+  /// is re-thrown with the location of `node` and the full key `path` in front.
+  void wrap(const YAML::Node& node, const std::string& path, const std::function<void()>& f) const;
+
+  /// Requires `node` to be a map whose keys are all in `allowed`; an unknown
+  /// key is reported at its own line, with a "did you mean" suggestion for a
+  /// near miss.
+  void check_keys(const YAML::Node& node, const std::string& path, const std::vector<std::string>& allowed) const;
+  /// Requires `node` to be present and a map.
+  void require_map(const YAML::Node& node, const std::string& path) const;
+
+  /// A finite number.
+  double number(const YAML::Node& node, const std::string& path) const;
+  /// map[key] as a finite number, or `fallback` when the key is absent.
+  double number_or(const YAML::Node& map, const std::string& key, const std::string& path, double fallback) const;
+  /// An integer.
+  long integer(const YAML::Node& node, const std::string& path) const;
+  long integer_or(const YAML::Node& map, const std::string& key, const std::string& path, long fallback) const;
+  /// A scalar as a string.
+  std::string string(const YAML::Node& node, const std::string& path) const;
+  std::string string_or(const YAML::Node& map, const std::string& key, const std::string& path,
+                        const std::string& fallback) const;
+  /// A list of `n` numbers (n < 0: any length). With `broadcast`, a single
+  /// number stands for n equal entries.
+  Vec vector(const YAML::Node& node, const std::string& path, int n, bool broadcast = false) const;
+  /// A list of strings (n < 0: any length).
+  std::vector<std::string> strings(const YAML::Node& node, const std::string& path, int n) const;
+  /// An n x n matrix given as a scalar s (s I), a list of n numbers (diagonal)
+  /// or a list of n lists of n numbers (full matrix).
+  Mat matrix(const YAML::Node& node, const std::string& path, int n) const;
+  /// map[key] as a matrix, or fallback * I when absent.
+  Mat matrix_or(const YAML::Node& map, const std::string& key, const std::string& path, int n,
+                double fallback) const;
+  /// A symmetric positive definite n x n matrix (check_spd with the location).
+  Mat spd_matrix_or(const YAML::Node& map, const std::string& key, const std::string& path, int n,
+                    double fallback) const;
+
+  const std::string& source() const { return source_; }
+
+ private:
+  std::string source_;
+  std::vector<std::string> overrides_;
+};
+
+/// Levenshtein distance (for "did you mean" suggestions).
+int edit_distance(const std::string& a, const std::string& b);
+/// The candidate closest to `word` when it is a near miss (distance <= 2 and
+/// less than half the word's length), else "".
+std::string closest_match(const std::string& word, const std::vector<std::string>& candidates);
+
+/// What a controller builder may use besides its YAML node.
+struct ControllerBuildContext {
+  std::shared_ptr<const Plant> nominal;                ///< the nominal model (4) with R
+  std::shared_ptr<const Model> model;                  ///< its structure
+  const std::vector<UncertainParameter>* uncertainty;  ///< declared uncertainty set (may be empty)
+  const SimulationOptions* simulation;                 ///< the scenario's simulation settings
+  const ConfigReader* reader;                          ///< for located errors
+  std::string path;                                    ///< key path of the entry, "controllers.NAME"
+};
+
+/// Builds a controller from its `controllers` entry (keys already checked
+/// against the registered list). Throws usage Errors through ctx.reader.
+using ControllerBuilder =
+    std::function<std::shared_ptr<const Controller>(const YAML::Node& node, const ControllerBuildContext& ctx)>;
+
+/// Registers (or replaces) controller type `type`. `allowed_keys` are the
+/// keys an entry of this type may have besides `name` and `type`.
+/// Thread-safe; call it before loading scenarios (see builtin registration in
+/// src/io/config_reader.cpp, register_builtin_controller_types()).
+void register_controller_type(std::string type, ControllerBuilder builder, std::vector<std::string> allowed_keys);
+/// Registered type names, sorted.
+std::vector<std::string> registered_controller_types();
+/// Builds the controller of one `controllers` entry: checks the keys against
+/// the type's list and calls its builder. Throws a located usage Error for an
+/// unknown type.
+std::shared_ptr<const Controller> build_controller(const std::string& type, const YAML::Node& node,
+                                                   const ControllerBuildContext& ctx);
+
+}  // namespace contrail

@@ -1,0 +1,85 @@
+#pragma once
+/// @file
+/// Output writers: the trajectory CSV (an Observer that records the uniform
+/// output grid), the per-run summary.json, and atomic output folders.
+/// Numbers are written in shortest round-trip form, so outputs are
+/// deterministic and lossless.
+
+#include <string>
+#include <vector>
+
+#include "contrail/analysis/metrics.hpp"
+#include "contrail/simulation/simulate.hpp"
+
+namespace contrail {
+
+/// Shortest decimal text that reads back to exactly `v` ("nan", "inf", "-inf" for non-finite).
+std::string format_double(double v);
+
+/// Records every output sample: t, q, dq, qr, dqr, e = q - qr, de = dq - dqr, u.
+class TrajectoryRecorder final : public Observer {
+ public:
+  explicit TrajectoryRecorder(int n);
+  void on_sample(const Sample& s) override;
+
+  int dof() const { return n_; }
+  /// Values per row: 1 + 7 n, in the order of csv_header().
+  int columns() const { return 1 + 7 * n_; }
+  std::size_t rows() const { return data_.size() / static_cast<std::size_t>(columns()); }
+  /// Row-major samples.
+  const std::vector<double>& data() const { return data_; }
+  double at(std::size_t row, int column) const { return data_[row * columns() + column]; }
+
+  /// "t,q_1,..,q_n,dq_1,..,dq_n,qr_1,..,dqr_1,..,e_1,..,de_1,..,u_1,..,u_n".
+  static std::string csv_header(int n);
+  /// Writes header and rows; throws Error(kIo) on failure.
+  void write_csv(const std::string& path) const;
+
+ private:
+  int n_;
+  std::vector<double> data_;
+};
+
+/// What summary.json reports about one run.
+struct RunSummary {
+  std::string scenario;    ///< scenario name
+  std::string controller;  ///< controller name
+  std::string type;        ///< controller type
+  SimulationResult result;
+  Metrics metrics;
+  MetricsOptions metrics_options;
+  SimulationOptions simulation;
+  double wall_time_s = 0.0;
+};
+
+/// summary.json text (pretty-printed; NaN and infinities become null).
+std::string summary_json(const RunSummary& s);
+/// Writes summary_json(s) to `path`; throws Error(kIo) on failure.
+void write_summary_json(const std::string& path, const RunSummary& s);
+/// Writes `text` to `path`; throws Error(kIo, "cannot write PATH: reason").
+void write_text_file(const std::string& path, const std::string& text);
+
+/// An output folder that appears complete or not at all. Everything is
+/// written into the staging folder `TARGET.tmp-<pid>`; commit() renames it to
+/// TARGET (an existing TARGET is renamed away first, then removed). Without
+/// commit(), the destructor removes the staging folder.
+class AtomicDirectory {
+ public:
+  /// Creates the (empty) staging folder; throws Error(kIo) on failure.
+  explicit AtomicDirectory(std::string target);
+  ~AtomicDirectory();
+  AtomicDirectory(const AtomicDirectory&) = delete;
+  AtomicDirectory& operator=(const AtomicDirectory&) = delete;
+
+  /// The staging folder to write into.
+  const std::string& path() const { return staging_; }
+  const std::string& target() const { return target_; }
+  /// Moves the staging folder into place. Throws Error(kIo) on failure.
+  void commit();
+
+ private:
+  std::string target_, staging_;
+  bool committed_ = false;
+};
+
+}  // namespace contrail

@@ -1,0 +1,65 @@
+#pragma once
+/// @file
+/// Running a scenario: every controller in order, each with a fresh true
+/// plant and reference, metrics (with the closed-loop contraction rate) and a
+/// recorded trajectory, written atomically to DIR/<controller>/{trajectory.csv,
+/// summary.json}.
+
+#include <atomic>
+#include <functional>
+#include <iosfwd>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "contrail/io/output.hpp"
+#include "contrail/io/scenario.hpp"
+
+namespace contrail {
+
+/// The outcome of one controller's run.
+struct ControllerRun {
+  RunSummary summary;
+  /// The recorded trajectory (kept for post-processing: comparison, figures).
+  std::shared_ptr<const TrajectoryRecorder> trajectory;
+  /// Final folder of this run's files, DIR/<controller name>.
+  std::string dir;
+  bool ok() const { return summary.result.ok(); }
+};
+
+/// The outcome of run_scenario.
+struct RunReport {
+  std::string out_dir;  ///< the final output folder
+  std::vector<ControllerRun> runs;
+  /// True when every run reached the horizon.
+  bool all_ok() const;
+  /// 0 when all_ok(), else 3 (ErrorKind::kNumerical): the CLI's exit code.
+  int exit_code() const;
+};
+
+struct RunOptions {
+  /// Progress and the final per-run line go here (nullptr: silent).
+  std::ostream* log = nullptr;
+  /// Rewrite a "name: 45% (t = 4.5 s)" line with \r (only after a run has
+  /// taken a second, at most every 0.2 s). Off when the log is not a terminal.
+  bool progress = false;
+  /// When set and true, runs stop with status interrupted.
+  const std::atomic<bool>* cancel = nullptr;
+  /// Called after all runs with the *staging* folder (which becomes out_dir
+  /// on success) and the report: the hook for extra files such as
+  /// comparison.csv and figures, which are then part of the atomic output.
+  std::function<void(const std::string& staging_dir, const RunReport& report)> after_runs;
+};
+
+/// Runs one controller of the scenario without writing files. `extra` (may
+/// be null) observes the samples too.
+ControllerRun run_controller(const Scenario& scenario, const ControllerSpec& spec, const RunOptions& options,
+                             Observer* extra = nullptr);
+
+/// Runs every controller in order and writes the output folder atomically
+/// (see AtomicDirectory). A run that does not reach the horizon is recorded
+/// (status in summary.json) and does not stop the others. Throws Error(kIo)
+/// if the output cannot be written (nothing is left behind then).
+RunReport run_scenario(const Scenario& scenario, const std::string& out_dir, const RunOptions& options);
+
+}  // namespace contrail

@@ -1,0 +1,390 @@
+/// @file
+/// ConfigReader (located YAML reading) and the controller-type registry with
+/// the built-in types cbr_direct, cbr_dual, cbr_linear and computed_torque.
+
+#include "contrail/io/config_reader.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <mutex>
+#include <sstream>
+
+#include "contrail/controllers/cbr.hpp"
+#include "contrail/controllers/computed_torque.hpp"
+#include "contrail/core/error.hpp"
+
+namespace contrail {
+
+namespace {
+
+std::string node_kind(const YAML::Node& n) {
+  switch (n.Type()) {
+    case YAML::NodeType::Null: return "nothing";
+    case YAML::NodeType::Scalar: return "'" + n.Scalar() + "'";
+    case YAML::NodeType::Sequence: return "a list";
+    case YAML::NodeType::Map: return "a map";
+    default: return "nothing";
+  }
+}
+
+bool starts_with(const std::string& s, const std::string& p) { return s.compare(0, p.size(), p) == 0; }
+
+}  // namespace
+
+int edit_distance(const std::string& a, const std::string& b) {
+  std::vector<int> prev(b.size() + 1), cur(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) prev[j] = static_cast<int>(j);
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    cur[0] = static_cast<int>(i);
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      const int sub = prev[j - 1] + (a[i - 1] == b[j - 1] ? 0 : 1);
+      cur[j] = std::min({prev[j] + 1, cur[j - 1] + 1, sub});
+    }
+    std::swap(prev, cur);
+  }
+  return prev[b.size()];
+}
+
+std::string closest_match(const std::string& word, const std::vector<std::string>& candidates) {
+  std::string best;
+  int best_d = 1 << 30;
+  for (const auto& c : candidates) {
+    const int d = edit_distance(word, c);
+    if (d < best_d) best_d = d, best = c;
+  }
+  const int limit = std::min<int>(2, std::max<int>(1, static_cast<int>(word.size()) / 2));
+  return best_d <= limit ? best : std::string();
+}
+
+ConfigReader::ConfigReader(std::string source, std::vector<std::string> overrides)
+    : source_(std::move(source)), overrides_(std::move(overrides)) {}
+
+std::string ConfigReader::location(const YAML::Node& node, const std::string& path) const {
+  // The longest overridden path that is `path` itself or one of its ancestors.
+  const std::string* best = nullptr;
+  for (const auto& o : overrides_) {
+    if (path == o || starts_with(path, o + ".") || starts_with(path, o + "[")) {
+      if (!best || o.size() > best->size()) best = &o;
+    }
+  }
+  if (best) return "--set " + *best;
+  if (node.IsDefined()) {
+    const YAML::Mark m = node.Mark();
+    if (m.line >= 0) return source_ + ":" + std::to_string(m.line + 1) + ":" + std::to_string(m.column + 1);
+  }
+  return source_;
+}
+
+void ConfigReader::fail(const YAML::Node& node, const std::string& path, const std::string& what) const {
+  throw Error(ErrorKind::kUsage, location(node, path) + ": " + path + ": " + what);
+}
+
+void ConfigReader::wrap(const YAML::Node& node, const std::string& path, const std::function<void()>& f) const {
+  try {
+    f();
+  } catch (const Error& e) {
+    if (e.kind() != ErrorKind::kUsage) throw;
+    std::string m = e.what();
+    // Drop a leading "key: " or "a.b.key: " that names (a suffix of) `path`:
+    // the located message names the full path itself.
+    const auto colon = m.find(": ");
+    if (colon != std::string::npos) {
+      const std::string head = m.substr(0, colon);
+      if (!head.empty() && head.find(' ') == std::string::npos &&
+          (head == path || (path.size() > head.size() && path.compare(path.size() - head.size(), head.size(), head) == 0 &&
+                            (path[path.size() - head.size() - 1] == '.'))))
+        m = m.substr(colon + 2);
+    }
+    fail(node, path, m);
+  }
+}
+
+void ConfigReader::require_map(const YAML::Node& node, const std::string& path) const {
+  if (!node.IsDefined() || !node.IsMap()) fail(node, path, "got " + node_kind(node) + " (expected a map of keys)");
+}
+
+void ConfigReader::check_keys(const YAML::Node& node, const std::string& path,
+                              const std::vector<std::string>& allowed) const {
+  require_map(node, path);
+  for (auto it = node.begin(); it != node.end(); ++it) {
+    const std::string key = it->first.Scalar();
+    if (std::find(allowed.begin(), allowed.end(), key) != allowed.end()) continue;
+    const std::string sub = path.empty() ? key : path + "." + key;
+    std::string what = "unknown key '" + key + "'";
+    const std::string near = closest_match(key, allowed);
+    if (!near.empty()) what += " (did you mean '" + near + "'?)";
+    else {
+      what += " (expected one of:";
+      for (const auto& a : allowed) what += " " + a;
+      what += ")";
+    }
+    fail(it->first, sub, what);
+  }
+}
+
+double ConfigReader::number(const YAML::Node& node, const std::string& path) const {
+  if (!node.IsDefined() || !node.IsScalar()) fail(node, path, "got " + node_kind(node) + " (expected a number)");
+  const std::string& s = node.Scalar();
+  double v = 0.0;
+  std::size_t used = 0;
+  bool ok = true;
+  try {
+    v = std::stod(s, &used);
+  } catch (const std::exception&) {
+    ok = false;
+  }
+  if (ok && used != s.size()) ok = false;
+  if (!ok) {
+    // YAML spellings of infinity/NaN: reject as non-finite rather than as text.
+    const std::string lower = [&] {
+      std::string r = s;
+      std::transform(r.begin(), r.end(), r.begin(), ::tolower);
+      return r;
+    }();
+    if (lower == ".inf" || lower == "-.inf" || lower == "+.inf" || lower == ".nan")
+      fail(node, path, "is " + s + " (expected a finite number)");
+    fail(node, path, "got '" + s + "' (expected a number)");
+  }
+  if (!std::isfinite(v)) fail(node, path, "is " + s + " (expected a finite number)");
+  return v;
+}
+
+double ConfigReader::number_or(const YAML::Node& map, const std::string& key, const std::string& path,
+                               double fallback) const {
+  const YAML::Node n = map[key];
+  return n.IsDefined() ? number(n, path + "." + key) : fallback;
+}
+
+long ConfigReader::integer(const YAML::Node& node, const std::string& path) const {
+  const double v = number(node, path);
+  if (v != std::floor(v) || std::abs(v) > 1e15) fail(node, path, "got " + node.Scalar() + " (expected an integer)");
+  return static_cast<long>(v);
+}
+
+long ConfigReader::integer_or(const YAML::Node& map, const std::string& key, const std::string& path,
+                              long fallback) const {
+  const YAML::Node n = map[key];
+  return n.IsDefined() ? integer(n, path + "." + key) : fallback;
+}
+
+std::string ConfigReader::string(const YAML::Node& node, const std::string& path) const {
+  if (!node.IsDefined() || !node.IsScalar()) fail(node, path, "got " + node_kind(node) + " (expected a string)");
+  return node.Scalar();
+}
+
+std::string ConfigReader::string_or(const YAML::Node& map, const std::string& key, const std::string& path,
+                                    const std::string& fallback) const {
+  const YAML::Node n = map[key];
+  return n.IsDefined() ? string(n, path + "." + key) : fallback;
+}
+
+Vec ConfigReader::vector(const YAML::Node& node, const std::string& path, int n, bool broadcast) const {
+  if (broadcast && n >= 0 && node.IsDefined() && node.IsScalar()) return Vec::Constant(n, number(node, path));
+  if (!node.IsDefined() || !node.IsSequence()) {
+    fail(node, path,
+         "got " + node_kind(node) + " (expected a list of " + (n >= 0 ? std::to_string(n) + " " : "") + "numbers" +
+             (broadcast ? " or a single number" : "") + ")");
+  }
+  if (n >= 0 && static_cast<int>(node.size()) != n)
+    fail(node, path, "has " + std::to_string(node.size()) + " entries (expected " + std::to_string(n) + ")");
+  Vec v(node.size());
+  for (std::size_t i = 0; i < node.size(); ++i) v[i] = number(node[i], path + "[" + std::to_string(i) + "]");
+  return v;
+}
+
+std::vector<std::string> ConfigReader::strings(const YAML::Node& node, const std::string& path, int n) const {
+  if (!node.IsDefined() || !node.IsSequence())
+    fail(node, path, "got " + node_kind(node) + " (expected a list of " + (n >= 0 ? std::to_string(n) + " " : "") +
+                         "strings)");
+  if (n >= 0 && static_cast<int>(node.size()) != n)
+    fail(node, path, "has " + std::to_string(node.size()) + " entries (expected " + std::to_string(n) + ")");
+  std::vector<std::string> out;
+  for (std::size_t i = 0; i < node.size(); ++i) out.push_back(string(node[i], path + "[" + std::to_string(i) + "]"));
+  return out;
+}
+
+Mat ConfigReader::matrix(const YAML::Node& node, const std::string& path, int n) const {
+  const std::string expected = "expected a number (times I), a list of " + std::to_string(n) +
+                               " numbers (diagonal) or " + std::to_string(n) + " lists of " + std::to_string(n) +
+                               " numbers";
+  if (node.IsDefined() && node.IsScalar()) return number(node, path) * Mat::Identity(n, n);
+  if (!node.IsDefined() || !node.IsSequence()) fail(node, path, "got " + node_kind(node) + " (" + expected + ")");
+  if (static_cast<int>(node.size()) != n)
+    fail(node, path, "has " + std::to_string(node.size()) + " entries for a " + std::to_string(n) + "-DOF model (" +
+                         expected + ")");
+  bool rows = node.size() > 0 && node[0].IsSequence();
+  if (!rows) return vector(node, path, n).asDiagonal();
+  Mat A(n, n);
+  for (int i = 0; i < n; ++i) {
+    const std::string pi = path + "[" + std::to_string(i) + "]";
+    if (!node[i].IsSequence()) fail(node[i], pi, "got " + node_kind(node[i]) + " (" + expected + ")");
+    A.row(i) = vector(node[i], pi, n).transpose();
+  }
+  return A;
+}
+
+Mat ConfigReader::matrix_or(const YAML::Node& map, const std::string& key, const std::string& path, int n,
+                            double fallback) const {
+  const YAML::Node node = map[key];
+  return node.IsDefined() ? matrix(node, path + "." + key, n) : fallback * Mat::Identity(n, n);
+}
+
+Mat ConfigReader::spd_matrix_or(const YAML::Node& map, const std::string& key, const std::string& path, int n,
+                                double fallback) const {
+  Mat A = matrix_or(map, key, path, n, fallback);
+  const std::string p = path + "." + key;
+  const YAML::Node node = map[key];
+  wrap(node.IsDefined() ? node : map, p, [&] { check_spd(A, n, p); });
+  return A;
+}
+
+// --- Registry --------------------------------------------------------------------
+
+namespace {
+
+struct Entry {
+  ControllerBuilder builder;
+  std::vector<std::string> keys;
+};
+
+GeodesicOptions read_geodesic(const YAML::Node& node, const ControllerBuildContext& c) {
+  GeodesicOptions g;
+  const YAML::Node n = node["geodesic"];
+  if (!n.IsDefined()) return g;
+  const std::string path = c.path + ".geodesic";
+  c.reader->check_keys(n, path, {"steps", "rule"});
+  const long steps = c.reader->integer_or(n, "steps", path, g.steps);
+  if (steps < 1 || steps > 1'000'000)
+    c.reader->fail(n["steps"], path + ".steps", "is " + std::to_string(steps) + " (expected an integer >= 1)");
+  g.steps = static_cast<int>(steps);
+  if (n["rule"].IsDefined()) {
+    const std::string rule = c.reader->string(n["rule"], path + ".rule");
+    c.reader->wrap(n["rule"], path + ".rule", [&] { g.rule = parse_geodesic_rule(rule); });
+  }
+  return g;
+}
+
+double read_eps(const YAML::Node& node, const ControllerBuildContext& c) {
+  const double eps = c.reader->number_or(node, "eps", c.path, 4.0);
+  c.reader->wrap(node["eps"].IsDefined() ? node["eps"] : node, c.path + ".eps",
+                 [&] { check_eps(eps, c.path + ".eps"); });
+  return eps;
+}
+
+std::shared_ptr<const Controller> build_cbr_direct(const YAML::Node& node, const ControllerBuildContext& c) {
+  const int n = c.nominal->dof();
+  Mat J = c.reader->spd_matrix_or(node, "J", c.path, n, 400.0);
+  Mat P = c.reader->spd_matrix_or(node, "P", c.path, n, 400.0);
+  const double eps = read_eps(node, c);
+  const GeodesicOptions g = read_geodesic(node, c);
+  std::shared_ptr<const Controller> out;
+  c.reader->wrap(node, c.path, [&] { out = std::make_shared<CbrDirect>(c.nominal, J, P, eps, g); });
+  return out;
+}
+
+std::shared_ptr<const Controller> build_cbr_dual(const YAML::Node& node, const ControllerBuildContext& c) {
+  const int n = c.nominal->dof();
+  DualMetric W;
+  const YAML::Node wn = node["W"];
+  if (wn.IsDefined()) {
+    c.reader->check_keys(wn, c.path + ".W", {"w11", "w12", "w22"});
+    W.w11 = c.reader->number_or(wn, "w11", c.path + ".W", W.w11);
+    W.w12 = c.reader->number_or(wn, "w12", c.path + ".W", W.w12);
+    W.w22 = c.reader->number_or(wn, "w22", c.path + ".W", W.w22);
+  }
+  const double beta = c.reader->number_or(node, "beta", c.path, 1.0);
+  if (!(beta > 0.0)) c.reader->fail(node["beta"], c.path + ".beta", "must be > 0");
+  Mat T = c.reader->spd_matrix_or(node, "T", c.path, n, 400.0);
+  const double eps = read_eps(node, c);
+  const GeodesicOptions g = read_geodesic(node, c);
+  std::shared_ptr<const Controller> out;
+  c.reader->wrap(wn.IsDefined() ? wn : node, c.path + ".W",
+                 [&] { out = std::make_shared<CbrDual>(c.nominal, W, beta, T, eps, g); });
+  return out;
+}
+
+std::shared_ptr<const Controller> build_cbr_linear(const YAML::Node& node, const ControllerBuildContext& c) {
+  const int n = c.nominal->dof();
+  Mat J = c.reader->spd_matrix_or(node, "J", c.path, n, 400.0);
+  Mat P = c.reader->spd_matrix_or(node, "P", c.path, n, 400.0);
+  Mat Ph = c.reader->matrix_or(node, "Ph", c.path, n, 0.0);
+  const double eps = read_eps(node, c);
+  std::shared_ptr<const Controller> out;
+  c.reader->wrap(node["Ph"].IsDefined() ? node["Ph"] : node, c.path + ".Ph",
+                 [&] { out = std::make_shared<CbrLinear>(c.nominal, J, P, Ph, eps); });
+  return out;
+}
+
+std::shared_ptr<const Controller> build_computed_torque(const YAML::Node& node, const ControllerBuildContext& c) {
+  const int n = c.nominal->dof();
+  Mat Kp = c.reader->spd_matrix_or(node, "Kp", c.path, n, 100.0);
+  Mat Kd = c.reader->spd_matrix_or(node, "Kd", c.path, n, 20.0);
+  std::shared_ptr<const Controller> out;
+  c.reader->wrap(node, c.path, [&] { out = std::make_shared<ComputedTorque>(c.nominal, Kp, Kd); });
+  return out;
+}
+
+/// The registry, filled with the built-in types on first use. To add a type
+/// that ships with the library, add one register call here (a static
+/// initialiser in another object file of the static library could be dropped
+/// by the linker).
+std::map<std::string, Entry>& registry_locked() {
+  static std::map<std::string, Entry> reg = [] {
+    std::map<std::string, Entry> r;
+    r["cbr_direct"] = {build_cbr_direct, {"J", "P", "eps", "geodesic"}};
+    r["cbr_dual"] = {build_cbr_dual, {"W", "beta", "T", "eps", "geodesic"}};
+    r["cbr_linear"] = {build_cbr_linear, {"J", "P", "Ph", "eps"}};
+    r["computed_torque"] = {build_computed_torque, {"Kp", "Kd"}};
+    return r;
+  }();
+  return reg;
+}
+
+std::mutex& registry_mutex() {
+  static std::mutex m;
+  return m;
+}
+
+}  // namespace
+
+void register_controller_type(std::string type, ControllerBuilder builder, std::vector<std::string> allowed_keys) {
+  std::lock_guard<std::mutex> lock(registry_mutex());
+  registry_locked()[std::move(type)] = Entry{std::move(builder), std::move(allowed_keys)};
+}
+
+std::vector<std::string> registered_controller_types() {
+  std::lock_guard<std::mutex> lock(registry_mutex());
+  std::vector<std::string> out;
+  for (const auto& [k, v] : registry_locked()) out.push_back(k);
+  return out;
+}
+
+std::shared_ptr<const Controller> build_controller(const std::string& type, const YAML::Node& node,
+                                                   const ControllerBuildContext& ctx) {
+  Entry entry;
+  {
+    std::lock_guard<std::mutex> lock(registry_mutex());
+    const auto& reg = registry_locked();
+    const auto it = reg.find(type);
+    if (it == reg.end()) {
+      std::vector<std::string> names;
+      for (const auto& [k, v] : reg) names.push_back(k);
+      std::string what = "unknown controller type '" + type + "'";
+      const std::string near = closest_match(type, names);
+      if (!near.empty()) what += " (did you mean '" + near + "'?)";
+      else {
+        what += " (expected one of:";
+        for (const auto& k : names) what += " " + k;
+        what += ")";
+      }
+      ctx.reader->fail(node["type"], ctx.path + ".type", what);
+    }
+    entry = it->second;
+  }
+  std::vector<std::string> keys = {"name", "type"};
+  keys.insert(keys.end(), entry.keys.begin(), entry.keys.end());
+  ctx.reader->check_keys(node, ctx.path, keys);
+  return entry.builder(node, ctx);
+}
+
+}  // namespace contrail

@@ -1,0 +1,175 @@
+/// @file
+/// Trajectory CSV, summary.json and atomic output folders.
+
+#include "contrail/io/output.hpp"
+
+#include <unistd.h>
+
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <system_error>
+
+#include <nlohmann/json.hpp>
+
+#include "contrail/core/error.hpp"
+
+namespace contrail {
+
+namespace fs = std::filesystem;
+
+std::string format_double(double v) {
+  if (std::isnan(v)) return "nan";
+  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
+  char buf[64];
+  const auto r = std::to_chars(buf, buf + sizeof buf, v);
+  return std::string(buf, r.ptr);
+}
+
+TrajectoryRecorder::TrajectoryRecorder(int n) : n_(n) {}
+
+void TrajectoryRecorder::on_sample(const Sample& s) {
+  data_.push_back(s.t);
+  for (int i = 0; i < n_; ++i) data_.push_back(s.q[i]);
+  for (int i = 0; i < n_; ++i) data_.push_back(s.qd[i]);
+  for (int i = 0; i < n_; ++i) data_.push_back(s.qr[i]);
+  for (int i = 0; i < n_; ++i) data_.push_back(s.qrd[i]);
+  for (int i = 0; i < n_; ++i) data_.push_back(s.q[i] - s.qr[i]);
+  for (int i = 0; i < n_; ++i) data_.push_back(s.qd[i] - s.qrd[i]);
+  for (int i = 0; i < n_; ++i) data_.push_back(s.u[i]);
+}
+
+std::string TrajectoryRecorder::csv_header(int n) {
+  std::string h = "t";
+  for (const char* g : {"q", "dq", "qr", "dqr", "e", "de", "u"})
+    for (int i = 1; i <= n; ++i) h += std::string(",") + g + "_" + std::to_string(i);
+  return h;
+}
+
+void TrajectoryRecorder::write_csv(const std::string& path) const {
+  std::string text = csv_header(n_) + "\n";
+  text.reserve(text.size() + data_.size() * 22);
+  const std::size_t c = static_cast<std::size_t>(columns());
+  for (std::size_t k = 0; k < data_.size(); ++k) {
+    text += format_double(data_[k]);
+    text += (k % c == c - 1) ? '\n' : ',';
+  }
+  write_text_file(path, text);
+}
+
+void write_text_file(const std::string& path, const std::string& text) {
+  std::FILE* f = std::fopen(path.c_str(), "wb");
+  if (!f) throw Error(ErrorKind::kIo, "cannot write " + path + ": " + std::strerror(errno));
+  const bool ok = std::fwrite(text.data(), 1, text.size(), f) == text.size();
+  const int saved = errno;
+  if (std::fclose(f) != 0 || !ok)
+    throw Error(ErrorKind::kIo, "cannot write " + path + ": " + std::strerror(ok ? errno : saved));
+}
+
+namespace {
+
+nlohmann::ordered_json num(double v) { return std::isfinite(v) ? nlohmann::ordered_json(v) : nullptr; }
+
+nlohmann::ordered_json vec(const Vec& v) {
+  nlohmann::ordered_json a = nlohmann::ordered_json::array();
+  for (int i = 0; i < v.size(); ++i) a.push_back(num(v[i]));
+  return a;
+}
+
+}  // namespace
+
+std::string summary_json(const RunSummary& s) {
+  using J = nlohmann::ordered_json;
+  const Metrics& m = s.metrics;
+  J metrics = {
+      {"rms_error", vec(m.rms_error)},
+      {"max_abs_error", vec(m.max_abs_error)},
+      {"settling_time", num(m.settling_time)},
+      {"peak_abs_input", vec(m.peak_abs_input)},
+      {"total_variation_input", vec(m.total_variation_input)},
+      {"control_energy", num(m.control_energy)},
+      {"min_contraction_rate", num(m.min_contraction_rate)},
+      {"min_contraction_rate_time", num(m.min_contraction_rate_time)},
+      {"t_a", num(m.t_a)},
+      {"settling_tolerance", num(s.metrics_options.settling_tolerance)},
+      {"samples", m.samples},
+  };
+  const SimulationStats& st = s.result.stats;
+  J stats = {
+      {"steps", st.steps},
+      {"rejected_steps", st.rejected_steps},
+      {"rhs_evaluations", st.rhs_evaluations},
+      {"controller_evaluations", st.controller_evaluations},
+      {"output_samples", st.output_samples},
+  };
+  const SimulationOptions& o = s.simulation;
+  J integrator = {
+      {"method", to_string(o.integrator)},
+      {"t0", num(o.t0)},
+      {"horizon", num(o.horizon)},
+      {"dt", num(o.dt)},
+      {"rtol", num(o.rtol)},
+      {"atol", num(o.atol)},
+      {"h_max", num(o.h_max)},
+      {"output_dt", num(o.output_dt)},
+      {"control_rate", num(o.control_rate)},
+      {"state_bound", num(o.state_bound)},
+  };
+  J j = {
+      {"scenario", s.scenario},
+      {"controller", s.controller},
+      {"type", s.type},
+      {"status", to_string(s.result.status)},
+      {"t_end", num(s.result.t_end)},
+      {"message", s.result.message},
+      {"metrics", metrics},
+      {"stats", stats},
+      {"integrator", integrator},
+      {"wall_time_s", num(s.wall_time_s)},
+  };
+  return j.dump(2) + "\n";
+}
+
+void write_summary_json(const std::string& path, const RunSummary& s) { write_text_file(path, summary_json(s)); }
+
+AtomicDirectory::AtomicDirectory(std::string target) : target_(std::move(target)) {
+  while (target_.size() > 1 && target_.back() == '/') target_.pop_back();
+  if (target_.empty()) throw Error(ErrorKind::kIo, "output folder: empty path");
+  staging_ = target_ + ".tmp-" + std::to_string(::getpid());
+  std::error_code ec;
+  const fs::path parent = fs::path(target_).parent_path();
+  if (!parent.empty()) fs::create_directories(parent, ec);
+  if (ec) throw Error(ErrorKind::kIo, "cannot create " + parent.string() + ": " + ec.message());
+  fs::remove_all(staging_, ec);
+  if (!fs::create_directory(staging_, ec) || ec)
+    throw Error(ErrorKind::kIo, "cannot create " + staging_ + ": " + (ec ? ec.message() : "exists"));
+}
+
+AtomicDirectory::~AtomicDirectory() {
+  if (committed_) return;
+  std::error_code ec;
+  fs::remove_all(staging_, ec);
+}
+
+void AtomicDirectory::commit() {
+  std::error_code ec;
+  const std::string old = target_ + ".old-" + std::to_string(::getpid());
+  const bool had_old = fs::exists(target_, ec);
+  if (had_old) {
+    fs::remove_all(old, ec);
+    fs::rename(target_, old, ec);
+    if (ec) throw Error(ErrorKind::kIo, "cannot replace " + target_ + ": " + ec.message());
+  }
+  fs::rename(staging_, target_, ec);
+  if (ec) {
+    std::error_code ignored;
+    if (had_old) fs::rename(old, target_, ignored);
+    throw Error(ErrorKind::kIo, "cannot move " + staging_ + " to " + target_ + ": " + ec.message());
+  }
+  committed_ = true;
+  if (had_old) fs::remove_all(old, ec);
+}
+
+}  // namespace contrail

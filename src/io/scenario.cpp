@@ -1,0 +1,611 @@
+/// @file
+/// Scenario loading: YAML text -> overrides (--set) -> validated Scenario.
+/// Every error is a located one-line usage Error (see config_reader.hpp).
+
+#include "contrail/io/scenario.hpp"
+
+#include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <limits>
+#include <set>
+#include <sstream>
+
+#include "contrail/core/error.hpp"
+#include "contrail/io/config_reader.hpp"
+
+namespace contrail {
+
+namespace detail {
+/// Generated at build time from examples/paper_cart_pendulum.yaml.
+extern const char* const kDefaultScenarioYaml;
+}  // namespace detail
+
+std::string default_scenario_yaml() { return detail::kDefaultScenarioYaml; }
+
+std::string read_text_file(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw Error(ErrorKind::kIo, "cannot open " + path + ": " + std::strerror(errno));
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  if (in.bad()) throw Error(ErrorKind::kIo, "cannot read " + path + ": " + std::strerror(errno));
+  return ss.str();
+}
+
+TruePlant Scenario::make_true_plant() const { return *true_plant_prototype; }
+
+std::unique_ptr<Reference> Scenario::make_reference() const { return reference_prototype->clone(); }
+
+std::vector<UncertainParameter> Scenario::complete_uncertainty() const {
+  std::vector<UncertainParameter> out;
+  const auto& info = model->parameters();
+  for (std::size_t i = 0; i < info.size(); ++i) {
+    const auto it = std::find_if(uncertainty.begin(), uncertainty.end(),
+                                 [&](const UncertainParameter& u) { return u.index == static_cast<int>(i); });
+    if (it != uncertainty.end()) {
+      out.push_back(*it);
+    } else {
+      out.push_back({info[i].name, static_cast<int>(i), nominal_parameters[i], nominal_parameters[i], std::nullopt});
+    }
+  }
+  return out;
+}
+
+const ControllerSpec* Scenario::find_controller(const std::string& name) const {
+  for (const auto& c : controllers)
+    if (c.name == name) return &c;
+  return nullptr;
+}
+
+namespace {
+
+bool is_index(const std::string& s) {
+  return !s.empty() && std::all_of(s.begin(), s.end(), [](char c) { return c >= '0' && c <= '9'; });
+}
+
+/// Applies "a.b.c=value" overrides to `root` in place. Returns the overridden
+/// key paths, normalised (list elements named by their `name` when they have one).
+std::vector<std::string> apply_overrides(YAML::Node& root, const std::vector<std::string>& overrides) {
+  std::vector<std::string> paths;
+  for (const auto& o : overrides) {
+    const auto eq = o.find('=');
+    if (eq == std::string::npos || eq == 0)
+      throw_usage("--set " + o + ": expected KEY.PATH=VALUE (e.g. --set simulation.horizon=5)");
+    const std::string key = o.substr(0, eq), value = o.substr(eq + 1);
+    std::vector<std::string> segs;
+    {
+      std::string seg;
+      std::istringstream ss(key);
+      while (std::getline(ss, seg, '.')) segs.push_back(seg);
+      if (key.back() == '.') segs.push_back("");
+    }
+    for (const auto& s : segs)
+      if (s.empty()) throw_usage("--set " + key + ": empty component in key path (expected KEY.PATH=VALUE)");
+    YAML::Node parsed;
+    try {
+      parsed = YAML::Load(value);
+    } catch (const YAML::Exception& e) {
+      throw_usage("--set " + key + ": cannot parse value '" + value + "' as YAML: " + e.msg);
+    }
+    if (!root.IsDefined() || root.IsNull()) root = YAML::Node(YAML::NodeType::Map);
+    YAML::Node cur = root;
+    std::string norm;
+    for (std::size_t i = 0; i < segs.size(); ++i) {
+      const std::string& s = segs[i];
+      const bool last = i + 1 == segs.size();
+      std::string here = s;
+      const YAML::Node& view = cur;  // const lookups never insert keys
+      if (cur.IsSequence()) {
+        std::size_t idx = cur.size();
+        if (is_index(s)) {
+          idx = std::stoul(s);
+          if (idx >= cur.size())
+            throw_usage("--set " + key + ": " + (norm.empty() ? "the file" : norm) + " has " +
+                        std::to_string(cur.size()) + " entries (index " + s + " is out of range)");
+        } else {
+          std::vector<std::string> names;
+          for (std::size_t j = 0; j < cur.size(); ++j) {
+            if (view[j].IsMap() && view[j]["name"].IsDefined() && view[j]["name"].IsScalar()) {
+              names.push_back(view[j]["name"].Scalar());
+              if (names.back() == s) idx = j;
+            }
+          }
+          if (idx == cur.size()) {
+            std::string what = "--set " + key + ": " + norm + ": no entry named '" + s + "'";
+            const std::string near = closest_match(s, names);
+            if (!near.empty()) what += " (did you mean '" + near + "'?)";
+            throw_usage(what);
+          }
+        }
+        if (view[idx].IsMap() && view[idx]["name"].IsDefined() && view[idx]["name"].IsScalar())
+          here = view[idx]["name"].Scalar();
+        norm += norm.empty() ? here : "." + here;
+        if (last) {
+          cur[idx] = parsed;
+        } else {
+          YAML::Node next = cur[idx];
+          cur.reset(next);
+        }
+        continue;
+      }
+      if (!cur.IsMap() && !cur.IsNull())
+        throw_usage("--set " + key + ": " + norm + " is a value, not a map (cannot set '" + s + "' inside it)");
+      norm += norm.empty() ? here : "." + here;
+      if (last) {
+        cur[s] = parsed;
+      } else {
+        if (!view[s].IsDefined() || view[s].IsNull()) cur[s] = YAML::Node(YAML::NodeType::Map);
+        YAML::Node next = cur[s];
+        cur.reset(next);
+      }
+    }
+    paths.push_back(norm);
+  }
+  return paths;
+}
+
+/// Builds a Scenario from the tree, section by section.
+class Loader {
+ public:
+  Loader(const YAML::Node& root, const ConfigReader& r) : root_(root), r_(r) {}
+
+  Scenario load() {
+    r_.check_keys(root_, "", {"name", "description", "model", "plant", "uncertainty", "reference", "initial_state",
+                              "simulation", "metrics", "controllers"});
+    s_.name = r_.string_or(root_, "name", "", "scenario");
+    if (root_["description"].IsDefined()) r_.string(root_["description"], "description");
+    load_model();
+    load_simulation();
+    load_plant();
+    load_uncertainty();
+    load_reference();
+    load_initial_state();
+    load_metrics();
+    load_controllers();
+    return std::move(s_);
+  }
+
+ private:
+  YAML::Node section(const char* key, bool required) const {
+    YAML::Node n = root_[key];
+    if (required && !n.IsDefined())
+      r_.fail(root_, key, std::string("missing section '") + key + "' (see docs/scenario-format.md)");
+    return n;
+  }
+
+  std::vector<std::string> parameter_names() const {
+    std::vector<std::string> names;
+    for (const auto& p : s_.model->parameters()) names.push_back(p.name);
+    return names;
+  }
+
+  void check_parameter_value(const YAML::Node& node, const std::string& path, int i, double v, double t,
+                             bool timed) const {
+    const auto& info = s_.model->parameters()[i];
+    std::ostringstream os;
+    if (!std::isfinite(v)) {
+      os << "evaluates to " << v;
+      if (timed) os << " at t = " << t;
+      os << " (expected a finite value)";
+      r_.fail(node, path, os.str());
+    }
+    if (info.positive && !(v > 0.0)) {
+      os << "must be > 0, got " << v;
+      if (timed) os << " at t = " << t;
+      os << " (" << info.description << " [" << info.unit << "])";
+      r_.fail(node, path, os.str());
+    }
+  }
+
+  /// Samples an expression in t over the horizon; returns its min and max.
+  std::pair<double, double> sample_expression(const Expression& e, const YAML::Node& node, const std::string& path,
+                                              int param) const {
+    const double t0 = s_.simulation.t0, t1 = t0 + s_.simulation.horizon;
+    const int k = 1001;
+    double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+    for (int j = 0; j < k; ++j) {
+      const double t = t0 + (t1 - t0) * j / (k - 1);
+      const double v = e(t);
+      if (param >= 0) check_parameter_value(node, path, param, v, t, true);
+      lo = std::min(lo, v), hi = std::max(hi, v);
+    }
+    return {lo, hi};
+  }
+
+  void load_model() {
+    const YAML::Node& m = section("model", true);
+    r_.check_keys(m, "model", {"type", "dof", "parameters", "R"});
+    if (!m["type"].IsDefined()) r_.fail(m, "model.type", "missing (expected cart_pendulum, two_link_arm or linear)");
+    const std::string type = r_.string(m["type"], "model.type");
+    const auto names = builtin_model_names();
+    if (std::find(names.begin(), names.end(), type) == names.end()) {
+      std::string what = "unknown model '" + type + "'";
+      const std::string near = closest_match(type, names);
+      what += near.empty() ? " (expected cart_pendulum, two_link_arm or linear)" : " (did you mean '" + near + "'?)";
+      r_.fail(m["type"], "model.type", what);
+    }
+    long dof = 0;
+    if (type == "linear") {
+      if (!m["dof"].IsDefined()) r_.fail(m, "model.dof", "missing (the linear model needs dof)");
+      dof = r_.integer(m["dof"], "model.dof");
+      if (dof < 1 || dof > kMaxDof)
+        r_.fail(m["dof"], "model.dof", "is " + std::to_string(dof) + " (expected 1 <= dof <= " +
+                                           std::to_string(kMaxDof) + ")");
+    } else if (m["dof"].IsDefined()) {
+      r_.fail(m["dof"], "model.dof", "only the linear model takes dof (" + type + " has a fixed size)");
+    }
+    r_.wrap(m["type"], "model.type", [&] { s_.model = make_model(type, static_cast<int>(dof)); });
+    n_ = s_.model->dof();
+
+    const YAML::Node p = m["parameters"];
+    const auto& info = s_.model->parameters();
+    const auto pnames = parameter_names();
+    if (!p.IsDefined()) r_.fail(m, "model.parameters", "missing (expected values for: " + join(pnames) + ")");
+    r_.check_keys(p, "model.parameters", pnames);
+    s_.nominal_parameters.resize(static_cast<int>(info.size()));
+    for (std::size_t i = 0; i < info.size(); ++i) {
+      const std::string path = "model.parameters." + info[i].name;
+      const YAML::Node v = p[info[i].name];
+      if (!v.IsDefined()) {
+        // The linear model's damping and stiffness default to zero.
+        if (type == "linear" && !info[i].positive) {
+          s_.nominal_parameters[i] = 0.0;
+          continue;
+        }
+        r_.fail(p, path, "missing (" + info[i].description + " [" + info[i].unit + "])");
+      }
+      s_.nominal_parameters[i] = r_.number(v, path);
+      check_parameter_value(v, path, static_cast<int>(i), s_.nominal_parameters[i], 0.0, false);
+    }
+
+    s_.R = Mat::Identity(n_, n_);
+    const YAML::Node R = m["R"];
+    if (R.IsDefined() && !(R.IsScalar() && R.Scalar() == "identity")) {
+      s_.R = r_.matrix(R, "model.R", n_);
+      r_.wrap(R, "model.R", [&] { check_input_matrix(s_.R, n_, "model.R"); });
+    }
+    r_.wrap(m, "model", [&] { s_.nominal = std::make_shared<Plant>(s_.model, s_.nominal_parameters, s_.R); });
+  }
+
+  void load_simulation() {
+    const YAML::Node& m = section("simulation", false);
+    SimulationOptions& o = s_.simulation;
+    if (!m.IsDefined()) return;
+    const std::string P = "simulation";
+    r_.check_keys(m, P, {"t0", "horizon", "integrator", "dt", "rtol", "atol", "h_max", "output_dt", "control_rate",
+                         "state_bound", "max_steps"});
+    auto positive = [&](const char* key, double& field) {
+      field = r_.number_or(m, key, P, field);
+      if (!(field > 0.0)) r_.fail(m[key], P + "." + key, "must be > 0 (got " + m[key].Scalar() + ")");
+    };
+    auto nonneg = [&](const char* key, double& field, const char* meaning) {
+      field = r_.number_or(m, key, P, field);
+      if (!(field >= 0.0))
+        r_.fail(m[key], P + "." + key, "must be >= 0 (got " + m[key].Scalar() + "; " + meaning + ")");
+    };
+    o.t0 = r_.number_or(m, "t0", P, o.t0);
+    positive("horizon", o.horizon);
+    if (m["integrator"].IsDefined()) {
+      const std::string name = r_.string(m["integrator"], P + ".integrator");
+      // The simulator's parser knows the integrators (and its message lists them).
+      r_.wrap(m["integrator"], P + ".integrator", [&] { o.integrator = parse_integrator(name); });
+    }
+    positive("dt", o.dt);
+    positive("rtol", o.rtol);
+    positive("atol", o.atol);
+    nonneg("h_max", o.h_max, "0: no limit");
+    positive("output_dt", o.output_dt);
+    nonneg("control_rate", o.control_rate, "in Hz, 0: continuous control");
+    positive("state_bound", o.state_bound);
+    o.max_steps = r_.integer_or(m, "max_steps", P, o.max_steps);
+    if (o.max_steps < 1) r_.fail(m["max_steps"], P + ".max_steps", "must be >= 1");
+    r_.wrap(m, P, [&] { validate(o); });
+  }
+
+  void load_plant() {
+    const YAML::Node& m = section("plant", false);
+    const auto& info = s_.model->parameters();
+    std::vector<ParameterSource> sources(info.size());
+    for (std::size_t i = 0; i < info.size(); ++i) sources[i].value = s_.nominal_parameters[i];
+    std::vector<std::unique_ptr<Disturbance>> dist;
+    if (m.IsDefined()) {
+      r_.check_keys(m, "plant", {"parameters", "disturbance"});
+      const YAML::Node p = m["parameters"];
+      if (p.IsDefined()) {
+        r_.check_keys(p, "plant.parameters", parameter_names());
+        for (std::size_t i = 0; i < info.size(); ++i) {
+          const YAML::Node v = p[info[i].name];
+          if (!v.IsDefined()) continue;
+          const std::string path = "plant.parameters." + info[i].name;
+          sources[i] = parameter_source(v, path, static_cast<int>(i));
+        }
+      }
+      const YAML::Node d = m["disturbance"];
+      if (d.IsDefined()) {
+        if (d.IsMap()) {
+          add_disturbance(d, "plant.disturbance", dist);
+        } else if (d.IsSequence()) {
+          for (std::size_t k = 0; k < d.size(); ++k)
+            add_disturbance(d[k], "plant.disturbance[" + std::to_string(k) + "]", dist);
+        } else if (!d.IsNull()) {
+          r_.fail(d, "plant.disturbance", "expected a list of disturbance maps {type: ...}");
+        }
+      }
+    }
+    r_.wrap(m.IsDefined() ? m : root_, "plant", [&] {
+      s_.true_plant_prototype = std::make_shared<TruePlant>(s_.model, s_.R, ParameterSchedule(std::move(sources)),
+                                                            std::move(dist));
+    });
+  }
+
+  /// A number, or an expression in t checked over the horizon.
+  ParameterSource parameter_source(const YAML::Node& v, const std::string& path, int i) const {
+    ParameterSource src;
+    if (!v.IsScalar()) r_.fail(v, path, "expected a number or an expression in t");
+    if (is_number(v.Scalar())) {
+      src.value = r_.number(v, path);
+      check_parameter_value(v, path, i, src.value, 0.0, false);
+      return src;
+    }
+    r_.wrap(v, path, [&] { src.expr.emplace(v.Scalar(), std::vector<std::string>{"t"}, path); });
+    sample_expression(*src.expr, v, path, i);
+    return src;
+  }
+
+  static bool is_number(const std::string& s) {
+    if (s.empty()) return false;
+    char* end = nullptr;
+    std::strtod(s.c_str(), &end);
+    return end == s.c_str() + s.size();
+  }
+
+  void add_disturbance(const YAML::Node& d, const std::string& path, std::vector<std::unique_ptr<Disturbance>>& out) {
+    r_.require_map(d, path);
+    if (!d["type"].IsDefined())
+      r_.fail(d, path + ".type", "missing (expected none, constant, sinusoid, friction or expression)");
+    const std::string type = r_.string(d["type"], path + ".type");
+    if (type == "none") {
+      r_.check_keys(d, path, {"type"});
+    } else if (type == "constant") {
+      r_.check_keys(d, path, {"type", "value"});
+      out.push_back(std::make_unique<ConstantDisturbance>(r_.vector(d["value"], path + ".value", n_, true)));
+    } else if (type == "sinusoid") {
+      r_.check_keys(d, path, {"type", "amplitude", "omega", "phase"});
+      const Vec a = r_.vector(d["amplitude"], path + ".amplitude", n_, true);
+      const Vec w = r_.vector(d["omega"], path + ".omega", n_, true);
+      const Vec ph = d["phase"].IsDefined() ? r_.vector(d["phase"], path + ".phase", n_, true) : Vec::Zero(n_);
+      out.push_back(std::make_unique<SinusoidDisturbance>(a, w, ph));
+    } else if (type == "friction") {
+      r_.check_keys(d, path, {"type", "viscous", "coulomb", "smoothing_velocity"});
+      const Vec b = d["viscous"].IsDefined() ? r_.vector(d["viscous"], path + ".viscous", n_, true) : Vec::Zero(n_);
+      const Vec fc = d["coulomb"].IsDefined() ? r_.vector(d["coulomb"], path + ".coulomb", n_, true) : Vec::Zero(n_);
+      const double vs = r_.number_or(d, "smoothing_velocity", path, 0.01);
+      if (!(vs > 0.0)) r_.fail(d["smoothing_velocity"], path + ".smoothing_velocity", "must be > 0");
+      out.push_back(std::make_unique<FrictionDisturbance>(b, fc, vs));
+    } else if (type == "expression") {
+      r_.check_keys(d, path, {"type", "F"});
+      const auto src = r_.strings(d["F"], path + ".F", n_);
+      const auto vars = ExpressionDisturbance::variable_names(n_);
+      std::vector<Expression> f;
+      for (int i = 0; i < n_; ++i) {
+        const std::string p = path + ".F[" + std::to_string(i) + "]";
+        r_.wrap(d["F"][i], p, [&] { f.emplace_back(src[i], vars, p); });
+      }
+      out.push_back(std::make_unique<ExpressionDisturbance>(std::move(f)));
+    } else {
+      const std::vector<std::string> types = {"none", "constant", "sinusoid", "friction", "expression"};
+      const std::string near = closest_match(type, types);
+      r_.fail(d["type"], path + ".type",
+              "unknown disturbance '" + type + "' (" +
+                  (near.empty() ? "expected none, constant, sinusoid, friction or expression"
+                                : "did you mean '" + near + "'?") +
+                  ")");
+    }
+  }
+
+  void load_uncertainty() {
+    const YAML::Node& m = section("uncertainty", false);
+    if (!m.IsDefined() || m.IsNull()) return;
+    r_.check_keys(m, "uncertainty", parameter_names());
+    for (auto it = m.begin(); it != m.end(); ++it) {
+      const std::string name = it->first.Scalar();
+      const std::string path = "uncertainty." + name;
+      const YAML::Node v = it->second;
+      UncertainParameter u;
+      u.name = name;
+      u.index = s_.model->parameter_index(name);
+      if (v.IsSequence()) {
+        const Vec r = r_.vector(v, path, 2);
+        u.lo = r[0], u.hi = r[1];
+        if (!(u.lo <= u.hi)) {
+          std::ostringstream os;
+          os << "lower bound " << u.lo << " exceeds upper bound " << u.hi << " (expected [lo, hi] with lo <= hi)";
+          r_.fail(v, path, os.str());
+        }
+        check_parameter_value(v[0], path, u.index, u.lo, 0.0, false);
+      } else if (v.IsScalar() && is_number(v.Scalar())) {
+        u.lo = u.hi = r_.number(v, path);
+        check_parameter_value(v, path, u.index, u.lo, 0.0, false);
+      } else if (v.IsScalar()) {
+        std::optional<Expression> e;
+        r_.wrap(v, path, [&] { e.emplace(v.Scalar(), std::vector<std::string>{"t"}, path); });
+        std::tie(u.lo, u.hi) = sample_expression(*e, v, path, u.index);
+        u.expr = v.Scalar();
+      } else {
+        r_.fail(v, path, "expected [lo, hi], a number or an expression in t");
+      }
+      s_.uncertainty.push_back(u);
+    }
+  }
+
+  void load_reference() {
+    const YAML::Node& m = section("reference", true);
+    const std::string P = "reference";
+    r_.require_map(m, P);
+    if (!m["type"].IsDefined()) r_.fail(m, P + ".type", "missing (expected sinusoid, point_to_point or expression)");
+    const std::string type = r_.string(m["type"], P + ".type");
+    auto vec_or = [&](const char* key, double fallback) {
+      return m[key].IsDefined() ? r_.vector(m[key], P + "." + key, n_, true) : Vec::Constant(n_, fallback);
+    };
+    std::shared_ptr<Reference> ref;
+    if (type == "sinusoid") {
+      r_.check_keys(m, P, {"type", "offset", "sin", "cos", "omega"});
+      const Vec off = vec_or("offset", 0.0), a = vec_or("sin", 0.0), b = vec_or("cos", 0.0), w = vec_or("omega", 1.0);
+      r_.wrap(m, P, [&] { ref = std::make_shared<SinusoidReference>(off, a, b, w); });
+    } else if (type == "point_to_point") {
+      r_.check_keys(m, P, {"type", "from", "to", "t0", "t1"});
+      const Vec from = r_.vector(m["from"], P + ".from", n_, true);
+      const Vec to = r_.vector(m["to"], P + ".to", n_, true);
+      const double t0 = r_.number_or(m, "t0", P, s_.simulation.t0);
+      const double t1 = r_.number_or(m, "t1", P, s_.simulation.t0 + 0.5 * s_.simulation.horizon);
+      if (!(t1 > t0)) r_.fail(m["t1"].IsDefined() ? m["t1"] : m, P + ".t1", "must be greater than t0");
+      r_.wrap(m, P, [&] { ref = std::make_shared<PointToPointReference>(from, to, t0, t1); });
+    } else if (type == "expression") {
+      r_.check_keys(m, P, {"type", "q", "dq", "ddq"});
+      std::vector<Expression> e[3];
+      const char* keys[3] = {"q", "dq", "ddq"};
+      for (int k = 0; k < 3; ++k) {
+        const auto src = r_.strings(m[keys[k]], P + "." + keys[k], n_);
+        for (int i = 0; i < n_; ++i) {
+          const std::string p = P + "." + keys[k] + "[" + std::to_string(i) + "]";
+          r_.wrap(m[keys[k]][i], p, [&] { e[k].emplace_back(src[i], std::vector<std::string>{"t"}, p); });
+        }
+      }
+      r_.wrap(m, P, [&] { ref = std::make_shared<ExpressionReference>(e[0], e[1], e[2]); });
+      try {
+        check_reference_consistency(*ref, s_.simulation.t0, s_.simulation.t0 + s_.simulation.horizon, 401, 1e-4, P);
+      } catch (const Error& err) {
+        // Locate the offending component ("reference.dq[0]: ...").
+        const std::string msg = err.what();
+        const std::string head = msg.substr(0, msg.find(": "));
+        YAML::Node where = m;
+        for (const char* k : keys) {
+          const std::string pre = P + "." + k + "[";
+          if (head.rfind(pre, 0) == 0) where = m[k][std::stoi(head.substr(pre.size()))];
+        }
+        r_.wrap(where, head, [&] { throw; });
+      }
+    } else {
+      const std::vector<std::string> types = {"sinusoid", "point_to_point", "expression"};
+      const std::string near = closest_match(type, types);
+      r_.fail(m["type"], P + ".type",
+              "unknown reference '" + type + "' (" +
+                  (near.empty() ? "expected sinusoid, point_to_point or expression" : "did you mean '" + near + "'?") +
+                  ")");
+    }
+    s_.reference_prototype = ref;
+  }
+
+  void load_initial_state() {
+    const YAML::Node& m = section("initial_state", false);
+    Vec qr(n_), qrd(n_), qrdd(n_);
+    s_.reference_prototype->eval(s_.simulation.t0, qr, qrd, qrdd);
+    s_.q0 = qr, s_.dq0 = qrd;  // default: start on the reference
+    if (!m.IsDefined()) return;
+    r_.check_keys(m, "initial_state", {"q", "dq"});
+    if (m["q"].IsDefined()) s_.q0 = r_.vector(m["q"], "initial_state.q", n_);
+    if (m["dq"].IsDefined()) s_.dq0 = r_.vector(m["dq"], "initial_state.dq", n_);
+  }
+
+  void load_metrics() {
+    const YAML::Node& m = section("metrics", false);
+    if (!m.IsDefined()) return;
+    const std::string P = "metrics";
+    r_.check_keys(m, P, {"t_a", "settling_tolerance", "contraction_stride"});
+    MetricsOptions& o = s_.metrics;
+    if (m["t_a"].IsDefined() && !m["t_a"].IsNull()) {
+      o.t_a = r_.number(m["t_a"], P + ".t_a");
+      const double t0 = s_.simulation.t0, t1 = t0 + s_.simulation.horizon;
+      if (o.t_a < t0 || o.t_a > t1) {
+        std::ostringstream os;
+        os << "is " << o.t_a << " (expected a time in the run, " << t0 << " <= t_a <= " << t1 << ")";
+        r_.fail(m["t_a"], P + ".t_a", os.str());
+      }
+    }
+    o.settling_tolerance = r_.number_or(m, "settling_tolerance", P, o.settling_tolerance);
+    if (!(o.settling_tolerance > 0.0)) r_.fail(m["settling_tolerance"], P + ".settling_tolerance", "must be > 0");
+    const long stride = r_.integer_or(m, "contraction_stride", P, o.contraction_stride);
+    if (stride < 0)
+      r_.fail(m["contraction_stride"], P + ".contraction_stride", "must be >= 0 (0: contraction rate not computed)");
+    o.contraction_stride = static_cast<int>(stride);
+  }
+
+  void load_controllers() {
+    const YAML::Node& m = section("controllers", true);
+    if (!m.IsSequence() || m.size() == 0)
+      r_.fail(m, "controllers", "expected a non-empty list of controllers ({name: ..., type: ..., gains})");
+    std::set<std::string> seen;
+    for (std::size_t k = 0; k < m.size(); ++k) {
+      const YAML::Node c = m[k];
+      const std::string at = "controllers[" + std::to_string(k) + "]";
+      r_.require_map(c, at);
+      if (!c["type"].IsDefined()) r_.fail(c, at + ".type", "missing (expected one of: " + join(registered_controller_types()) + ")");
+      ControllerSpec spec;
+      spec.type = r_.string(c["type"], at + ".type");
+      spec.name = c["name"].IsDefined() ? r_.string(c["name"], at + ".name") : spec.type;
+      const bool safe = !spec.name.empty() && spec.name != "." && spec.name != ".." &&
+                        std::all_of(spec.name.begin(), spec.name.end(), [](char ch) {
+                          return std::isalnum(static_cast<unsigned char>(ch)) || ch == '_' || ch == '-' || ch == '.';
+                        });
+      if (!safe)
+        r_.fail(c["name"], at + ".name",
+                "'" + spec.name + "' is not a valid name (expected letters, digits, '_', '-', '.': it names a folder)");
+      if (!seen.insert(spec.name).second)
+        r_.fail(c["name"].IsDefined() ? c["name"] : c, at + ".name",
+                "duplicate controller name '" + spec.name + "' (names must be unique)");
+      ControllerBuildContext ctx{s_.nominal, s_.model, &s_.uncertainty, &s_.simulation, &r_,
+                                 "controllers." + spec.name};
+      spec.controller = build_controller(spec.type, c, ctx);
+      spec.config_yaml = YAML::Dump(c);
+      s_.controllers.push_back(std::move(spec));
+    }
+  }
+
+  static std::string join(const std::vector<std::string>& v) {
+    std::string out;
+    for (const auto& s : v) out += (out.empty() ? "" : ", ") + s;
+    return out;
+  }
+
+  const YAML::Node root_;
+  const ConfigReader& r_;
+  Scenario s_;
+  int n_ = 0;
+};
+
+}  // namespace
+
+Scenario load_scenario_string(const std::string& yaml, const std::string& source_name,
+                              const std::vector<std::string>& overrides) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(yaml);
+  } catch (const YAML::ParserException& e) {
+    throw Error(ErrorKind::kUsage, source_name + ":" + std::to_string(e.mark.line + 1) + ":" +
+                                       std::to_string(e.mark.column + 1) + ": syntax error: " + e.msg);
+  } catch (const YAML::Exception& e) {
+    throw Error(ErrorKind::kUsage, source_name + ": syntax error: " + e.msg);
+  }
+  if (!root.IsDefined() || root.IsNull()) {
+    if (overrides.empty()) throw_usage(source_name + ": the scenario is empty (expected a YAML map, see docs/scenario-format.md)");
+  }
+  const auto paths = apply_overrides(root, overrides);
+  const ConfigReader reader(source_name, paths);
+  Scenario s;
+  try {
+    s = Loader(root, reader).load();
+  } catch (const YAML::Exception& e) {
+    throw Error(ErrorKind::kUsage, reader.location(YAML::Node(), "") + ": invalid scenario: " + e.msg);
+  }
+  s.source = source_name;
+  s.yaml = overrides.empty() ? yaml : YAML::Dump(root) + "\n";
+  return s;
+}
+
+Scenario load_scenario_file(const std::string& path, const std::vector<std::string>& overrides) {
+  return load_scenario_string(read_text_file(path), path, overrides);
+}
+
+}  // namespace contrail
