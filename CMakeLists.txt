@@ -28,6 +28,7 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(MUPARSER REQUIRED IMPORTED_TARGET muparser)
 find_package(Threads REQUIRED)
+find_package(SUNDIALS 6 REQUIRED CONFIG)  # CVODE, the stiff (BDF) integrator
 
 if(CONTRAIL_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)

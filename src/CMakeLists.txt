@@ -47,3 +47,7 @@ file(READ ${_contrail_default_scenario} CONTRAIL_DEFAULT_SCENARIO_YAML)
 configure_file(${CMAKE_CURRENT_SOURCE_DIR}/io/default_scenario.cpp.in
   ${CMAKE_CURRENT_BINARY_DIR}/generated/default_scenario.cpp @ONLY)
 target_sources(contrail PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated/default_scenario.cpp)
+
+# SUNDIALS CVODE (simulation/simulate.cpp, the cvode_bdf integrator).
+target_link_libraries(contrail PRIVATE SUNDIALS::cvode_shared SUNDIALS::nvecserial_shared
+  SUNDIALS::sunmatrixdense_shared SUNDIALS::sunlinsoldense_shared)

@@ -6,6 +6,11 @@
 #include <limits>
 #include <sstream>
 
+#include <cvode/cvode.h>
+#include <nvector/nvector_serial.h>
+#include <sunlinsol/sunlinsol_dense.h>
+#include <sunmatrix/sunmatrix_dense.h>
+
 #include "contrail/core/error.hpp"
 
 namespace contrail {
@@ -13,13 +18,15 @@ namespace contrail {
 IntegratorKind parse_integrator(const std::string& name) {
   if (name == "rk4") return IntegratorKind::kRk4;
   if (name == "dopri5") return IntegratorKind::kDopri5;
-  throw_usage("simulation.integrator: unknown integrator '" + name + "' (expected rk4 or dopri5)");
+  if (name == "cvode_bdf" || name == "bdf") return IntegratorKind::kCvodeBdf;
+  throw_usage("simulation.integrator: unknown integrator '" + name + "' (expected rk4, dopri5 or cvode_bdf)");
 }
 
 std::string to_string(IntegratorKind kind) {
   switch (kind) {
     case IntegratorKind::kRk4: return "rk4";
     case IntegratorKind::kDopri5: return "dopri5";
+    case IntegratorKind::kCvodeBdf: return "cvode_bdf";
   }
   return "?";
 }
@@ -49,7 +56,7 @@ void validate(const SimulationOptions& o) {
   positive(o.output_dt, "output_dt");
   positive(o.state_bound, "state_bound");
   if (o.integrator == IntegratorKind::kRk4) positive(o.dt, "dt");
-  if (o.integrator == IntegratorKind::kDopri5) {
+  if (o.integrator != IntegratorKind::kRk4) {
     positive(o.rtol, "rtol");
     positive(o.atol, "atol");
   }
@@ -109,8 +116,19 @@ class Runner {
     while (t_ < tf_ - 1e-12 * std::max(1.0, std::abs(tf_))) {
       const double tb = std::min(tf_, o_.t0 + static_cast<double>(seg + 1) * Ts);
       ++seg;
-      if (o_.control_rate > 0.0 && seg > 1) sample_control(t_, y);
-      const bool ok = o_.integrator == IntegratorKind::kDopri5 ? segment_dopri(tb, y, res) : segment_rk4(tb, y, res);
+      // Grid points at the next sampling instant wait for its new input.
+      seg_end_ = (o_.control_rate > 0.0 && tb < tf_) ? tb : std::numeric_limits<double>::infinity();
+      if (o_.control_rate > 0.0 && seg > 1) {
+        // u(t) = u_j on [t_j, t_j+1): a grid point at t_j shows the new input.
+        sample_control(t_, y);
+        emit_range(t_, t_, y, [](double, Vec&) {});
+      }
+      bool ok = false;
+      switch (o_.integrator) {
+        case IntegratorKind::kDopri5: ok = segment_dopri(tb, y, res); break;
+        case IntegratorKind::kRk4: ok = segment_rk4(tb, y, res); break;
+        case IntegratorKind::kCvodeBdf: ok = segment_cvode(tb, y, res); break;
+      }
       if (!ok) return finish(res);
     }
     res.status = RunStatus::kOk;
@@ -131,7 +149,7 @@ class Runner {
     hold_ = true;
   }
 
-  void rhs(double t, const Vec& y, Vec& dy) {
+  void rhs(double t, CVecRef y, VecRef dy) {
     ++stats_.rhs_evaluations;
     if (!hold_) {
       ref_.eval(t, qr_, qrd_, qrdd_);
@@ -171,6 +189,7 @@ class Runner {
     while (next_out_ <= last_index()) {
       const double tk = grid_time(next_out_);
       if (tk > t1 + 1e-12 * std::max(1.0, std::abs(t1))) break;
+      if (tk >= seg_end_ - 1e-12 * std::max(1.0, std::abs(seg_end_))) break;
       const double theta = hstep > 0 ? (tk - t0s) / hstep : 1.0;
       if (theta >= 1.0 - 1e-12) {
         emit(tk, y1);
@@ -375,6 +394,111 @@ class Runner {
     return true;
   }
 
+  /// SUNDIALS CVODE, BDF with Newton iterations and a dense direct solver
+  /// (difference-quotient Jacobian). Output at grid points is CVODE's own
+  /// interpolant; the segment end is a hard stop (zero-order-hold switches).
+  bool segment_cvode(double tb, Vec& y, SimulationResult& res) {
+    if (!cv_) cv_ = std::make_unique<Cvode>(static_cast<int>(y.size()), this, o_);
+    Cvode& c = *cv_;
+    Eigen::Map<Vec>(N_VGetArrayPointer(c.y), y.size()) = y;
+    c.restart(t_);
+    CVodeSetStopTime(c.mem, tb);
+    while (t_ < tb) {
+      double tout = tb;
+      if (next_out_ <= last_index()) tout = std::min(tb, grid_time(next_out_));
+      sunrealtype tret = t_;
+      const int flag = CVode(c.mem, tout, c.y, &tret, CV_NORMAL);
+      c.collect(stats_);
+      if (flag < 0) {
+        t_ = tret;
+        t_fail_ = tret;
+        if (std::isfinite(t_fail_plant_)) {
+          plant_fail_ = true;
+          return check_state(y, res);
+        }
+        res.status = (flag == CV_TOO_MUCH_WORK) ? RunStatus::kMaxSteps : RunStatus::kStepUnderflow;
+        std::ostringstream os;
+        os << "CVODE failed at t = " << tret << ": " << CVodeGetReturnFlagName(flag);
+        if (flag == CV_ERR_FAILURE || flag == CV_CONV_FAILURE || flag == CV_TOO_CLOSE)
+          os << " (the tolerance cannot be met)";
+        res.message = os.str();
+        if (res.status == RunStatus::kStepUnderflow && !Eigen::Map<Vec>(N_VGetArrayPointer(c.y), y.size()).allFinite())
+          res.status = RunStatus::kDiverged;
+        return false;
+      }
+      t_ = (tret >= tb - 1e-12 * std::max(1.0, std::abs(tb))) ? tb : tret;
+      y = Eigen::Map<Vec>(N_VGetArrayPointer(c.y), y.size());
+      plant_fail_ = false;
+      t_fail_plant_ = std::numeric_limits<double>::quiet_NaN();
+      if (!check_state(y, res)) return false;
+      emit_range(t_, t_, y, [](double, Vec&) {});
+    }
+    return true;
+  }
+
+  static int cvode_rhs(sunrealtype t, N_Vector yv, N_Vector ydv, void* user) {
+    auto* self = static_cast<Runner*>(user);
+    const Eigen::Index m = 2 * self->n_;
+    Eigen::Map<const Vec> ym(N_VGetArrayPointer(yv), m);
+    Eigen::Map<Vec> dm(N_VGetArrayPointer(ydv), m);
+    if (!ym.allFinite()) return 1;
+    self->rhs(t, ym, dm);
+    if (self->plant_fail_) return 1;  // recoverable: CVODE retries with a smaller step
+    return dm.allFinite() ? 0 : 1;
+  }
+
+  struct Cvode {
+    Cvode(int m, Runner* self, const SimulationOptions& o) {
+      SUNContext_Create(nullptr, &ctx);
+      y = N_VNew_Serial(m, ctx);
+      N_VConst(0.0, y);
+      A = SUNDenseMatrix(m, m, ctx);
+      LS = SUNLinSol_Dense(y, A, ctx);
+      mem = CVodeCreate(CV_BDF, ctx);
+      CVodeInit(mem, &Runner::cvode_rhs, o.t0, y);
+      CVodeSetUserData(mem, self);
+      CVodeSStolerances(mem, o.rtol, o.atol);
+      CVodeSetLinearSolver(mem, LS, A);
+      CVodeSetMaxNumSteps(mem, 1000000);
+      CVodeSetErrHandlerFn(mem, [](int, const char*, const char*, char*, void*) {}, nullptr);
+      if (o.h_max > 0.0) CVodeSetMaxStep(mem, o.h_max);
+    }
+    ~Cvode() {
+      CVodeFree(&mem);
+      SUNLinSolFree(LS);
+      SUNMatDestroy(A);
+      N_VDestroy(y);
+      SUNContext_Free(&ctx);
+    }
+    Cvode(const Cvode&) = delete;
+    Cvode& operator=(const Cvode&) = delete;
+    void restart(double t) {
+      CVodeReInit(mem, t, y);
+      counted_steps = counted_fails = counted_rhs = 0;
+    }
+    /// Adds the counters accumulated since the last call (ReInit resets them).
+    void collect(SimulationStats& s) {
+      long steps = 0, fails = 0, rhs = 0, rhs_ls = 0;
+      CVodeGetNumSteps(mem, &steps);
+      CVodeGetNumErrTestFails(mem, &fails);
+      CVodeGetNumRhsEvals(mem, &rhs);
+      CVodeGetNumLinRhsEvals(mem, &rhs_ls);
+      s.steps += steps - counted_steps;
+      s.rejected_steps += fails - counted_fails;
+      counted_steps = steps;
+      counted_fails = fails;
+      (void)rhs;
+      (void)rhs_ls;  // rhs evaluations are counted in Runner::rhs itself
+    }
+    SUNContext ctx = nullptr;
+    N_Vector y = nullptr;
+    SUNMatrix A = nullptr;
+    SUNLinearSolver LS = nullptr;
+    void* mem = nullptr;
+    long counted_steps = 0, counted_fails = 0, counted_rhs = 0;
+  };
+
+  std::unique_ptr<Cvode> cv_;
   const TruePlant& plant_;
   const Reference& ref_;
   const Controller& ctrl_;
@@ -391,6 +515,7 @@ class Runner {
   double t_fail_plant_ = std::numeric_limits<double>::quiet_NaN();
   double t_ = 0.0, tf_ = 0.0, h_ = 0.0, t_fail_ = 0.0;
   double next_progress_ = 0.0;
+  double seg_end_ = std::numeric_limits<double>::infinity();
   long next_out_ = 0, n_out_ = 0;
   bool extra_final_ = false;
 };

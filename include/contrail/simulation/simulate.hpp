@@ -20,8 +20,9 @@ namespace contrail {
 enum class IntegratorKind {
   kRk4,     ///< classical Runge-Kutta, fixed step `dt`
   kDopri5,  ///< Dormand-Prince 5(4), adaptive (rtol, atol), 4th-order dense output
+  kCvodeBdf,  ///< SUNDIALS CVODE, variable-order BDF (stiff), adaptive (rtol, atol)
 };
-IntegratorKind parse_integrator(const std::string& name);  ///< "rk4" | "dopri5"
+IntegratorKind parse_integrator(const std::string& name);  ///< "rk4" | "dopri5" | "cvode_bdf"
 std::string to_string(IntegratorKind kind);
 
 /// How a run ended.
