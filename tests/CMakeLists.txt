@@ -16,3 +16,14 @@ foreach(area IN ITEMS models references controllers simulation analysis io contr
     contrail_add_test(test_${area} ${_srcs})
   endif()
 endforeach()
+
+# io and cli tests: the source tree (example scenarios) and the built CLI.
+if(TARGET test_io)
+  target_compile_definitions(test_io PRIVATE CONTRAIL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  target_link_libraries(test_io PRIVATE yaml-cpp)  # the controller-registry test uses config_reader.hpp
+endif()
+if(TARGET contrail_cli AND TARGET test_cli)
+  target_compile_definitions(test_cli PRIVATE CONTRAIL_CLI="$<TARGET_FILE:contrail_cli>"
+    CONTRAIL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  add_dependencies(test_cli contrail_cli)
+endif()

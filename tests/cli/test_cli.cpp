@@ -1,0 +1,164 @@
+// The contrail binary: exit codes, one-line errors, and the paper run's files.
+
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+const std::string kCli = CONTRAIL_CLI;
+const std::string kSrc = CONTRAIL_SOURCE_DIR;
+
+struct Result {
+  int code;
+  std::string out, err;
+};
+
+fs::path scratch() {
+  static const fs::path p = [] {
+    const fs::path d = fs::temp_directory_path() / ("contrail_test_cli_" + std::to_string(::getpid()));
+    fs::remove_all(d);
+    fs::create_directories(d);
+    return d;
+  }();
+  return p;
+}
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+/// Runs `contrail ARGS` (a shell-quoted string) and captures its output.
+Result run(const std::string& args) {
+  const fs::path out = scratch() / "stdout.txt", err = scratch() / "stderr.txt";
+  const std::string cmd = "cd '" + scratch().string() + "' && '" + kCli + "' " + args + " >'" + out.string() +
+                          "' 2>'" + err.string() + "'";
+  const int status = std::system(cmd.c_str());
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(out), slurp(err)};
+}
+
+int lines(const std::string& s) {
+  int n = 0;
+  for (char c : s) n += c == '\n';
+  return n;
+}
+
+std::vector<std::string> split(const std::string& line) {
+  std::vector<std::string> out;
+  std::stringstream ss(line);
+  std::string cell;
+  while (std::getline(ss, cell, ',')) out.push_back(cell);
+  return out;
+}
+
+TEST(Cli, HelpExitsZeroAndDocumentsExitCodes) {
+  const Result r = run("--help");
+  EXPECT_EQ(r.code, 0);
+  EXPECT_NE(r.out.find("run"), std::string::npos);
+  EXPECT_NE(r.out.find("scenario"), std::string::npos);
+  EXPECT_NE(r.out.find("Exit codes"), std::string::npos);
+  for (const char* sub : {"run --help", "scenario --help", "scenario print --help", "scenario check --help"}) {
+    const Result s = run(sub);
+    EXPECT_EQ(s.code, 0) << sub;
+    EXPECT_NE(s.out.find("Exit codes"), std::string::npos) << sub;
+  }
+  EXPECT_NE(run("run --help").out.find("--set"), std::string::npos);
+}
+
+TEST(Cli, RunsThePaperScenario) {
+  const Result r = run("run '" + kSrc + "/examples/paper_cart_pendulum.yaml' --out paper");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find("cbr: ok"), std::string::npos) << r.err;
+  const fs::path dir = scratch() / "paper" / "cbr";
+  ASSERT_TRUE(fs::exists(dir / "summary.json"));
+  EXPECT_NE(slurp(dir / "summary.json").find("\"status\": \"ok\""), std::string::npos);
+  std::ifstream in(dir / "trajectory.csv");
+  std::string header, line, first, last;
+  std::getline(in, header);
+  EXPECT_EQ(header, "t,q_1,q_2,dq_1,dq_2,qr_1,qr_2,dqr_1,dqr_2,e_1,e_2,de_1,de_2,u_1,u_2");
+  std::getline(in, first);
+  last = first;
+  int rows = 1;
+  while (std::getline(in, line)) last = line, ++rows;
+  EXPECT_EQ(rows, 10001);
+  const auto a = split(first), b = split(last);
+  ASSERT_EQ(a.size(), 15u);
+  ASSERT_EQ(b.size(), 15u);
+  EXPECT_EQ(std::stod(b[0]), 10.0);
+  const double e0 = std::hypot(std::stod(a[9]), std::stod(a[10]));
+  const double e1 = std::hypot(std::stod(b[9]), std::stod(b[10]));
+  EXPECT_GT(e0, 1.0);
+  EXPECT_LT(e1, 1e-2 * e0) << "final |e| " << e1 << " vs initial " << e0;
+  EXPECT_EQ(fs::exists(scratch() / ("paper.tmp-" + std::to_string(::getpid()))), false);
+  for (const auto& e : fs::directory_iterator(scratch()))
+    EXPECT_EQ(e.path().filename().string().find(".tmp-"), std::string::npos) << e.path();
+}
+
+TEST(Cli, RunsTheBuiltInDefaultWithOverrides) {
+  const Result r = run("run --out short --set simulation.horizon=0.5 --set controllers.cbr.geodesic.steps=20");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(fs::exists(scratch() / "short" / "cbr" / "trajectory.csv"));
+}
+
+TEST(Cli, ScenarioPrintShowsTheDefault) {
+  const Result r = run("scenario print");
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(r.out, slurp(kSrc + "/examples/paper_cart_pendulum.yaml"));
+  const Result s = run("scenario print --set controllers.cbr.eps=5");
+  EXPECT_EQ(s.code, 0) << s.err;
+  EXPECT_NE(s.out.find("eps: 5"), std::string::npos);
+}
+
+TEST(Cli, ScenarioCheckAcceptsEveryExample) {
+  for (const char* f : {"paper_cart_pendulum", "two_link_arm", "expression_reference"}) {
+    const Result r = run("scenario check '" + kSrc + "/examples/" + f + ".yaml'");
+    EXPECT_EQ(r.code, 0) << f << ": " << r.err;
+  }
+}
+
+TEST(Cli, BadScenarioExitsTwoWithOneLine) {
+  std::ofstream(scratch() / "bad.yaml") << slurp(kSrc + "/examples/paper_cart_pendulum.yaml") + "\nbogus: 1\n";
+  const Result r = run("scenario check bad.yaml");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(lines(r.err), 1) << r.err;
+  EXPECT_EQ(r.err.rfind("contrail: error: bad.yaml:", 0), 0u) << r.err;
+  EXPECT_NE(r.err.find("bogus"), std::string::npos) << r.err;
+
+  const Result s = run("run --out never --set controllers.cbr.eps=0.5");
+  EXPECT_EQ(s.code, 2);
+  EXPECT_EQ(lines(s.err), 1) << s.err;
+  EXPECT_NE(s.err.find("--set controllers.cbr.eps"), std::string::npos) << s.err;
+  EXPECT_FALSE(fs::exists(scratch() / "never"));
+
+  const Result u = run("run --bogus-option");
+  EXPECT_EQ(u.code, 2);
+  EXPECT_EQ(lines(u.err), 1) << u.err;
+}
+
+TEST(Cli, MissingFileExitsFour) {
+  const Result r = run("run does_not_exist.yaml --out x");
+  EXPECT_EQ(r.code, 4);
+  EXPECT_EQ(lines(r.err), 1) << r.err;
+  EXPECT_NE(r.err.find("cannot open does_not_exist.yaml"), std::string::npos) << r.err;
+}
+
+TEST(Cli, UnfinishedRunExitsThreeAndStillWritesResults) {
+  const Result r = run("run --out div --set simulation.horizon=1 --set simulation.state_bound=1.5");
+  EXPECT_EQ(r.code, 3) << r.err;
+  EXPECT_TRUE(fs::exists(scratch() / "div" / "cbr" / "summary.json"));
+}
+
+}  // namespace

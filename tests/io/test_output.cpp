@@ -1,0 +1,181 @@
+// Output writers: CSV header and round-trip numbers, summary.json fields and
+// NaN -> null, atomic output folders, run_scenario.
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+
+#include <nlohmann/json.hpp>
+
+#include "contrail/core/error.hpp"
+#include "contrail/io/output.hpp"
+#include "contrail/io/run.hpp"
+#include "contrail/io/scenario.hpp"
+
+namespace contrail {
+namespace {
+
+namespace fs = std::filesystem;
+
+const std::string kSrc = CONTRAIL_SOURCE_DIR;
+
+/// A fresh, empty folder for one test.
+fs::path scratch(const std::string& name) {
+  const fs::path p = fs::temp_directory_path() / ("contrail_test_output_" + std::to_string(::getpid())) / name;
+  fs::remove_all(p);
+  fs::create_directories(p);
+  return p;
+}
+
+/// Entries of `dir` whose name contains `part`.
+int count_with(const fs::path& dir, const std::string& part) {
+  int k = 0;
+  for (const auto& e : fs::directory_iterator(dir))
+    if (e.path().filename().string().find(part) != std::string::npos) ++k;
+  return k;
+}
+
+TEST(Output, CsvHeaderIsExact) {
+  EXPECT_EQ(TrajectoryRecorder::csv_header(2),
+            "t,q_1,q_2,dq_1,dq_2,qr_1,qr_2,dqr_1,dqr_2,e_1,e_2,de_1,de_2,u_1,u_2");
+  EXPECT_EQ(TrajectoryRecorder::csv_header(1), "t,q_1,dq_1,qr_1,dqr_1,e_1,de_1,u_1");
+}
+
+TEST(Output, FormatDoubleRoundTrips) {
+  for (double v : {0.1, 1.0 / 3.0, -2.5e-300, 9.8, 1e22, 0.0}) EXPECT_EQ(std::stod(format_double(v)), v);
+  EXPECT_EQ(format_double(2.0), "2");
+}
+
+TEST(Output, RecorderWritesErrorColumns) {
+  TrajectoryRecorder rec(2);
+  Vec q(2), qd(2), qr(2), qrd(2), qrdd(2), u(2);
+  q << 1.0, 2.0;
+  qd << 0.5, 0.25;
+  qr << 0.1, 0.2;
+  qrd << 0.0, 1.0;
+  qrdd.setZero();
+  u << 3.0, 1.0 / 3.0;
+  rec.on_sample(Sample{0.5, q, qd, qr, qrd, qrdd, u});
+  ASSERT_EQ(rec.rows(), 1u);
+  EXPECT_EQ(rec.at(0, 9), 1.0 - 0.1);   // e_1
+  EXPECT_EQ(rec.at(0, 12), 0.25 - 1.0);  // de_2
+  const fs::path dir = scratch("csv");
+  rec.write_csv((dir / "t.csv").string());
+  std::ifstream in(dir / "t.csv");
+  std::string header, row;
+  std::getline(in, header);
+  std::getline(in, row);
+  EXPECT_EQ(header, TrajectoryRecorder::csv_header(2));
+  EXPECT_EQ(row, "0.5,1,2,0.5,0.25,0.1,0.2,0,1,0.9,1.8,0.5,-0.75,3,0.3333333333333333");
+}
+
+TEST(Output, SummaryJsonHasTheFieldsAndNullForNaN) {
+  RunSummary s;
+  s.scenario = "sc";
+  s.controller = "cbr";
+  s.type = "cbr_direct";
+  s.result.status = RunStatus::kDiverged;
+  s.result.t_end = 1.5;
+  s.result.message = "state beyond bound";
+  s.result.stats.steps = 42;
+  s.metrics.rms_error = Vec::Constant(2, std::numeric_limits<double>::quiet_NaN());
+  s.metrics.max_abs_error = Vec::Zero(2);
+  s.metrics.peak_abs_input = Vec::Ones(2);
+  s.metrics.total_variation_input = Vec::Ones(2);
+  const std::string text = summary_json(s);
+  EXPECT_EQ(text.find("nan"), std::string::npos) << text;
+  EXPECT_EQ(text.find("NaN"), std::string::npos) << text;
+  const auto j = nlohmann::json::parse(text);
+  EXPECT_EQ(j["scenario"], "sc");
+  EXPECT_EQ(j["controller"], "cbr");
+  EXPECT_EQ(j["type"], "cbr_direct");
+  EXPECT_EQ(j["status"], to_string(RunStatus::kDiverged));
+  EXPECT_EQ(j["t_end"], 1.5);
+  EXPECT_EQ(j["message"], "state beyond bound");
+  for (const char* k : {"rms_error", "max_abs_error", "settling_time", "peak_abs_input", "total_variation_input",
+                        "control_energy", "min_contraction_rate", "min_contraction_rate_time", "t_a",
+                        "settling_tolerance"})
+    EXPECT_TRUE(j["metrics"].contains(k)) << k;
+  EXPECT_TRUE(j["metrics"]["rms_error"][0].is_null());
+  EXPECT_TRUE(j["metrics"]["settling_time"].is_null());
+  for (const char* k : {"steps", "rejected_steps", "rhs_evaluations", "controller_evaluations", "output_samples"})
+    EXPECT_TRUE(j["stats"].contains(k)) << k;
+  EXPECT_EQ(j["stats"]["steps"], 42);
+  EXPECT_EQ(j["integrator"]["method"], "dopri5");
+  EXPECT_TRUE(j.contains("wall_time_s"));
+}
+
+TEST(Output, AtomicDirectoryCommitReplacesAndCleansUp) {
+  const fs::path root = scratch("atomic");
+  const std::string target = (root / "out").string();
+  fs::create_directories(target);
+  std::ofstream(root / "out" / "stale.txt") << "old";
+  {
+    AtomicDirectory dir(target);
+    EXPECT_TRUE(fs::exists(dir.path()));
+    write_text_file(dir.path() + "/new.txt", "new");
+    EXPECT_TRUE(fs::exists(root / "out" / "stale.txt"));  // untouched until commit
+    dir.commit();
+  }
+  EXPECT_TRUE(fs::exists(root / "out" / "new.txt"));
+  EXPECT_FALSE(fs::exists(root / "out" / "stale.txt"));
+  EXPECT_EQ(count_with(root, ".tmp-"), 0);
+  EXPECT_EQ(count_with(root, ".old-"), 0);
+  {
+    AtomicDirectory dir((root / "never").string());
+    write_text_file(dir.path() + "/x.txt", "x");
+  }  // no commit: nothing appears
+  EXPECT_FALSE(fs::exists(root / "never"));
+  EXPECT_EQ(count_with(root, ".tmp-"), 0);
+}
+
+TEST(Output, RunScenarioWritesEveryControllerAtomically) {
+  const fs::path root = scratch("run");
+  const Scenario s =
+      load_scenario_file(kSrc + "/examples/two_link_arm.yaml", {"simulation.horizon=1", "simulation.output_dt=0.01"});
+  RunOptions opt;
+  std::string staged_seen;
+  opt.after_runs = [&](const std::string& staging, const RunReport& r) {
+    staged_seen = staging;
+    EXPECT_EQ(r.runs.size(), 2u);
+    write_text_file(staging + "/comparison.csv", "x\n");
+  };
+  const RunReport report = run_scenario(s, (root / "res").string(), opt);
+  EXPECT_TRUE(report.all_ok());
+  EXPECT_EQ(report.exit_code(), 0);
+  EXPECT_NE(staged_seen.find("res.tmp-"), std::string::npos);
+  for (const char* c : {"cbr", "computed_torque"}) {
+    EXPECT_TRUE(fs::exists(root / "res" / c / "trajectory.csv")) << c;
+    EXPECT_TRUE(fs::exists(root / "res" / c / "summary.json")) << c;
+  }
+  EXPECT_TRUE(fs::exists(root / "res" / "comparison.csv"));
+  EXPECT_TRUE(fs::exists(root / "res" / "scenario.yaml"));
+  EXPECT_EQ(count_with(root, ".tmp-"), 0);
+  ASSERT_EQ(report.runs[0].trajectory->rows(), 101u);
+
+  // A failure in the hook leaves neither the folder nor its staging copy.
+  opt.after_runs = [](const std::string&, const RunReport&) { throw Error(ErrorKind::kIo, "disk full"); };
+  EXPECT_THROW(run_scenario(s, (root / "failed").string(), opt), Error);
+  EXPECT_FALSE(fs::exists(root / "failed"));
+  EXPECT_EQ(count_with(root, ".tmp-"), 0);
+}
+
+TEST(Output, DivergedRunIsRecordedNotThrown) {
+  const fs::path root = scratch("diverged");
+  const Scenario s = load_scenario_file(kSrc + "/examples/paper_cart_pendulum.yaml",
+                                        {"simulation.state_bound=1.5", "simulation.horizon=2"});
+  const RunReport report = run_scenario(s, (root / "res").string(), RunOptions{});
+  EXPECT_FALSE(report.all_ok());
+  EXPECT_EQ(report.exit_code(), 3);
+  std::ifstream in(root / "res" / "cbr" / "summary.json");
+  const auto j = nlohmann::json::parse(in);
+  EXPECT_EQ(j["status"], to_string(report.runs[0].summary.result.status));
+  EXPECT_NE(j["status"], "ok");
+}
+
+}  // namespace
+}  // namespace contrail
