@@ -6,14 +6,13 @@
 
 #include <unistd.h>
 
+#include <CLI/CLI.hpp>
 #include <atomic>
 #include <csignal>
 #include <functional>
 #include <iostream>
 #include <string>
 #include <vector>
-
-#include <CLI/CLI.hpp>
 
 #include "contrail/core/error.hpp"
 #include "contrail/io/run.hpp"
@@ -62,7 +61,8 @@ void add_scenario_args(CLI::App& cmd, ScenarioArgs& args, bool required_file) {
 }
 
 contrail::Scenario load(const ScenarioArgs& args) {
-  if (args.file.empty()) return contrail::load_scenario_string(contrail::default_scenario_yaml(), "<built-in>", args.sets);
+  if (args.file.empty())
+    return contrail::load_scenario_string(contrail::default_scenario_yaml(), "<built-in>", args.sets);
   return contrail::load_scenario_file(args.file, args.sets);
 }
 
@@ -106,7 +106,8 @@ void add_scenario_command(CLI::App& app, std::function<int()>& action) {
   group->footer(kExitCodes);
 
   auto print_args = std::make_shared<ScenarioArgs>();
-  auto* print = group->add_subcommand("print", "Validate a scenario and print its effective YAML (after --set) on stdout");
+  auto* print =
+      group->add_subcommand("print", "Validate a scenario and print its effective YAML (after --set) on stdout");
   add_scenario_args(*print, *print_args, false);
   print->footer(kExitCodes);
   print->callback([print_args, &action] {

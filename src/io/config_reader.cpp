@@ -19,11 +19,16 @@ namespace {
 
 std::string node_kind(const YAML::Node& n) {
   switch (n.Type()) {
-    case YAML::NodeType::Null: return "nothing";
-    case YAML::NodeType::Scalar: return "'" + n.Scalar() + "'";
-    case YAML::NodeType::Sequence: return "a list";
-    case YAML::NodeType::Map: return "a map";
-    default: return "nothing";
+    case YAML::NodeType::Null:
+      return "nothing";
+    case YAML::NodeType::Scalar:
+      return "'" + n.Scalar() + "'";
+    case YAML::NodeType::Sequence:
+      return "a list";
+    case YAML::NodeType::Map:
+      return "a map";
+    default:
+      return "nothing";
   }
 }
 
@@ -91,8 +96,9 @@ void ConfigReader::wrap(const YAML::Node& node, const std::string& path, const s
     if (colon != std::string::npos) {
       const std::string head = m.substr(0, colon);
       if (!head.empty() && head.find(' ') == std::string::npos &&
-          (head == path || (path.size() > head.size() && path.compare(path.size() - head.size(), head.size(), head) == 0 &&
-                            (path[path.size() - head.size() - 1] == '.'))))
+          (head == path ||
+           (path.size() > head.size() && path.compare(path.size() - head.size(), head.size(), head) == 0 &&
+            (path[path.size() - head.size() - 1] == '.'))))
         m = m.substr(colon + 2);
     }
     fail(node, path, m);
@@ -112,7 +118,8 @@ void ConfigReader::check_keys(const YAML::Node& node, const std::string& path,
     const std::string sub = path.empty() ? key : path + "." + key;
     std::string what = "unknown key '" + key + "'";
     const std::string near = closest_match(key, allowed);
-    if (!near.empty()) what += " (did you mean '" + near + "'?)";
+    if (!near.empty())
+      what += " (did you mean '" + near + "'?)";
     else {
       what += " (expected one of:";
       for (const auto& a : allowed) what += " " + a;
@@ -194,8 +201,8 @@ Vec ConfigReader::vector(const YAML::Node& node, const std::string& path, int n,
 
 std::vector<std::string> ConfigReader::strings(const YAML::Node& node, const std::string& path, int n) const {
   if (!node.IsDefined() || !node.IsSequence())
-    fail(node, path, "got " + node_kind(node) + " (expected a list of " + (n >= 0 ? std::to_string(n) + " " : "") +
-                         "strings)");
+    fail(node, path,
+         "got " + node_kind(node) + " (expected a list of " + (n >= 0 ? std::to_string(n) + " " : "") + "strings)");
   if (n >= 0 && static_cast<int>(node.size()) != n)
     fail(node, path, "has " + std::to_string(node.size()) + " entries (expected " + std::to_string(n) + ")");
   std::vector<std::string> out;
@@ -210,8 +217,9 @@ Mat ConfigReader::matrix(const YAML::Node& node, const std::string& path, int n)
   if (node.IsDefined() && node.IsScalar()) return number(node, path) * Mat::Identity(n, n);
   if (!node.IsDefined() || !node.IsSequence()) fail(node, path, "got " + node_kind(node) + " (" + expected + ")");
   if (static_cast<int>(node.size()) != n)
-    fail(node, path, "has " + std::to_string(node.size()) + " entries for a " + std::to_string(n) + "-DOF model (" +
-                         expected + ")");
+    fail(
+        node, path,
+        "has " + std::to_string(node.size()) + " entries for a " + std::to_string(n) + "-DOF model (" + expected + ")");
   bool rows = node.size() > 0 && node[0].IsSequence();
   if (!rows) return vector(node, path, n).asDiagonal();
   Mat A(n, n);
@@ -371,7 +379,8 @@ std::shared_ptr<const Controller> build_controller(const std::string& type, cons
       for (const auto& [k, v] : reg) names.push_back(k);
       std::string what = "unknown controller type '" + type + "'";
       const std::string near = closest_match(type, names);
-      if (!near.empty()) what += " (did you mean '" + near + "'?)";
+      if (!near.empty())
+        what += " (did you mean '" + near + "'?)";
       else {
         what += " (expected one of:";
         for (const auto& k : names) what += " " + k;

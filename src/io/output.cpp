@@ -10,9 +10,8 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
-#include <system_error>
-
 #include <nlohmann/json.hpp>
+#include <system_error>
 
 #include "contrail/core/error.hpp"
 

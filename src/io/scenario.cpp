@@ -152,8 +152,9 @@ class Loader {
   Loader(const YAML::Node& root, const ConfigReader& r) : root_(root), r_(r) {}
 
   Scenario load() {
-    r_.check_keys(root_, "", {"name", "description", "model", "plant", "uncertainty", "reference", "initial_state",
-                              "simulation", "metrics", "controllers"});
+    r_.check_keys(root_, "",
+                  {"name", "description", "model", "plant", "uncertainty", "reference", "initial_state", "simulation",
+                   "metrics", "controllers"});
     s_.name = r_.string_or(root_, "name", "", "scenario");
     if (root_["description"].IsDefined()) r_.string(root_["description"], "description");
     load_model();
@@ -231,8 +232,8 @@ class Loader {
       if (!m["dof"].IsDefined()) r_.fail(m, "model.dof", "missing (the linear model needs dof)");
       dof = r_.integer(m["dof"], "model.dof");
       if (dof < 1 || dof > kMaxDof)
-        r_.fail(m["dof"], "model.dof", "is " + std::to_string(dof) + " (expected 1 <= dof <= " +
-                                           std::to_string(kMaxDof) + ")");
+        r_.fail(m["dof"], "model.dof",
+                "is " + std::to_string(dof) + " (expected 1 <= dof <= " + std::to_string(kMaxDof) + ")");
     } else if (m["dof"].IsDefined()) {
       r_.fail(m["dof"], "model.dof", "only the linear model takes dof (" + type + " has a fixed size)");
     }
@@ -274,8 +275,9 @@ class Loader {
     SimulationOptions& o = s_.simulation;
     if (!m.IsDefined()) return;
     const std::string P = "simulation";
-    r_.check_keys(m, P, {"t0", "horizon", "integrator", "dt", "rtol", "atol", "h_max", "output_dt", "control_rate",
-                         "state_bound", "max_steps"});
+    r_.check_keys(m, P,
+                  {"t0", "horizon", "integrator", "dt", "rtol", "atol", "h_max", "output_dt", "control_rate",
+                   "state_bound", "max_steps"});
     auto positive = [&](const char* key, double& field) {
       field = r_.number_or(m, key, P, field);
       if (!(field > 0.0)) r_.fail(m[key], P + "." + key, "must be > 0 (got " + m[key].Scalar() + ")");
@@ -335,8 +337,8 @@ class Loader {
       }
     }
     r_.wrap(m.IsDefined() ? m : root_, "plant", [&] {
-      s_.true_plant_prototype = std::make_shared<TruePlant>(s_.model, s_.R, ParameterSchedule(std::move(sources)),
-                                                            std::move(dist));
+      s_.true_plant_prototype =
+          std::make_shared<TruePlant>(s_.model, s_.R, ParameterSchedule(std::move(sources)), std::move(dist));
     });
   }
 
@@ -541,7 +543,8 @@ class Loader {
       const YAML::Node c = m[k];
       const std::string at = "controllers[" + std::to_string(k) + "]";
       r_.require_map(c, at);
-      if (!c["type"].IsDefined()) r_.fail(c, at + ".type", "missing (expected one of: " + join(registered_controller_types()) + ")");
+      if (!c["type"].IsDefined())
+        r_.fail(c, at + ".type", "missing (expected one of: " + join(registered_controller_types()) + ")");
       ControllerSpec spec;
       spec.type = r_.string(c["type"], at + ".type");
       spec.name = c["name"].IsDefined() ? r_.string(c["name"], at + ".name") : spec.type;
@@ -555,8 +558,8 @@ class Loader {
       if (!seen.insert(spec.name).second)
         r_.fail(c["name"].IsDefined() ? c["name"] : c, at + ".name",
                 "duplicate controller name '" + spec.name + "' (names must be unique)");
-      ControllerBuildContext ctx{s_.nominal, s_.model, &s_.uncertainty, &s_.simulation, &r_,
-                                 "controllers." + spec.name};
+      ControllerBuildContext ctx{s_.nominal,     s_.model, &s_.uncertainty,
+                                 &s_.simulation, &r_,      "controllers." + spec.name};
       spec.controller = build_controller(spec.type, c, ctx);
       spec.config_yaml = YAML::Dump(c);
       s_.controllers.push_back(std::move(spec));
@@ -589,7 +592,8 @@ Scenario load_scenario_string(const std::string& yaml, const std::string& source
     throw Error(ErrorKind::kUsage, source_name + ": syntax error: " + e.msg);
   }
   if (!root.IsDefined() || root.IsNull()) {
-    if (overrides.empty()) throw_usage(source_name + ": the scenario is empty (expected a YAML map, see docs/scenario-format.md)");
+    if (overrides.empty())
+      throw_usage(source_name + ": the scenario is empty (expected a YAML map, see docs/scenario-format.md)");
   }
   const auto paths = apply_overrides(root, overrides);
   const ConfigReader reader(source_name, paths);

@@ -12,6 +12,10 @@
 #include <string>
 #include <vector>
 
+#ifndef CONTRAIL_CLI
+// Built without the CLI (CONTRAIL_BUILD_APPS=OFF): nothing to test.
+TEST(Cli, NotBuilt) { GTEST_SKIP() << "contrail_cli is not part of this build"; }
+#else
 namespace {
 
 namespace fs = std::filesystem;
@@ -44,8 +48,8 @@ std::string slurp(const fs::path& p) {
 /// Runs `contrail ARGS` (a shell-quoted string) and captures its output.
 Result run(const std::string& args) {
   const fs::path out = scratch() / "stdout.txt", err = scratch() / "stderr.txt";
-  const std::string cmd = "cd '" + scratch().string() + "' && '" + kCli + "' " + args + " >'" + out.string() +
-                          "' 2>'" + err.string() + "'";
+  const std::string cmd =
+      "cd '" + scratch().string() + "' && '" + kCli + "' " + args + " >'" + out.string() + "' 2>'" + err.string() + "'";
   const int status = std::system(cmd.c_str());
   return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(out), slurp(err)};
 }
@@ -162,3 +166,4 @@ TEST(Cli, UnfinishedRunExitsThreeAndStillWritesResults) {
 }
 
 }  // namespace
+#endif  // CONTRAIL_CLI

@@ -8,7 +8,6 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
-
 #include <nlohmann/json.hpp>
 
 #include "contrail/core/error.hpp"
@@ -40,8 +39,7 @@ int count_with(const fs::path& dir, const std::string& part) {
 }
 
 TEST(Output, CsvHeaderIsExact) {
-  EXPECT_EQ(TrajectoryRecorder::csv_header(2),
-            "t,q_1,q_2,dq_1,dq_2,qr_1,qr_2,dqr_1,dqr_2,e_1,e_2,de_1,de_2,u_1,u_2");
+  EXPECT_EQ(TrajectoryRecorder::csv_header(2), "t,q_1,q_2,dq_1,dq_2,qr_1,qr_2,dqr_1,dqr_2,e_1,e_2,de_1,de_2,u_1,u_2");
   EXPECT_EQ(TrajectoryRecorder::csv_header(1), "t,q_1,dq_1,qr_1,dqr_1,e_1,de_1,u_1");
 }
 
@@ -61,7 +59,7 @@ TEST(Output, RecorderWritesErrorColumns) {
   u << 3.0, 1.0 / 3.0;
   rec.on_sample(Sample{0.5, q, qd, qr, qrd, qrdd, u});
   ASSERT_EQ(rec.rows(), 1u);
-  EXPECT_EQ(rec.at(0, 9), 1.0 - 0.1);   // e_1
+  EXPECT_EQ(rec.at(0, 9), 1.0 - 0.1);    // e_1
   EXPECT_EQ(rec.at(0, 12), 0.25 - 1.0);  // de_2
   const fs::path dir = scratch("csv");
   rec.write_csv((dir / "t.csv").string());
@@ -96,9 +94,9 @@ TEST(Output, SummaryJsonHasTheFieldsAndNullForNaN) {
   EXPECT_EQ(j["status"], to_string(RunStatus::kDiverged));
   EXPECT_EQ(j["t_end"], 1.5);
   EXPECT_EQ(j["message"], "state beyond bound");
-  for (const char* k : {"rms_error", "max_abs_error", "settling_time", "peak_abs_input", "total_variation_input",
-                        "control_energy", "min_contraction_rate", "min_contraction_rate_time", "t_a",
-                        "settling_tolerance"})
+  for (const char* k :
+       {"rms_error", "max_abs_error", "settling_time", "peak_abs_input", "total_variation_input", "control_energy",
+        "min_contraction_rate", "min_contraction_rate_time", "t_a", "settling_tolerance"})
     EXPECT_TRUE(j["metrics"].contains(k)) << k;
   EXPECT_TRUE(j["metrics"]["rms_error"][0].is_null());
   EXPECT_TRUE(j["metrics"]["settling_time"].is_null());

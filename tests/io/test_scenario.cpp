@@ -81,7 +81,8 @@ TEST(Scenario, BuiltInDefaultIsThePaperExampleFile) {
 }
 
 TEST(Scenario, SetOverridesChangeTheController) {
-  const Scenario s = load_scenario_file(kPaper, {"controllers.cbr.geodesic.steps=20", "controllers.cbr.geodesic.rule=rk4"});
+  const Scenario s =
+      load_scenario_file(kPaper, {"controllers.cbr.geodesic.steps=20", "controllers.cbr.geodesic.rule=rk4"});
   const auto* cbr = dynamic_cast<const CbrDirect*>(s.find_controller("cbr")->controller.get());
   ASSERT_NE(cbr, nullptr);
   EXPECT_EQ(cbr->geodesic().steps, 20);
@@ -126,7 +127,8 @@ TEST(Scenario, MissingFileIsAnIoError) {
 
 TEST(Scenario, ExpressionReferenceMustBeConsistent) {
   const std::string m = error_of([] {
-    load_scenario_file(kSrc + "/examples/expression_reference.yaml", {"reference.dq=[\"0.5 * cos(t)\", \"0.6 * sin(2 * t)\"]"});
+    load_scenario_file(kSrc + "/examples/expression_reference.yaml",
+                       {"reference.dq=[\"0.5 * cos(t)\", \"0.6 * sin(2 * t)\"]"});
   });
   EXPECT_NE(m.find("reference.dq[1]"), std::string::npos) << m;
   EXPECT_NE(m.find("time derivative"), std::string::npos) << m;
@@ -143,7 +145,8 @@ TEST(Scenario, RegistryAcceptsNewControllerTypes) {
       {"kp"});
   const Scenario s = load_scenario_file(kPaper, {"controllers.cbr={name: x, type: test_pd, kp: 3}"});
   EXPECT_EQ(s.controllers[0].type, "test_pd");
-  const std::string m = error_of([] { load_scenario_file(kPaper, {"controllers.cbr={name: x, type: test_pd, kq: 3}"}); });
+  const std::string m =
+      error_of([] { load_scenario_file(kPaper, {"controllers.cbr={name: x, type: test_pd, kq: 3}"}); });
   EXPECT_NE(m.find("did you mean 'kp'"), std::string::npos) << m;
 }
 

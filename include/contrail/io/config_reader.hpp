@@ -11,13 +11,13 @@
 /// where the location is the YAML node's (1-based) line and column, or
 /// `--set PATH` for a value that came from a command-line override.
 
+#include <yaml-cpp/yaml.h>
+
 #include <functional>
 #include <map>
 #include <memory>
 #include <string>
 #include <vector>
-
-#include <yaml-cpp/yaml.h>
 
 #include "contrail/controllers/controller.hpp"
 #include "contrail/core/types.hpp"
@@ -72,8 +72,7 @@ class ConfigReader {
   /// or a list of n lists of n numbers (full matrix).
   Mat matrix(const YAML::Node& node, const std::string& path, int n) const;
   /// map[key] as a matrix, or fallback * I when absent.
-  Mat matrix_or(const YAML::Node& map, const std::string& key, const std::string& path, int n,
-                double fallback) const;
+  Mat matrix_or(const YAML::Node& map, const std::string& key, const std::string& path, int n, double fallback) const;
   /// A symmetric positive definite n x n matrix (check_spd with the location).
   Mat spd_matrix_or(const YAML::Node& map, const std::string& key, const std::string& path, int n,
                     double fallback) const;
@@ -93,12 +92,13 @@ std::string closest_match(const std::string& word, const std::vector<std::string
 
 /// What a controller builder may use besides its YAML node.
 struct ControllerBuildContext {
-  std::shared_ptr<const Plant> nominal;                ///< the nominal model (4) with R
-  std::shared_ptr<const Model> model;                  ///< its structure
-  const std::vector<UncertainParameter>* uncertainty;  ///< declared uncertainty set (may be empty)
-  const SimulationOptions* simulation;                 ///< the scenario's simulation settings
-  const ConfigReader* reader;                          ///< for located errors
-  std::string path;                                    ///< key path of the entry, "controllers.NAME"
+  std::shared_ptr<const Plant> nominal;  ///< the nominal model (4) with R
+  std::shared_ptr<const Model> model;    ///< its structure
+  /// Declared uncertainty set (may be empty). The pointers are valid during the builder call only.
+  const std::vector<UncertainParameter>* uncertainty;
+  const SimulationOptions* simulation;  ///< the scenario's simulation settings
+  const ConfigReader* reader;           ///< for located errors
+  std::string path;                     ///< key path of the entry, "controllers.NAME"
 };
 
 /// Builds a controller from its `controllers` entry (keys already checked

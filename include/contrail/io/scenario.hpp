@@ -32,9 +32,9 @@ struct UncertainParameter {
 
 /// One entry of the scenario's `controllers` list.
 struct ControllerSpec {
-  std::string name;         ///< unique within the scenario (output folder name)
-  std::string type;         ///< registry type, e.g. "cbr_direct"
-  std::string config_yaml;  ///< the entry as YAML text (after overrides), for reports
+  std::string name;                              ///< unique within the scenario (output folder name)
+  std::string type;                              ///< registry type, e.g. "cbr_direct"
+  std::string config_yaml;                       ///< the entry as YAML text (after overrides), for reports
   std::shared_ptr<const Controller> controller;  ///< built and validated; shareable across threads
 };
 
