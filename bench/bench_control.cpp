@@ -1,0 +1,81 @@
+// One control step of each controller on model A (the paper's cart-pendulum)
+// at a state away from the reference, with the paper's gains. The state is
+// perturbed slightly every iteration so nothing can be hoisted or cached.
+
+#include <benchmark/benchmark.h>
+
+#include <memory>
+
+#include "contrail/controllers/cbr.hpp"
+#include "contrail/controllers/computed_torque.hpp"
+#include "contrail/models/builtin.hpp"
+
+namespace {
+
+using namespace contrail;
+
+std::shared_ptr<const Plant> paper_plant() {
+  Vec theta(4);
+  theta << 10.0, 1.0, 1.0, 9.8;
+  return std::make_shared<Plant>(std::make_shared<CartPendulum>(), theta);
+}
+
+void run_steps(benchmark::State& state, const Controller& c) {
+  auto ws = c.make_workspace();
+  Vec qr(2), qrd(2), qrdd(2), q(2), qd(2), u(2);
+  // The paper's reference at t = 0 and its initial state (e = [2, 1.5]).
+  qr << 0.0, 0.5;
+  qrd << 1.0, 0.0;
+  qrdd << 0.0, 1.0;
+  q << 2.0, 1.0;
+  qd << 0.1, 0.1;
+  const ReferenceSample ref{qr, qrd, qrdd};
+  double d = 1e-6;
+  for (auto _ : state) {
+    q[0] += d;  // vary the state slightly per iteration
+    qd[1] -= d;
+    d = -d;
+    c.compute(0.0, q, qd, ref, *ws, u);
+    benchmark::DoNotOptimize(u.data());
+    benchmark::ClobberMemory();
+  }
+}
+
+const Mat kJ = 400.0 * Mat::Identity(2, 2);
+
+void BM_CbrDirectEuler10(benchmark::State& s) {
+  const CbrDirect c(paper_plant(), kJ, kJ, 4.0, {10, GeodesicRule::kEuler});
+  run_steps(s, c);
+}
+void BM_CbrDirectMidpoint10(benchmark::State& s) {
+  const CbrDirect c(paper_plant(), kJ, kJ, 4.0, {10, GeodesicRule::kMidpoint});
+  run_steps(s, c);
+}
+void BM_CbrDirectRk4_10(benchmark::State& s) {
+  const CbrDirect c(paper_plant(), kJ, kJ, 4.0, {10, GeodesicRule::kRk4});
+  run_steps(s, c);
+}
+void BM_CbrDualEuler10(benchmark::State& s) {
+  const CbrDual c(paper_plant(), DualMetric{1.0, -0.5, 1.0}, 1.0, 400.0 * Mat::Identity(2, 2), 4.0,
+                  {10, GeodesicRule::kEuler});
+  run_steps(s, c);
+}
+void BM_CbrLinear(benchmark::State& s) {
+  const CbrLinear c(paper_plant(), kJ, kJ, Mat::Zero(2, 2), 4.0);
+  run_steps(s, c);
+}
+void BM_ComputedTorque(benchmark::State& s) {
+  const ComputedTorque c(paper_plant(), 25.0 * Mat::Identity(2, 2), 10.0 * Mat::Identity(2, 2));
+  run_steps(s, c);
+}
+
+BENCHMARK(BM_CbrDirectEuler10);
+BENCHMARK(BM_CbrDirectMidpoint10);
+BENCHMARK(BM_CbrDirectRk4_10);
+BENCHMARK(BM_CbrDualEuler10);
+BENCHMARK(BM_CbrLinear);
+BENCHMARK(BM_ComputedTorque);
+
+}  // namespace
+
+BENCHMARK_MAIN();
