@@ -276,6 +276,7 @@ struct Coordinate {
   std::string name;
   std::string unit;
   std::string input_unit;
+  std::string suffix;  ///< of e_ and u_ in labels: the name, or the index when unnamed
 };
 
 /// One plotted run: its decimated data file and what the scripts need.
@@ -349,14 +350,14 @@ std::string default_input_unit(const std::string& unit) {
 /// {"name","unit"[,"input_unit"]}), else q_i [-].
 std::vector<Coordinate> coordinates_of(const std::vector<PlotRun>& runs, int n) {
   std::vector<Coordinate> coords;
-  for (int i = 0; i < n; ++i) coords.push_back({"q_" + std::to_string(i + 1), "-", "-"});
+  for (int i = 0; i < n; ++i) coords.push_back({"q_" + std::to_string(i + 1), "-", "-", std::to_string(i + 1)});
   for (const PlotRun& run : runs) {
     if (!run.coordinates.is_array() || run.coordinates.size() != static_cast<std::size_t>(n)) continue;
     for (int i = 0; i < n; ++i) {
       const json& c = run.coordinates[i];
       std::string name = json_string(c, "name"), unit = json_string(c, "unit");
       std::string input_unit = json_string(c, "input_unit");
-      if (!name.empty()) coords[i].name = name;
+      if (!name.empty()) coords[i].name = coords[i].suffix = name;
       if (!unit.empty()) coords[i].unit = unit;
       coords[i].input_unit = !input_unit.empty() ? input_unit : default_input_unit(coords[i].unit);
     }
@@ -516,7 +517,7 @@ std::string two_panel_script(const std::vector<PlotRun>& runs, const std::vector
   };
   for (int i = 0; i < n; ++i) {
     const Coordinate& c = coords[i];
-    std::string what = input ? "u_" + c.name : "e_" + c.name;
+    std::string what = (input ? "u_" : "e_") + c.suffix;
     std::string unit = input ? c.input_unit : c.unit;
     std::string meaning = input ? "input for " + c.name : "error " + c.name + " - " + c.name + "*";
     s += "  set title " + gp_quote(what + " (" + meaning + "): full run") + "\n";
