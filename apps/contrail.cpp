@@ -57,7 +57,7 @@ void add_scenario_args(CLI::App& cmd, ScenarioArgs& args, bool required_file) {
     opt->required();
     opt->description("Scenario file (YAML, see docs/scenario-format.md)");
   }
-  cmd.add_option("--set", args.sets, kSetHelp)->type_name("KEY=VALUE")->take_all();
+  cmd.add_option("--set", args.sets, kSetHelp)->type_name("KEY=VALUE")->allow_extra_args(false)->take_all();
 }
 
 contrail::Scenario load(const ScenarioArgs& args) {

@@ -131,6 +131,10 @@ TEST(Cli, ScenarioCheckAcceptsEveryExample) {
     const Result r = run("scenario check '" + kSrc + "/examples/" + f + ".yaml'");
     EXPECT_EQ(r.code, 0) << f << ": " << r.err;
   }
+  // --set takes exactly one value: a positional after it is the scenario.
+  const Result r = run("scenario check --set controllers.cbr.eps=5 '" + kSrc + "/examples/two_link_arm.yaml'");
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find("two_link_arm"), std::string::npos) << r.err;
 }
 
 TEST(Cli, BadScenarioExitsTwoWithOneLine) {
