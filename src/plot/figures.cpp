@@ -880,10 +880,10 @@ void write_comparison_csv(const std::string& results_dir) {
     out += "," + csv_field(json_string(*summary, "type")) + "," + csv_field(json_string(*summary, "status"));
     for (std::size_t i = 0; i < n; ++i) {
       for (const char* key : {"rms_error", "max_abs_error", "peak_abs_input", "total_variation_input"})
-        out += "," + format_number(json_entry(m, key, i));
+        out.append(",").append(format_number(json_entry(m, key, i)));
     }
     for (const char* key : {"settling_time", "control_energy", "min_contraction_rate"})
-      out += "," + format_number(json_field(m, key));
+      out.append(",").append(format_number(json_field(m, key)));
     out += "\n";
   }
   write_atomically(fs::path(results_dir) / "comparison.csv", out);
