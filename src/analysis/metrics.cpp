@@ -42,7 +42,7 @@ void MetricsAccumulator::on_sample(const Sample& s) {
   if (loop_ && o_.contraction_stride > 0 && index_ % o_.contraction_stride == 0) {
     x_.head(n_) = s.q - s.qr;
     x_.tail(n_) = s.qd - s.qrd;
-    if (loop_->jacobian_fd(s.t, x_, A_)) {
+    if (loop_->jacobian(s.t, x_, A_)) {
       const double beta = contraction_rate(A_, o_.metric);
       if (std::isnan(m_.min_contraction_rate) || beta < m_.min_contraction_rate) {
         m_.min_contraction_rate = beta;

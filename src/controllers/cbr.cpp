@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <limits>
+#include <type_traits>
 #include <sstream>
 
 #include "contrail/core/error.hpp"
@@ -70,78 +71,134 @@ std::unique_ptr<ControllerWorkspace> IncrementalController::make_workspace() con
   return std::make_unique<Workspace>(dof());
 }
 
-void IncrementalController::node(double s, CVecRef qr, CVecRef qrd, CVecRef u, Workspace& w, VecRef du) const {
+template <class T>
+void IncrementalController::integrate(const double* qr, const double* qrd, const T* e, const T* ed, const T* v,
+                                      const double* ustar, T* u) const {
+  // The geodesic ODE du/ds = (1 + eps) R^-1 w(s, u), w = dN[e] a + dh[x] - N v
+  // (= -N (df2/dx x + v)), from u(0) = u* along q = qr + s e, qd = qrd + s ed.
   const Plant& p = *plant_;
-  const Eigen::Index n = w.e.size();
-  for (Eigen::Index i = 0; i < n; ++i) {
-    w.q[i] = qr[i] + s * w.e[i];
-    w.qd[i] = qrd[i] + s * w.ed[i];
-  }
-  const double* Ru = u.data();
-  if (!p.R_is_identity()) {
-    w.a.noalias() = p.R() * u;
-    Ru = w.a.data();
-  }
-  // w = dN[e] a + dh[x] - N v  (= -N (df2/dx x + v)); NaN if N is not SPD.
-  if (!p.model().incremental_kernel(p.theta().data(), w.q.data(), w.qd.data(), w.e.data(), w.ed.data(), Ru,
-                                    w.v.data(), w.w.data()))
-    w.w.setConstant(std::numeric_limits<double>::quiet_NaN());
+  const int n = p.dof();
   const double c = 1.0 + eps_;
-  if (p.R_is_identity()) {
-    for (Eigen::Index i = 0; i < n; ++i) du[i] = c * w.w[i];
-  } else {
-    du.noalias() = c * p.R_inv() * w.w;
-  }
-}
-
-void IncrementalController::compute(double, CVecRef q, CVecRef qd, const ReferenceSample& ref,
-                                    ControllerWorkspace& wsb, VecRef u) const {
-  auto& w = static_cast<Workspace&>(wsb);
-  const Plant& p = *plant_;
-  w.e = q - ref.qr;
-  w.ed = qd - ref.qrd;
-  gain_term(w.e, w.ed, w.v);
-  // Target input u* = ID(qr, qrd, qrdd): the start of the geodesic.
-  p.model().inertia_bias(p.theta(), ref.qr, ref.qrd, w.Nm, w.h);
-  const Eigen::Index n = w.e.size();
-  for (Eigen::Index i = 0; i < n; ++i) {
-    double ti = w.h[i];
-    for (Eigen::Index j = 0; j < n; ++j) ti += w.Nm(i, j) * ref.qrdd[j];
-    w.tmp[i] = ti;
-  }
-  if (p.R_is_identity()) {
-    w.uj = w.tmp;
-  } else {
-    w.uj.noalias() = p.R_inv() * w.tmp;
-  }
+  SVec<T> q(n), qd(n), Ru(n), w(n), uj(n), tmp(n), k1(n), k2(n), k3(n), k4(n);
+  for (int i = 0; i < n; ++i) uj[i] = T(ustar[i]);
+  const auto node = [&](double s, const SVec<T>& uin, SVec<T>& du) {
+    for (int i = 0; i < n; ++i) {
+      q[i] = qr[i] + s * e[i];
+      qd[i] = qrd[i] + s * ed[i];
+    }
+    if (p.R_is_identity()) {
+      Ru = uin;
+    } else {
+      for (int i = 0; i < n; ++i) {
+        T r(0.0);
+        for (int j = 0; j < n; ++j) r += p.R()(i, j) * uin[j];
+        Ru[i] = r;
+      }
+    }
+    bool ok;
+    if constexpr (std::is_same_v<T, double>) {
+      ok = p.model().incremental_kernel(p.theta().data(), q.data(), qd.data(), e, ed, Ru.data(), v, w.data());
+    } else {
+      ok = p.model().incremental_kernel_dual(p.theta().data(), q.data(), qd.data(), e, ed, Ru.data(), v, w.data());
+    }
+    if (!ok) w.setConstant(T(std::numeric_limits<double>::quiet_NaN()));
+    if (p.R_is_identity()) {
+      for (int i = 0; i < n; ++i) du[i] = c * w[i];
+    } else {
+      for (int i = 0; i < n; ++i) {
+        T r(0.0);
+        for (int j = 0; j < n; ++j) r += p.R_inv()(i, j) * w[j];
+        du[i] = c * r;
+      }
+    }
+  };
   const int ng = geodesic_.steps;
   const double hs = 1.0 / ng;
   for (int j = 0; j < ng; ++j) {
     const double s = j * hs;
     switch (geodesic_.rule) {
       case GeodesicRule::kEuler:
-        node(s, ref.qr, ref.qrd, w.uj, w, w.k1);
-        w.uj += hs * w.k1;
+        node(s, uj, k1);
+        for (int i = 0; i < n; ++i) uj[i] += hs * k1[i];
         break;
       case GeodesicRule::kMidpoint:
-        node(s, ref.qr, ref.qrd, w.uj, w, w.k1);
-        w.tmp = w.uj + 0.5 * hs * w.k1;
-        node(s + 0.5 * hs, ref.qr, ref.qrd, w.tmp, w, w.k2);
-        w.uj += hs * w.k2;
+        node(s, uj, k1);
+        for (int i = 0; i < n; ++i) tmp[i] = uj[i] + (0.5 * hs) * k1[i];
+        node(s + 0.5 * hs, tmp, k2);
+        for (int i = 0; i < n; ++i) uj[i] += hs * k2[i];
         break;
       case GeodesicRule::kRk4:
-        node(s, ref.qr, ref.qrd, w.uj, w, w.k1);
-        w.tmp = w.uj + 0.5 * hs * w.k1;
-        node(s + 0.5 * hs, ref.qr, ref.qrd, w.tmp, w, w.k2);
-        w.tmp = w.uj + 0.5 * hs * w.k2;
-        node(s + 0.5 * hs, ref.qr, ref.qrd, w.tmp, w, w.k3);
-        w.tmp = w.uj + hs * w.k3;
-        node(s + hs, ref.qr, ref.qrd, w.tmp, w, w.k4);
-        w.uj += (hs / 6.0) * (w.k1 + 2.0 * w.k2 + 2.0 * w.k3 + w.k4);
+        node(s, uj, k1);
+        for (int i = 0; i < n; ++i) tmp[i] = uj[i] + (0.5 * hs) * k1[i];
+        node(s + 0.5 * hs, tmp, k2);
+        for (int i = 0; i < n; ++i) tmp[i] = uj[i] + (0.5 * hs) * k2[i];
+        node(s + 0.5 * hs, tmp, k3);
+        for (int i = 0; i < n; ++i) tmp[i] = uj[i] + hs * k3[i];
+        node(s + hs, tmp, k4);
+        for (int i = 0; i < n; ++i) uj[i] += (hs / 6.0) * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
         break;
     }
   }
+  for (int i = 0; i < n; ++i) u[i] = uj[i];
+}
+
+void IncrementalController::target_input(const ReferenceSample& ref, Workspace& w) const {
+  // u* = ID(qr, qrd, qrdd): the start of the geodesic (the target solution).
+  const Plant& p = *plant_;
+  p.model().inertia_bias(p.theta(), ref.qr, ref.qrd, w.Nm, w.h);
+  const Eigen::Index n = w.h.size();
+  for (Eigen::Index i = 0; i < n; ++i) {
+    double ti = w.h[i];
+    for (Eigen::Index j = 0; j < n; ++j) ti += w.Nm(i, j) * ref.qrdd[j];
+    w.tmp[i] = ti;
+  }
+  if (p.R_is_identity()) {
+    w.ustar = w.tmp;
+  } else {
+    w.ustar.noalias() = p.R_inv() * w.tmp;
+  }
+}
+
+void IncrementalController::compute(double, CVecRef q, CVecRef qd, const ReferenceSample& ref,
+                                    ControllerWorkspace& wsb, VecRef u) const {
+  auto& w = static_cast<Workspace&>(wsb);
+  w.e = q - ref.qr;
+  w.ed = qd - ref.qrd;
+  gain_term(w.e, w.ed, w.v);
+  target_input(ref, w);
+  integrate<double>(ref.qr.data(), ref.qrd.data(), w.e.data(), w.ed.data(), w.v.data(), w.ustar.data(), w.uj.data());
   u = w.uj;
+}
+
+bool IncrementalController::input_jacobian(double t, CVecRef q, CVecRef qd, const ReferenceSample& ref,
+                                           ControllerWorkspace& wsb, VecRef u, MatRef du_dq, MatRef du_dqd) const {
+  if (!plant_->model().has_dual_kernel()) return Controller::input_jacobian(t, q, qd, ref, wsb, u, du_dq, du_dqd);
+  auto& w = static_cast<Workspace&>(wsb);
+  const int n = dof();
+  w.e = q - ref.qr;
+  w.ed = qd - ref.qrd;
+  gain_term(w.e, w.ed, w.v);
+  target_input(ref, w);
+  // One forward-mode pass per direction of x = [e; ed]: v is linear in x, so
+  // its derivative along a unit direction is v(direction) itself.
+  SVec<Dual> e(n), ed(n), v(n), ud(n);
+  SVec<double> de(n), ded(n), dv(n);
+  for (int k = 0; k < 2 * n; ++k) {
+    de.setZero();
+    ded.setZero();
+    (k < n ? de[k] : ded[k - n]) = 1.0;
+    gain_term(de, ded, dv);
+    for (int i = 0; i < n; ++i) {
+      e[i] = Dual(w.e[i], de[i]);
+      ed[i] = Dual(w.ed[i], ded[i]);
+      v[i] = Dual(w.v[i], dv[i]);
+    }
+    integrate<Dual>(ref.qr.data(), ref.qrd.data(), e.data(), ed.data(), v.data(), w.ustar.data(), ud.data());
+    for (int i = 0; i < n; ++i) (k < n ? du_dq(i, k) : du_dqd(i, k - n)) = ud[i].d;
+    if (k == 0)
+      for (int i = 0; i < n; ++i) u[i] = ud[i].v;
+  }
+  return true;
 }
 
 Mat IncrementalController::gain_from_blocks(CVecRef q, CVecRef qd, CVecRef u, CMatRef Ge, CMatRef Ged) const {
@@ -190,15 +247,23 @@ CbrDual::CbrDual(std::shared_ptr<const Plant> nominal, DualMetric W, double beta
 }
 
 void CbrDual::gain_term(CVecRef e, CVecRef ed, VecRef v) const {
+  // v = c1 z1 + (T + c2 I) z2 with z = W^-1 x, W^-1 = [[w22, -w12], [-w12, w11]] / det
+  // (scalar blocks), c1 = 2 w22 + beta w12, c2 = beta w22 / 2. Plain loops: no
+  // temporaries (the control step must not allocate).
   const double det = W_.w11 * W_.w22 - W_.w12 * W_.w12;
   const double c1 = 2.0 * W_.w22 + beta_ * W_.w12;
   const double c2 = 0.5 * beta_ * W_.w22;
-  // z = W^-1 x with W^-1 = [[w22, -w12], [-w12, w11]] / det (scalar blocks).
-  const double a1 = c1 * W_.w22 / det, b1 = -c1 * W_.w12 / det;  // c1 z1 = a1 e + b1 ed
-  const double s2 = 1.0 / det;                                   // z2 = s2 (-w12 e + w11 ed)
-  v = a1 * e + b1 * ed;
-  v += c2 * s2 * (-W_.w12 * e + W_.w11 * ed);
-  v.noalias() += T_ * (s2 * (-W_.w12 * e + W_.w11 * ed));
+  const Eigen::Index n = e.size();
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const double z1 = (W_.w22 * e[i] - W_.w12 * ed[i]) / det;
+    const double z2 = (-W_.w12 * e[i] + W_.w11 * ed[i]) / det;
+    v[i] = c1 * z1 + c2 * z2;
+  }
+  for (Eigen::Index i = 0; i < n; ++i) {
+    double ti = 0.0;
+    for (Eigen::Index j = 0; j < n; ++j) ti += T_(i, j) * (-W_.w12 * e[j] + W_.w11 * ed[j]) / det;
+    v[i] += ti;
+  }
 }
 
 Mat CbrDual::W_matrix() const {

@@ -73,6 +73,11 @@ bool Model::incremental_kernel(const double* theta, const double* q, const doubl
   return true;
 }
 
+bool Model::incremental_kernel_dual(const double*, const Dual*, const Dual*, const Dual*, const Dual*, const Dual*,
+                                    const Dual*, Dual*) const {
+  return false;
+}
+
 // --- built-in models --------------------------------------------------------
 
 const std::vector<ParameterInfo>& CartPendulum::parameters() const {

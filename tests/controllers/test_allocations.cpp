@@ -14,6 +14,7 @@
 
 #include "contrail/controllers/cbr.hpp"
 #include "contrail/controllers/computed_torque.hpp"
+#include "contrail/controllers/lbr.hpp"
 #include "contrail/models/builtin.hpp"
 
 // Eigen allocates its dynamic-size storage with std::malloc, not with operator
@@ -155,6 +156,25 @@ std::vector<std::pair<std::string, std::unique_ptr<Controller>>> controllers(con
                                                        GeodesicOptions{10, GeodesicRule::kEuler}));
   c.emplace_back("cbr_linear", std::make_unique<CbrLinear>(p, 400 * I, 400 * I, Mat::Zero(n, n), 4.0));
   c.emplace_back("computed_torque", std::make_unique<ComputedTorque>(p, 25 * I, 10 * I));
+  LbrBound poly;
+  poly.coefficients = {1.0, 0.5, 0.1};
+  c.emplace_back("lbr_polynomial", std::make_unique<LbrController>(p, LbrGains{}, poly));
+  // The automatic bound evaluates the true plant at every vertex of the
+  // declared set (here: every parameter in +-10%, the first one an expression).
+  std::vector<ParameterRange> ranges;
+  const auto& info = p->model().parameters();
+  for (std::size_t i = 0; i < info.size(); ++i) {
+    const double v = p->theta()[static_cast<Eigen::Index>(i)];
+    if (i == 0) {
+      ranges.push_back({info[i].name, 0, 0, std::to_string(v) + " * (1 + 0.05 * sin(t))"});
+    } else if (i < 3) {
+      ranges.push_back({info[i].name, 0.9 * v, 1.1 * v, {}});
+    }
+  }
+  LbrBound automatic;
+  automatic.automatic = true;
+  c.emplace_back("lbr_auto", std::make_unique<LbrController>(p, LbrGains{}, automatic,
+                                                             UncertaintySet(p->model(), p->theta(), ranges)));
   return c;
 }
 
@@ -194,18 +214,9 @@ void expect_no_allocation(Select select) {
 }
 
 TEST(ControlStep, DoesNotAllocate) {
-  expect_no_allocation([](const std::string& name) { return name != "cbr_dual"; });
-}
-
-// KNOWN LIBRARY BUG (reported, not fixed here: src/ is not ours to edit).
-// CbrDual::gain_term (src/controllers/cbr.cpp) does
-//   v.noalias() += T_ * (s2 * (-W_.w12 * e + W_.w11 * ed));
-// Eigen evaluates the non-plain right-hand side of a dynamic-size GEMV into a
-// heap temporary: one malloc per control step. This test fails until the
-// product is computed from a workspace vector or with plain loops (as
-// CbrDirect::gain_term does).
-TEST(ControlStep, CbrDualDoesNotAllocate) {
-  expect_no_allocation([](const std::string& name) { return name == "cbr_dual"; });
+  // Every controller type, including cbr_dual (whose gain term once built an
+  // Eigen heap temporary per step: this test caught it).
+  expect_no_allocation([](const std::string&) { return true; });
 }
 
 }  // namespace

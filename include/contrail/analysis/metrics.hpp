@@ -39,7 +39,7 @@ struct Metrics {
 };
 
 /// Observer that accumulates Metrics. Give it a ClosedLoop to compute the
-/// contraction rate (central-difference Jacobian of the true closed loop).
+/// contraction rate (from the exact closed-loop Jacobian, ClosedLoop::jacobian).
 class MetricsAccumulator final : public Observer {
  public:
   MetricsAccumulator(int n, double t0, double horizon, MetricsOptions options, ClosedLoop* loop = nullptr);

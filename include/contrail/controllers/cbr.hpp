@@ -53,6 +53,11 @@ class IncrementalController : public Controller {
   std::unique_ptr<ControllerWorkspace> make_workspace() const override;
   void compute(double t, CVecRef q, CVecRef qd, const ReferenceSample& ref, ControllerWorkspace& ws,
                VecRef u) const override;
+  /// Exact du/dq, du/dqd of the integrated controller (the geodesic sum
+  /// included): one nested forward-mode pass per direction of x. Falls back
+  /// to central differences for a model without exact derivatives.
+  bool input_jacobian(double t, CVecRef q, CVecRef qd, const ReferenceSample& ref, ControllerWorkspace& ws, VecRef u,
+                      MatRef du_dq, MatRef du_dqd) const override;
 
   const Plant& nominal() const { return *plant_; }
   double eps() const { return eps_; }
@@ -70,8 +75,14 @@ class IncrementalController : public Controller {
   Mat gain_from_blocks(CVecRef q, CVecRef qd, CVecRef u, CMatRef Ge, CMatRef Ged) const;
 
  private:
-  /// du/ds at node s: (1 + eps) R^-1 (dN[e] a + dh - N v), a = FD(q_s, qd_s, u).
-  void node(double s, CVecRef qr, CVecRef qrd, CVecRef u, Workspace& w, VecRef du) const;
+  /// Integrates du/ds = (1 + eps) R^-1 (dN[e] a + dh - N v), a = FD(q_s, qd_s, u),
+  /// from u* over s in [0, 1] with the geodesic rule. T = double (the control
+  /// step) or Dual (its derivative along one direction of x). n-arrays.
+  template <class T>
+  void integrate(const double* qr, const double* qrd, const T* e, const T* ed, const T* v, const double* ustar,
+                 T* u) const;
+  /// w.ustar = ID(qr, qrd, qrdd).
+  void target_input(const ReferenceSample& ref, Workspace& w) const;
 
   std::shared_ptr<const Plant> plant_;
   double eps_;

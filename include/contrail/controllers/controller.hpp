@@ -34,6 +34,13 @@ class Controller {
   virtual void compute(double t, CVecRef q, CVecRef qd, const ReferenceSample& ref, ControllerWorkspace& ws,
                        VecRef u) const = 0;
 
+  /// u and its derivatives du/dq, du/dqd (n x n each) at (t, q, qd): the
+  /// controller's part of the closed-loop Jacobian (spec 8). The default uses
+  /// central differences of compute(); controllers override it with exact
+  /// derivatives where they can. Returns false if u is not finite.
+  virtual bool input_jacobian(double t, CVecRef q, CVecRef qd, const ReferenceSample& ref, ControllerWorkspace& ws,
+                              VecRef u, MatRef du_dq, MatRef du_dqd) const;
+
   /// Convenience (allocates a workspace and the result).
   Vec operator()(double t, CVecRef q, CVecRef qd, CVecRef qr, CVecRef qrd, CVecRef qrdd) const {
     auto ws = make_workspace();

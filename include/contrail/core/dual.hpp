@@ -3,62 +3,165 @@
 /// Forward-mode dual numbers `v + d epsilon` (epsilon^2 = 0) for exact
 /// directional derivatives of the model dynamics. One evaluation of a model
 /// templated on Dual gives the value and the derivative along one direction,
-/// which is all the incremental controllers of the paper need per geodesic node.
+/// which is all the incremental controllers of the paper need per geodesic
+/// node. Nesting (DualT<Dual>) gives the mixed second derivatives needed to
+/// differentiate a CBR controller itself (the closed-loop Jacobian, spec 8).
 
 #include <Eigen/Core>
 #include <cmath>
 
 namespace contrail {
 
-/// A dual number: value `v` and derivative `d` along one direction.
-struct Dual {
-  double v = 0.0;
-  double d = 0.0;
-  constexpr Dual() = default;
-  constexpr Dual(double value) : v(value), d(0.0) {}  // NOLINT(google-explicit-constructor)
-  constexpr Dual(double value, double deriv) : v(value), d(deriv) {}
+/// A dual number over the scalar T (double, or a dual number for nesting).
+template <class T>
+struct DualT {
+  T v{};  ///< value
+  T d{};  ///< derivative along the direction
+  constexpr DualT() = default;
+  constexpr DualT(double value) : v(value), d(0.0) {}  // NOLINT(google-explicit-constructor)
+  template <class U = T, class = std::enable_if_t<!std::is_same_v<U, double>>>
+  constexpr DualT(const T& value) : v(value), d(0.0) {}  // NOLINT(google-explicit-constructor)
+  constexpr DualT(const T& value, const T& deriv) : v(value), d(deriv) {}
 
-  Dual& operator+=(const Dual& o) { v += o.v; d += o.d; return *this; }
-  Dual& operator-=(const Dual& o) { v -= o.v; d -= o.d; return *this; }
-  Dual& operator*=(const Dual& o) { d = d * o.v + v * o.d; v *= o.v; return *this; }
-  Dual& operator/=(const Dual& o) { const double inv = 1.0 / o.v; d = (d - v * o.d * inv) * inv; v *= inv; return *this; }
+  DualT& operator+=(const DualT& o) {
+    v += o.v;
+    d += o.d;
+    return *this;
+  }
+  DualT& operator-=(const DualT& o) {
+    v -= o.v;
+    d -= o.d;
+    return *this;
+  }
+  DualT& operator*=(const DualT& o) {
+    d = d * o.v + v * o.d;
+    v *= o.v;
+    return *this;
+  }
+  DualT& operator/=(const DualT& o) {
+    const T inv = T(1.0) / o.v;
+    d = (d - v * o.d * inv) * inv;
+    v *= inv;
+    return *this;
+  }
 };
 
-inline Dual operator+(Dual a, const Dual& b) { return a += b; }
-inline Dual operator-(Dual a, const Dual& b) { return a -= b; }
-inline Dual operator*(Dual a, const Dual& b) { return a *= b; }
-inline Dual operator/(Dual a, const Dual& b) { return a /= b; }
-inline Dual operator-(const Dual& a) { return {-a.v, -a.d}; }
-inline Dual operator+(const Dual& a) { return a; }
-inline bool operator<(const Dual& a, const Dual& b) { return a.v < b.v; }
-inline bool operator>(const Dual& a, const Dual& b) { return a.v > b.v; }
-inline bool operator<=(const Dual& a, const Dual& b) { return a.v <= b.v; }
-inline bool operator>=(const Dual& a, const Dual& b) { return a.v >= b.v; }
-inline bool operator==(const Dual& a, const Dual& b) { return a.v == b.v && a.d == b.d; }
-inline bool operator!=(const Dual& a, const Dual& b) { return !(a == b); }
+/// The first-order dual number used throughout.
+using Dual = DualT<double>;
 
-inline Dual sin(const Dual& a) { return {std::sin(a.v), std::cos(a.v) * a.d}; }
-inline Dual cos(const Dual& a) { return {std::cos(a.v), -std::sin(a.v) * a.d}; }
-inline Dual exp(const Dual& a) { const double e = std::exp(a.v); return {e, e * a.d}; }
-inline Dual log(const Dual& a) { return {std::log(a.v), a.d / a.v}; }
-inline Dual sqrt(const Dual& a) { const double s = std::sqrt(a.v); return {s, a.d / (2.0 * s)}; }
-inline Dual tanh(const Dual& a) { const double t = std::tanh(a.v); return {t, (1.0 - t * t) * a.d}; }
-inline Dual abs(const Dual& a) { return a.v < 0 ? -a : a; }
-inline Dual pow(const Dual& a, double p) { const double y = std::pow(a.v, p); return {y, p * std::pow(a.v, p - 1.0) * a.d}; }
+template <class T>
+DualT<T> operator+(DualT<T> a, const DualT<T>& b) { return a += b; }
+template <class T>
+DualT<T> operator-(DualT<T> a, const DualT<T>& b) { return a -= b; }
+template <class T>
+DualT<T> operator*(DualT<T> a, const DualT<T>& b) { return a *= b; }
+template <class T>
+DualT<T> operator/(DualT<T> a, const DualT<T>& b) { return a /= b; }
+template <class T>
+DualT<T> operator-(const DualT<T>& a) { return {-a.v, -a.d}; }
+template <class T>
+DualT<T> operator+(const DualT<T>& a) { return a; }
+
+// Mixed arithmetic with plain doubles (model code writes `m * l * sin(q)`).
+template <class T>
+DualT<T> operator+(const DualT<T>& a, double b) { return {a.v + b, a.d}; }
+template <class T>
+DualT<T> operator+(double a, const DualT<T>& b) { return {a + b.v, b.d}; }
+template <class T>
+DualT<T> operator-(const DualT<T>& a, double b) { return {a.v - b, a.d}; }
+template <class T>
+DualT<T> operator-(double a, const DualT<T>& b) { return {a - b.v, -b.d}; }
+template <class T>
+DualT<T> operator*(const DualT<T>& a, double b) { return {a.v * b, a.d * b}; }
+template <class T>
+DualT<T> operator*(double a, const DualT<T>& b) { return {a * b.v, a * b.d}; }
+template <class T>
+DualT<T> operator/(const DualT<T>& a, double b) { return {a.v / b, a.d / b}; }
+template <class T>
+DualT<T> operator/(double a, const DualT<T>& b) { return DualT<T>(a) / b; }
+
+template <class T>
+bool operator<(const DualT<T>& a, const DualT<T>& b) { return a.v < b.v; }
+template <class T>
+bool operator>(const DualT<T>& a, const DualT<T>& b) { return a.v > b.v; }
+template <class T>
+bool operator<=(const DualT<T>& a, const DualT<T>& b) { return a.v <= b.v; }
+template <class T>
+bool operator>=(const DualT<T>& a, const DualT<T>& b) { return a.v >= b.v; }
+template <class T>
+bool operator==(const DualT<T>& a, const DualT<T>& b) { return a.v == b.v && a.d == b.d; }
+template <class T>
+bool operator!=(const DualT<T>& a, const DualT<T>& b) { return !(a == b); }
+
+template <class T>
+DualT<T> sin(const DualT<T>& a) {
+  using std::cos;
+  using std::sin;
+  return {sin(a.v), cos(a.v) * a.d};
+}
+template <class T>
+DualT<T> cos(const DualT<T>& a) {
+  using std::cos;
+  using std::sin;
+  return {cos(a.v), -sin(a.v) * a.d};
+}
+template <class T>
+DualT<T> exp(const DualT<T>& a) {
+  using std::exp;
+  const T e = exp(a.v);
+  return {e, e * a.d};
+}
+template <class T>
+DualT<T> log(const DualT<T>& a) {
+  using std::log;
+  return {log(a.v), a.d / a.v};
+}
+template <class T>
+DualT<T> sqrt(const DualT<T>& a) {
+  using std::sqrt;
+  const T s = sqrt(a.v);
+  return {s, a.d / (2.0 * s)};
+}
+template <class T>
+DualT<T> tanh(const DualT<T>& a) {
+  using std::tanh;
+  const T t = tanh(a.v);
+  return {t, (1.0 - t * t) * a.d};
+}
+template <class T>
+DualT<T> abs(const DualT<T>& a) {
+  return a.v < T(0.0) ? -a : a;
+}
+template <class T>
+DualT<T> pow(const DualT<T>& a, double p) {
+  using std::pow;
+  return {pow(a.v, p), p * pow(a.v, p - 1.0) * a.d};
+}
 
 /// Value part of a scalar (identity for double).
 inline double value(double x) { return x; }
-inline double value(const Dual& x) { return x.v; }
+template <class T>
+double value(const DualT<T>& x) {
+  return value(x.v);
+}
 
 }  // namespace contrail
 
 namespace Eigen {
-template <>
-struct NumTraits<contrail::Dual> : NumTraits<double> {
-  using Real = contrail::Dual;
-  using NonInteger = contrail::Dual;
-  using Nested = contrail::Dual;
-  using Literal = contrail::Dual;
-  enum { IsComplex = 0, IsInteger = 0, IsSigned = 1, RequireInitialization = 1, ReadCost = 2, AddCost = 2, MulCost = 4 };
+template <class T>
+struct NumTraits<contrail::DualT<T>> : NumTraits<double> {
+  using Real = contrail::DualT<T>;
+  using NonInteger = contrail::DualT<T>;
+  using Nested = contrail::DualT<T>;
+  using Literal = contrail::DualT<T>;
+  enum {
+    IsComplex = 0,
+    IsInteger = 0,
+    IsSigned = 1,
+    RequireInitialization = 1,
+    ReadCost = 2,
+    AddCost = 2,
+    MulCost = 4
+  };
 };
 }  // namespace Eigen

@@ -55,34 +55,14 @@ class LagrangianModel : public Model {
 
   bool incremental_kernel(const double* theta, const double* q, const double* qd, const double* dq,
                           const double* dqd, const double* Ru, const double* v, double* w) const override {
-    const int n = Dof == Eigen::Dynamic ? dof() : Dof;
-    V<Dual> qs(n), qds(n), G(n);
-    M<Dual> Ns(n, n), Cs(n, n);
-    for (int i = 0; i < n; ++i) {
-      qs[i] = Dual(q[i], dq[i]);
-      qds[i] = Dual(qd[i], dqd[i]);
-    }
-    derived().eval(theta, qs, qds, Ns, Cs, G);
-    M<double> Nv(n, n);
-    V<double> r(n);  // first Ru - h, then a = N^-1 (Ru - h)
-    V<double> dh(n);
-    for (int i = 0; i < n; ++i) {
-      Dual hi = G[i];
-      for (int j = 0; j < n; ++j) {
-        hi += Cs(i, j) * qds[j];
-        Nv(i, j) = Ns(i, j).v;
-      }
-      r[i] = Ru[i] - hi.v;
-      dh[i] = hi.d;
-    }
-    if (!spd_solve(Nv, r)) return false;
-    for (int i = 0; i < n; ++i) {
-      double wi = dh[i];
-      for (int j = 0; j < n; ++j) wi += Ns(i, j).d * r[j] - Nv(i, j) * v[j];
-      w[i] = wi;
-    }
-    return true;
+    return kernel<double>(theta, q, qd, dq, dqd, Ru, v, w);
   }
+
+  bool incremental_kernel_dual(const double* theta, const Dual* q, const Dual* qd, const Dual* dq, const Dual* dqd,
+                               const Dual* Ru, const Dual* v, Dual* w) const override {
+    return kernel<Dual>(theta, q, qd, dq, dqd, Ru, v, w);
+  }
+  bool has_dual_kernel() const override { return true; }
 
   void coriolis(CVecRef theta, CVecRef q, CVecRef qd, MatRef C) const override {
     const int n = dof();
@@ -103,19 +83,77 @@ class LagrangianModel : public Model {
   bool exact_derivatives() const override { return true; }
 
  private:
-  /// Solves N a = r in place for SPD N (closed form for n = 2); false if N is not SPD.
-  static bool spd_solve(const M<double>& N, V<double>& r) {
+  /// The CBR kernel (see Model::incremental_kernel) over the scalar T: the
+  /// model is evaluated once with DualT<T>, whose inner derivative is the
+  /// direction (dq, dqd) of the kernel.
+  template <class T>
+  bool kernel(const double* theta, const T* q, const T* qd, const T* dq, const T* dqd, const T* Ru, const T* v,
+              T* w) const {
+    using D = DualT<T>;
+    const int n = Dof == Eigen::Dynamic ? dof() : Dof;
+    V<D> qs(n), qds(n), G(n);
+    M<D> Ns(n, n), Cs(n, n);
+    for (int i = 0; i < n; ++i) {
+      qs[i] = D(q[i], dq[i]);
+      qds[i] = D(qd[i], dqd[i]);
+    }
+    derived().eval(theta, qs, qds, Ns, Cs, G);
+    M<T> Nv(n, n);
+    V<T> r(n);  // first Ru - h, then a = N^-1 (Ru - h)
+    V<T> dh(n);
+    for (int i = 0; i < n; ++i) {
+      D hi = G[i];
+      for (int j = 0; j < n; ++j) {
+        hi += Cs(i, j) * qds[j];
+        Nv(i, j) = Ns(i, j).v;
+      }
+      r[i] = Ru[i] - hi.v;
+      dh[i] = hi.d;
+    }
+    M<T> L = Nv;  // factorised in place
+    if (!spd_solve<T>(L, r)) return false;
+    for (int i = 0; i < n; ++i) {
+      T wi = dh[i];
+      for (int j = 0; j < n; ++j) wi += Ns(i, j).d * r[j] - Nv(i, j) * v[j];
+      w[i] = wi;
+    }
+    return true;
+  }
+
+  /// Solves N a = r in place for SPD N (closed form for n = 2, Cholesky
+  /// otherwise, which overwrites N with its factor); false if N is not
+  /// positive definite.
+  template <class T>
+  static bool spd_solve(M<T>& N, V<T>& r) {
+    using std::sqrt;
     if constexpr (Dof == 2) {
-      const double det = N(0, 0) * N(1, 1) - N(0, 1) * N(1, 0);
-      if (!(N(0, 0) > 0.0) || !(det > 0.0)) return false;
-      const double r0 = r[0], r1 = r[1], inv = 1.0 / det;
+      const T det = N(0, 0) * N(1, 1) - N(0, 1) * N(1, 0);
+      if (!(value(N(0, 0)) > 0.0) || !(value(det) > 0.0)) return false;
+      const T r0 = r[0], r1 = r[1], inv = T(1.0) / det;
       r[0] = (N(1, 1) * r0 - N(0, 1) * r1) * inv;
       r[1] = (N(0, 0) * r1 - N(1, 0) * r0) * inv;
       return true;
     } else {
-      Eigen::LLT<M<double>> llt(N);
-      if (llt.info() != Eigen::Success) return false;
-      llt.solveInPlace(r);
+      const int n = static_cast<int>(N.rows());
+      for (int j = 0; j < n; ++j) {  // N = L L' in place (lower triangle)
+        T d = N(j, j);
+        for (int k = 0; k < j; ++k) d -= N(j, k) * N(j, k);
+        if (!(value(d) > 0.0)) return false;
+        N(j, j) = sqrt(d);
+        for (int i = j + 1; i < n; ++i) {
+          T sij = N(i, j);
+          for (int k = 0; k < j; ++k) sij -= N(i, k) * N(j, k);
+          N(i, j) = sij / N(j, j);
+        }
+      }
+      for (int i = 0; i < n; ++i) {  // L y = r
+        for (int k = 0; k < i; ++k) r[i] -= N(i, k) * r[k];
+        r[i] = r[i] / N(i, i);
+      }
+      for (int i = n - 1; i >= 0; --i) {  // L' a = y
+        for (int k = i + 1; k < n; ++k) r[i] -= N(k, i) * r[k];
+        r[i] = r[i] / N(i, i);
+      }
       return true;
     }
   }

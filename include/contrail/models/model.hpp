@@ -15,6 +15,7 @@
 #include <string_view>
 #include <vector>
 
+#include "contrail/core/dual.hpp"
 #include "contrail/core/types.hpp"
 
 namespace contrail {
@@ -70,6 +71,15 @@ class Model {
   /// LagrangianModel fuses it into one forward-mode pass).
   virtual bool incremental_kernel(const double* theta, const double* q, const double* qd, const double* dq,
                                   const double* dqd, const double* Ru, const double* v, double* w) const;
+
+  /// incremental_kernel with every input carrying a derivative along one
+  /// direction (nested forward mode): the derivative of the CBR controller
+  /// itself, for the closed-loop Jacobian. Models that cannot provide it
+  /// return false (has_dual_kernel() == false) and callers fall back to
+  /// finite differences.
+  virtual bool incremental_kernel_dual(const double* theta, const Dual* q, const Dual* qd, const Dual* dq,
+                                       const Dual* dqd, const Dual* Ru, const Dual* v, Dual* w) const;
+  virtual bool has_dual_kernel() const { return false; }
 
   /// Coriolis/centripetal matrix C(q, qd) with Ndot - 2C skew-symmetric.
   virtual void coriolis(CVecRef theta, CVecRef q, CVecRef qd, MatRef C) const = 0;

@@ -25,8 +25,15 @@ class ClosedLoop {
   int dof() const { return n_; }
   /// xdot = F(t, x). Returns false if the true plant's inertia is not SPD.
   bool error_rhs(double t, CVecRef x, VecRef xdot);
+  /// Acl = dF/dx, exact where the controller allows: the controller's
+  /// Controller::input_jacobian (exact forward mode through the geodesic
+  /// integral for CBR) and the true plant's exact model derivatives,
+  ///   Acl = [[0, I], [dFD^/dq + N^^-1 R du/dq, dFD^/dqd + N^^-1 R du/dqd]],
+  /// with dFD^/dq[v] = -N^^-1 (dN^[v] a + dh^[v] + dF/dq v), a = FD^(t, q, qd, u).
+  /// Disturbance derivatives are central differences (user expressions).
+  bool jacobian(double t, CVecRef x, MatRef A);
   /// Acl = dF/dx by central differences with relative step `rel_step`
-  /// (a fallback valid for every controller; see contraction/ for exact ones).
+  /// (a cross-check of jacobian(), valid for every controller).
   bool jacobian_fd(double t, CVecRef x, MatRef A, double rel_step = 1e-6);
   long controller_evaluations() const { return controller_evals_; }
 
@@ -38,6 +45,7 @@ class ClosedLoop {
   TruePlantWorkspace pws_;
   std::unique_ptr<ControllerWorkspace> cws_;
   Vec qr_, qrd_, qrdd_, q_, qd_, u_, qdd_, xp_, xm_, fp_, fm_;
+  Mat du_dq_, du_dqd_;
   long controller_evals_ = 0;
 };
 

@@ -1,0 +1,102 @@
+// The closed loop's Jacobian Acl (spec 8): the exact one (forward mode through
+// the geodesic integral of the CBR controllers, exact model derivatives)
+// against central differences, for every controller type and model.
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "contrail/controllers/cbr.hpp"
+#include "contrail/controllers/computed_torque.hpp"
+#include "contrail/controllers/lbr.hpp"
+#include "contrail/models/builtin.hpp"
+#include "contrail/simulation/closed_loop.hpp"
+
+namespace contrail {
+namespace {
+
+struct Setup {
+  std::shared_ptr<const Model> model;
+  Vec nominal, truth;
+};
+
+std::vector<Setup> setups() {
+  return {
+      {std::make_shared<CartPendulum>(), (Vec(4) << 10, 1, 1, 9.8).finished(),
+       (Vec(4) << 11, 1.1, 0.9, 10.3).finished()},
+      {std::make_shared<TwoLinkArm>(), (Vec(9) << 1, 0.8, 1, 0.8, 0.5, 0.4, 0.08, 0.05, 9.81).finished(),
+       (Vec(9) << 1.2, 0.7, 1, 0.8, 0.55, 0.35, 0.09, 0.04, 9.81).finished()},
+      {std::make_shared<LinearModel>(3), (Vec(9) << 1, 2, 3, 0.1, 0.2, 0, 1, 0, 2).finished(),
+       (Vec(9) << 1.1, 1.9, 3.2, 0.1, 0.3, 0.05, 1.2, 0, 2.1).finished()},
+  };
+}
+
+std::vector<std::shared_ptr<const Controller>> controllers(const std::shared_ptr<const Plant>& p) {
+  const int n = p->dof();
+  const Mat I = Mat::Identity(n, n);
+  std::vector<std::shared_ptr<const Controller>> c;
+  for (auto rule : {GeodesicRule::kEuler, GeodesicRule::kMidpoint, GeodesicRule::kRk4})
+    c.push_back(std::make_shared<CbrDirect>(p, 40 * I, 30 * I, 2.0, GeodesicOptions{7, rule}));
+  c.push_back(std::make_shared<CbrDual>(p, DualMetric{}, 1.0, 50 * I, 2.0, GeodesicOptions{5, GeodesicRule::kEuler}));
+  c.push_back(std::make_shared<CbrLinear>(p, 40 * I, 30 * I, Mat::Zero(n, n), 2.0));
+  c.push_back(std::make_shared<ComputedTorque>(p, 25 * I, 10 * I));
+  return c;
+}
+
+TEST(ClosedLoop, ExactJacobianMatchesCentralDifferences) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> U(-1.0, 1.0);
+  for (const auto& s : setups()) {
+    const int n = s.model->dof();
+    auto nominal = std::make_shared<Plant>(s.model, s.nominal);
+    std::vector<std::unique_ptr<Disturbance>> dist;
+    dist.push_back(std::make_unique<FrictionDisturbance>(Vec::Constant(n, 0.3), Vec::Constant(n, 0.2), 0.05));
+    TruePlant plant(s.model, Mat::Identity(n, n), ParameterSchedule::constant(s.truth), std::move(dist));
+    SinusoidReference ref(Vec::Constant(n, 0.3), Vec::Constant(n, 0.5), Vec::Constant(n, -0.2), Vec::Constant(n, 1.3));
+    for (const auto& c : controllers(nominal)) {
+      ClosedLoop loop(plant, ref, *c);
+      for (int trial = 0; trial < 5; ++trial) {
+        Vec x(2 * n);
+        for (int i = 0; i < 2 * n; ++i) x[i] = 0.5 * U(rng);
+        const double t = 2.0 * (U(rng) + 1.0);
+        Mat A(2 * n, 2 * n), Afd(2 * n, 2 * n);
+        ASSERT_TRUE(loop.jacobian(t, x, A));
+        ASSERT_TRUE(loop.jacobian_fd(t, x, Afd));
+        // Central differences with h ~ 1e-6 are accurate to ~1e-8 relative
+        // to the entries' scale (gains ~1e2 times inertia ratios ~1e1).
+        const double scale = std::max(1.0, Afd.cwiseAbs().maxCoeff());
+        EXPECT_LT((A - Afd).cwiseAbs().maxCoeff(), 1e-6 * scale)
+            << s.model->name() << " / " << c->type() << "\nexact\n" << A << "\nfd\n" << Afd;
+      }
+    }
+  }
+}
+
+TEST(ClosedLoop, ControllerInputJacobianIsExactForCbr) {
+  // The forward-mode derivative of the integrated controller is exact to
+  // rounding: compare it with a Richardson-extrapolated central difference.
+  auto model = std::make_shared<CartPendulum>();
+  auto nominal = std::make_shared<Plant>(model, (Vec(4) << 10, 1, 1, 9.8).finished());
+  CbrDirect cbr(nominal, 400 * Mat::Identity(2, 2), 400 * Mat::Identity(2, 2), 4.0);
+  auto ws = cbr.make_workspace();
+  const Vec q = (Vec(2) << 2, 1).finished(), qd = (Vec(2) << 0.1, 0.1).finished();
+  const Vec qr = (Vec(2) << 0, 0.5).finished(), qrd = (Vec(2) << 1, 0).finished(), qrdd = (Vec(2) << 0, 1).finished();
+  const ReferenceSample ref{qr, qrd, qrdd};
+  Vec u(2);
+  Mat Jq(2, 2), Jqd(2, 2);
+  ASSERT_TRUE(cbr.input_jacobian(0.0, q, qd, ref, *ws, u, Jq, Jqd));
+  const Vec u0 = cbr(0.0, q, qd, qr, qrd, qrdd);
+  EXPECT_LT((u - u0).norm(), 1e-12 * u0.norm());
+  for (int k = 0; k < 2; ++k) {
+    auto diff = [&](double h) {
+      Vec qp = q, qm = q;
+      qp[k] += h;
+      qm[k] -= h;
+      return Vec((cbr(0.0, qp, qd, qr, qrd, qrdd) - cbr(0.0, qm, qd, qr, qrd, qrdd)) / (2 * h));
+    };
+    const Vec richardson = (4.0 * diff(1e-4) - diff(2e-4)) / 3.0;
+    EXPECT_LT((Jq.col(k) - richardson).norm(), 1e-7 * richardson.norm()) << "column " << k;
+  }
+}
+
+}  // namespace
+}  // namespace contrail
