@@ -1,6 +1,7 @@
 # The paper's example (Zhang, He et al., IEEE Access 8, 2020, Section V):
 # a vehicle carrying an inverted pendulum, tracked by the direct CBR
-# controller of Theorem 1, integrated along the geodesic (24).
+# controller of Theorem 1, integrated along the geodesic (24), and by the
+# Lyapunov-based robust baseline (LBR) the paper compares it with.
 # This file is also the built-in default scenario of `contrail`.
 # Format: docs/scenario-format.md.
 name: paper_cart_pendulum
@@ -60,3 +61,21 @@ controllers:
     P: 400
     eps: 4
     geodesic: {steps: 10, rule: euler}
+
+  # The paper's LBR baseline (its reference [31]), spec section 6. The paper
+  # gives no LBR gains; these are chosen so that the comparison is like for
+  # like (docs/paper-reproduction.md): lambda = 1 makes the servo constraint
+  # converge at 1/s, the rate of CBR's slow closed-loop mode (~0.9/s with
+  # J = P = 400, eps = 4); kappa = 20 makes beta_s converge within ~0.1 s;
+  # rho_E = -0.3 holds along the run (min eig of sym(N^^-1 N) is ~0.8 here);
+  # eps_h = 0.05 is the boundary layer; rho is computed at every step from
+  # the uncertainty set above (its 4 vertices) with a 20% safety factor.
+  - name: lbr
+    type: lbr
+    lambda: 1
+    kappa: 20
+    P: 1
+    rho_E: -0.3
+    eps_h: 0.05
+    rho: auto
+    safety_factor: 1.2

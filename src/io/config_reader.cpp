@@ -332,6 +332,12 @@ std::shared_ptr<const Controller> build_computed_torque(const YAML::Node& node, 
   return out;
 }
 
+}  // namespace
+
+std::shared_ptr<const Controller> build_lbr(const YAML::Node& node, const ControllerBuildContext& c);  // lbr_config.cpp
+
+namespace {
+
 /// The registry, filled with the built-in types on first use. To add a type
 /// that ships with the library, add one register call here (a static
 /// initialiser in another object file of the static library could be dropped
@@ -343,6 +349,8 @@ std::map<std::string, Entry>& registry_locked() {
     r["cbr_dual"] = {build_cbr_dual, {"W", "beta", "T", "eps", "geodesic"}};
     r["cbr_linear"] = {build_cbr_linear, {"J", "P", "Ph", "eps"}};
     r["computed_torque"] = {build_computed_torque, {"Kp", "Kd"}};
+    r["lbr"] = {build_lbr,
+                {"lambda", "kappa", "P", "rho_E", "eps_h", "rho", "safety_factor", "rho_disturbance"}};
     return r;
   }();
   return reg;

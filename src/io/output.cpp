@@ -116,6 +116,19 @@ std::string summary_json(const RunSummary& s) {
       {"control_rate", num(o.control_rate)},
       {"state_bound", num(o.state_bound)},
   };
+  J coords = J::array();
+  for (std::size_t i = 0; i < s.coordinate_names.size(); ++i)
+    coords.push_back({{"name", s.coordinate_names[i]},
+                      {"unit", i < s.coordinate_units.size() ? s.coordinate_units[i] : std::string()}});
+  J assumptions = {
+      {"max_true_inertia_norm", num(s.max_true_inertia_norm)},
+      {"min_inertia_ratio", num(s.min_inertia_ratio)},
+      {"max_inertia_ratio", num(s.max_inertia_ratio)},
+      {"eps", num(s.eps)},
+      {"assumption2_holds", std::isnan(s.eps) || std::isnan(s.max_inertia_ratio)
+                                ? J(nullptr)
+                                : J(s.max_inertia_ratio <= s.eps && s.min_inertia_ratio >= 1.0 / s.eps)},
+  };
   J j = {
       {"scenario", s.scenario},
       {"controller", s.controller},
@@ -126,6 +139,9 @@ std::string summary_json(const RunSummary& s) {
       {"metrics", metrics},
       {"stats", stats},
       {"integrator", integrator},
+      {"eps", num(s.eps)},
+      {"coordinates", coords},
+      {"assumptions", assumptions},
       {"wall_time_s", num(s.wall_time_s)},
   };
   return j.dump(2) + "\n";

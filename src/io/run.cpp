@@ -9,7 +9,9 @@
 #include <ostream>
 #include <sstream>
 
+#include "contrail/controllers/cbr.hpp"
 #include "contrail/core/error.hpp"
+#include "contrail/plot/figures.hpp"
 
 namespace contrail {
 
@@ -56,7 +58,8 @@ ControllerRun run_controller(const Scenario& scenario, const ControllerSpec& spe
   MetricsAccumulator metrics(n, scenario.simulation.t0, scenario.simulation.horizon, scenario.metrics,
                              scenario.metrics.contraction_stride > 0 ? &loop : nullptr);
   auto trajectory = std::make_shared<TrajectoryRecorder>(n);
-  Tee tee({&metrics, trajectory.get(), extra});
+  InertiaRatioRecorder inertia(plant, *scenario.nominal, 10);
+  Tee tee({&metrics, trajectory.get(), &inertia, extra});
 
   SimulationOptions sim = scenario.simulation;
   if (options.cancel) sim.cancel = options.cancel;
@@ -87,6 +90,19 @@ ControllerRun run_controller(const Scenario& scenario, const ControllerSpec& spe
   run.summary.simulation.progress = nullptr;
   run.summary.simulation.cancel = nullptr;
   run.trajectory = std::move(trajectory);
+  run.inertia = inertia.samples();
+  run.summary.coordinate_names = scenario.model->coordinate_names();
+  run.summary.coordinate_units = scenario.model->coordinate_units();
+  if (!run.inertia.empty()) {
+    run.summary.max_true_inertia_norm = inertia.max_true_norm();
+    run.summary.min_inertia_ratio = inertia.min_ratio();
+    run.summary.max_inertia_ratio = inertia.max_ratio();
+  }
+  if (const auto* ic = dynamic_cast<const IncrementalController*>(spec.controller.get())) {
+    run.summary.eps = ic->eps();
+  } else if (const auto* lin = dynamic_cast<const CbrLinear*>(spec.controller.get())) {
+    run.summary.eps = lin->eps();
+  }
 
   if (options.log) {
     std::ostringstream line;
@@ -105,6 +121,14 @@ ControllerRun run_controller(const Scenario& scenario, const ControllerSpec& spe
   return run;
 }
 
+void write_assumptions_csv(const std::string& path, const std::vector<InertiaRatioSample>& samples) {
+  std::string text = "t,true_inertia_norm,nominal_inertia_norm,ratio\n";
+  for (const auto& s : samples)
+    text += format_double(s.t) + "," + format_double(s.true_norm) + "," + format_double(s.nominal_norm) + "," +
+            format_double(s.ratio) + "\n";
+  write_text_file(path, text);
+}
+
 RunReport run_scenario(const Scenario& scenario, const std::string& out_dir, const RunOptions& options) {
   AtomicDirectory dir(out_dir);
   RunReport report;
@@ -117,10 +141,19 @@ RunReport run_scenario(const Scenario& scenario, const std::string& out_dir, con
     if (ec) throw Error(ErrorKind::kIo, "cannot create " + staged + ": " + ec.message());
     run.trajectory->write_csv(staged + "/trajectory.csv");
     write_summary_json(staged + "/summary.json", run.summary);
+    write_assumptions_csv(staged + "/assumptions.csv", run.inertia);
     run.dir = dir.target() + "/" + spec.name;
     report.runs.push_back(std::move(run));
   }
   write_text_file(dir.path() + "/scenario.yaml", scenario.yaml);
+  if (options.figures) {
+    write_comparison_csv(dir.path());
+    const FigureReport fig = render_figures(dir.path());
+    if (options.log) {
+      for (const auto& note : fig.notes) *options.log << "figures: " << note << "\n";
+      if (fig.gnuplot) *options.log << "figures: " << fig.written.size() << " files in figures/\n";
+    }
+  }
   if (options.after_runs) options.after_runs(dir.path(), report);
   dir.commit();
   return report;

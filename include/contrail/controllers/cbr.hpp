@@ -156,6 +156,7 @@ class CbrLinear final : public Controller {
                VecRef u) const override;
   /// K at the reference configuration qr.
   Mat gain(CVecRef qr) const;
+  double eps() const { return eps_; }
 
  private:
   std::shared_ptr<const Plant> plant_;

@@ -5,6 +5,7 @@
 /// Numbers are written in shortest round-trip form, so outputs are
 /// deterministic and lossless.
 
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -50,6 +51,14 @@ struct RunSummary {
   MetricsOptions metrics_options;
   SimulationOptions simulation;
   double wall_time_s = 0.0;
+  /// The controller's robustness bound eps (Assumption 2), NaN when it has none.
+  double eps = std::numeric_limits<double>::quiet_NaN();
+  /// Names and units of the generalised coordinates (for plots).
+  std::vector<std::string> coordinate_names, coordinate_units;
+  /// Assumptions 1 and 2 along the run: max ||N^||, min and max ||N^|| / ||N||.
+  double max_true_inertia_norm = std::numeric_limits<double>::quiet_NaN();
+  double min_inertia_ratio = std::numeric_limits<double>::quiet_NaN();
+  double max_inertia_ratio = std::numeric_limits<double>::quiet_NaN();
 };
 
 /// summary.json text (pretty-printed; NaN and infinities become null).

@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "contrail/analysis/assumptions.hpp"
 #include "contrail/io/output.hpp"
 #include "contrail/io/scenario.hpp"
 
@@ -22,6 +23,8 @@ struct ControllerRun {
   RunSummary summary;
   /// The recorded trajectory (kept for post-processing: comparison, figures).
   std::shared_ptr<const TrajectoryRecorder> trajectory;
+  /// ||N^(q(t))|| and ||N(q(t))|| along the run (every 10 output samples).
+  std::vector<InertiaRatioSample> inertia;
   /// Final folder of this run's files, DIR/<controller name>.
   std::string dir;
   bool ok() const { return summary.result.ok(); }
@@ -45,6 +48,8 @@ struct RunOptions {
   bool progress = false;
   /// When set and true, runs stop with status interrupted.
   const std::atomic<bool>* cancel = nullptr;
+  /// Write DIR/comparison.csv and DIR/figures/ (gnuplot) after the runs.
+  bool figures = true;
   /// Called after all runs with the *staging* folder (which becomes out_dir
   /// on success) and the report: the hook for extra files such as
   /// comparison.csv and figures, which are then part of the atomic output.
@@ -56,8 +61,14 @@ struct RunOptions {
 ControllerRun run_controller(const Scenario& scenario, const ControllerSpec& spec, const RunOptions& options,
                              Observer* extra = nullptr);
 
+/// Writes ||N^||, ||N|| and their ratio along a run (the paper's Fig. 6 data):
+/// header t,true_inertia_norm,nominal_inertia_norm,ratio.
+void write_assumptions_csv(const std::string& path, const std::vector<InertiaRatioSample>& samples);
+
 /// Runs every controller in order and writes the output folder atomically
-/// (see AtomicDirectory). A run that does not reach the horizon is recorded
+/// (see AtomicDirectory): per run DIR/<name>/{trajectory.csv, summary.json,
+/// assumptions.csv}, then DIR/scenario.yaml, DIR/comparison.csv and the
+/// figures in DIR/figures/ (options.figures). A run that does not reach the horizon is recorded
 /// (status in summary.json) and does not stop the others. Throws Error(kIo)
 /// if the output cannot be written (nothing is left behind then).
 RunReport run_scenario(const Scenario& scenario, const std::string& out_dir, const RunOptions& options);
