@@ -17,6 +17,7 @@
 #include "contrail/core/error.hpp"
 #include "contrail/io/run.hpp"
 #include "contrail/io/scenario.hpp"
+#include "contrail/plot/figures.hpp"
 
 namespace {
 
@@ -131,6 +132,33 @@ void add_scenario_command(CLI::App& app, std::function<int()>& action) {
   });
 }
 
+// --- contrail plot ------------------------------------------------------------------
+
+struct PlotArgs {
+  std::string dir;
+};
+
+int plot_command(const PlotArgs& args) {
+  contrail::write_comparison_csv(args.dir);
+  const contrail::FigureReport report = contrail::render_figures(args.dir);
+  for (const auto& note : report.notes) std::cerr << "figures: " << note << "\n";
+  std::cerr << args.dir << "/comparison.csv and " << report.written.size() << " files in " << args.dir
+            << "/figures/ written\n";
+  return 0;
+}
+
+void add_plot_command(CLI::App& app, std::function<int()>& action) {
+  auto args = std::make_shared<PlotArgs>();
+  auto* cmd = app.add_subcommand("plot", "Re-render comparison.csv and the figures from saved results (no simulation)");
+  cmd->add_option("DIR", args->dir, "Results folder written by `contrail run --out DIR`")->required();
+  cmd->footer(std::string("Writes DIR/comparison.csv (one row per run) and DIR/figures/: fig3_tracking, fig4_errors, "
+                          "fig5_inputs, fig6_inertia_ratio as PNG and SVG, with the gnuplot scripts (figN.gp) and "
+                          "data they plot: restyle by editing a script and running `gnuplot figN.gp` in that folder. "
+                          "Without gnuplot, the data and scripts are still written.\n\n") +
+              kExitCodes);
+  cmd->callback([args, &action] { action = [args] { return plot_command(*args); }; });
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -144,6 +172,7 @@ int main(int argc, char** argv) {
   std::function<int()> action;
   add_run_command(app, action);
   add_scenario_command(app, action);
+  add_plot_command(app, action);
 
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);

@@ -12,6 +12,8 @@
 #include <string>
 #include <vector>
 
+#include "contrail/plot/figures.hpp"
+
 #ifndef CONTRAIL_CLI
 // Built without the CLI (CONTRAIL_BUILD_APPS=OFF): nothing to test.
 TEST(Cli, NotBuilt) { GTEST_SKIP() << "contrail_cli is not part of this build"; }
@@ -74,7 +76,8 @@ TEST(Cli, HelpExitsZeroAndDocumentsExitCodes) {
   EXPECT_NE(r.out.find("run"), std::string::npos);
   EXPECT_NE(r.out.find("scenario"), std::string::npos);
   EXPECT_NE(r.out.find("Exit codes"), std::string::npos);
-  for (const char* sub : {"run --help", "scenario --help", "scenario print --help", "scenario check --help"}) {
+  for (const char* sub :
+       {"run --help", "scenario --help", "scenario print --help", "scenario check --help", "plot --help"}) {
     const Result s = run(sub);
     EXPECT_EQ(s.code, 0) << sub;
     EXPECT_NE(s.out.find("Exit codes"), std::string::npos) << sub;
@@ -109,6 +112,53 @@ TEST(Cli, RunsThePaperScenario) {
   EXPECT_EQ(fs::exists(scratch() / ("paper.tmp-" + std::to_string(::getpid()))), false);
   for (const auto& e : fs::directory_iterator(scratch()))
     EXPECT_EQ(e.path().filename().string().find(".tmp-"), std::string::npos) << e.path();
+}
+
+bool starts_with_bytes(const fs::path& p, const std::string& magic) {
+  const std::string s = slurp(p);
+  return s.size() > magic.size() && s.compare(0, magic.size(), magic) == 0;
+}
+
+TEST(Cli, PaperComparisonHasOneRowPerControllerAndTheFigures) {
+  const Result r = run("run --out cmp");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const fs::path dir = scratch() / "cmp";
+  std::ifstream in(dir / "comparison.csv");
+  std::string header, line;
+  std::getline(in, header);
+  const auto cols = split(header);
+  ASSERT_GE(cols.size(), 4u);
+  EXPECT_EQ(cols[0], "run");
+  std::vector<std::vector<std::string> > rows;
+  while (std::getline(in, line)) rows.push_back(split(line));
+  ASSERT_EQ(rows.size(), 2u);  // cbr and lbr
+  EXPECT_EQ(rows[0][0], "cbr");
+  EXPECT_EQ(rows[1][0], "lbr");
+  for (const auto& row : rows) {
+    ASSERT_EQ(row.size(), cols.size()) << line;
+    EXPECT_EQ(row[2], "ok");
+    for (std::size_t c = 3; c < row.size(); ++c) {
+      ASSERT_FALSE(row[c].empty()) << cols[c] << " of " << row[0];
+      EXPECT_TRUE(std::isfinite(std::stod(row[c]))) << cols[c] << " of " << row[0];
+    }
+  }
+  // Fig. 6 data for each run.
+  EXPECT_TRUE(fs::exists(dir / "cbr" / "assumptions.csv"));
+  if (contrail::gnuplot_available()) {
+    for (const char* f : {"fig3_tracking", "fig4_errors", "fig5_inputs", "fig6_inertia_ratio"}) {
+      EXPECT_TRUE(starts_with_bytes(dir / "figures" / (std::string(f) + ".png"), "\x89PNG\r\n\x1a\n")) << f;
+      EXPECT_NE(slurp(dir / "figures" / (std::string(f) + ".svg")).find("<svg"), std::string::npos) << f;
+    }
+  }
+  // `contrail plot` re-renders from the saved results without simulating.
+  fs::remove_all(dir / "figures");
+  fs::remove(dir / "comparison.csv");
+  const Result p = run("plot cmp");
+  ASSERT_EQ(p.code, 0) << p.err;
+  EXPECT_TRUE(fs::exists(dir / "comparison.csv"));
+  EXPECT_TRUE(fs::exists(dir / "figures" / "fig4.gp"));
+  if (contrail::gnuplot_available()) EXPECT_TRUE(fs::exists(dir / "figures" / "fig5_inputs.png"));
+  EXPECT_EQ(run("plot nowhere").code, 4);
 }
 
 TEST(Cli, RunsTheBuiltInDefaultWithOverrides) {

@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "contrail/controllers/cbr.hpp"
+#include "contrail/controllers/lbr.hpp"
 #include "contrail/core/error.hpp"
 #include "contrail/io/config_reader.hpp"
 #include "contrail/io/scenario.hpp"
@@ -53,7 +54,12 @@ TEST(Scenario, BuiltInDefaultIsThePaperExampleFile) {
   EXPECT_EQ(s.dq0, (Vec(2) << 0.1, 0.1).finished());
   EXPECT_EQ(s.simulation.horizon, 10.0);
   EXPECT_EQ(s.simulation.integrator, IntegratorKind::kDopri5);
-  ASSERT_EQ(s.controllers.size(), 1u);
+  ASSERT_EQ(s.controllers.size(), 2u);  // CBR and the LBR baseline
+  EXPECT_EQ(s.controllers[1].type, "lbr");
+  const auto* lbr = dynamic_cast<const LbrController*>(s.controllers[1].controller.get());
+  ASSERT_NE(lbr, nullptr);
+  EXPECT_TRUE(lbr->bound().automatic);
+  EXPECT_EQ(lbr->gains().lambda, 1.0);
   const auto* cbr = dynamic_cast<const CbrDirect*>(s.controllers[0].controller.get());
   ASSERT_NE(cbr, nullptr);
   EXPECT_TRUE(cbr->J().isApprox(400.0 * Mat::Identity(2, 2)));
@@ -212,7 +218,27 @@ const Broken kBroken[] = {
     {"model_type", "type: cart_pendulum", "type: cart_pendulm", "model.type: unknown model"},
     {"settling_tolerance", "settling_tolerance: 0.01", "settling_tolerance: -1", "metrics.settling_tolerance"},
     {"disturbance_type", "disturbance: []", "disturbance: [{type: wind}]", "plant.disturbance[0].type"},
+    {"lbr_eps_h", "eps_h: 0.05", "eps_h: 0", "controllers.lbr.eps_h: must be > 0"},
+    {"lbr_rho_E", "rho_E: -0.3", "rho_E: -1", "controllers.lbr.rho_E: must be > -1"},
+    {"lbr_kappa", "kappa: 20", "kappa: -2", "controllers.lbr.kappa: must be > 0"},
+    {"lbr_rho", "rho: auto", "rho: [1, -2]", "controllers.lbr.rho"},
+    {"lbr_rho_word", "rho: auto", "rho: automatic", "controllers.lbr.rho"},
+    {"lbr_safety", "safety_factor: 1.2", "safety_factor: 0.5", "controllers.lbr.safety_factor: must be >= 1"},
+    {"lbr_P", "P: 1\n", "P: [[1, 2], [2, 1]]\n", "controllers.lbr.P: is not positive definite"},
 };
+
+TEST(Scenario, LbrAutoBoundNeedsAnUncertaintySet) {
+  std::string text = read_text_file(kPaper);
+  const std::string block = "uncertainty:\n  M: [10, 12]\n  l: [0.8, 1.0]\n  m: 1.1\n  g: \"9.8 + sin(t)\"\n";
+  const auto pos = text.find(block);
+  ASSERT_NE(pos, std::string::npos);
+  text.erase(pos, block.size());
+  const std::string m = error_of([&] { load_scenario_string(text, "broken.yaml"); });
+  EXPECT_NE(m.find("controllers.lbr.rho"), std::string::npos) << m;
+  EXPECT_NE(m.find("uncertainty"), std::string::npos) << m;
+  // With polynomial coefficients instead, the same file loads.
+  EXPECT_NO_THROW(load_scenario_string(text, "fixed.yaml", {"controllers.lbr.rho=[5, 1, 0.1]"}));
+}
 
 INSTANTIATE_TEST_SUITE_P(Cases, BrokenScenario, ::testing::ValuesIn(kBroken),
                          [](const auto& info) { return std::string(info.param.what); });
