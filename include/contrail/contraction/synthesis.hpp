@@ -1,0 +1,188 @@
+#pragma once
+/// @file
+/// Synthesis of a constant contraction metric from Jacobian samples, by
+/// bisection on the contraction rate over semidefinite feasibility problems
+/// solved with the DSDP interior-point solver, and an independent check of the
+/// result with Eigen.
+///
+/// Problem. Given samples A_1, ..., A_K (each m x m: Jacobians of the closed
+/// loop error dynamics, m = 2n for n degrees of freedom), find a constant
+/// symmetric M and the largest rate beta with
+///
+///     A_i' M + M A_i + beta M <= 0   for all i,          (LMI)
+///     I <= M <= c I,               c = max_condition.     (normalisation)
+///
+/// With V = dx' M dx, (LMI) gives dV/dt <= -beta V along every sampled
+/// Jacobian, i.e. the M-distance between trajectories shrinks like
+/// exp(-beta t / 2) (for beta > 0).
+///
+/// Normalisation. (LMI) is homogeneous in M, so M must be normalised. The
+/// bound I <= M <= c I is used because it (a) excludes the trivial M = 0 and
+/// keeps M uniformly positive definite without an arbitrary scale (any
+/// feasible M can be rescaled so that lambda_min(M) = 1), (b) bounds the
+/// condition number cond(M) <= c, which is what the tube radius and any
+/// Euclidean bound derived from the metric depend on (a trace normalisation
+/// tr M = 1 would leave cond(M) unbounded, so "optimal" rates could come with
+/// useless, arbitrarily ill-conditioned metrics), and (c) keeps the SDP
+/// bounded and strictly feasible, which interior-point solvers need.
+/// The best rate is therefore the best rate over metrics with cond(M) <= c; it
+/// can be below the unconstrained supremum for very non-normal samples.
+///
+/// Bisection range. Both ends are known before any SDP is solved:
+///  - beta_lo = -max_i lambda_max(A_i + A_i') is feasible with M = I (the
+///    logarithmic-norm bound), for every c >= 1;
+///  - beta_hi = -2 max_i max Re lambda(A_i) is an upper bound for every common
+///    M > 0 (of any condition number): if A_i v = lambda v, then
+///    v^* (A_i' M + M A_i) v = 2 Re(lambda) v^* M v <= -beta v^* M v, and
+///    v^* M v > 0, so Re(lambda) <= -beta / 2.
+/// Feasibility is monotone in beta (if (M, beta) is feasible, so is
+/// (M, beta') for beta' < beta, because M > 0), so bisection on [beta_lo,
+/// beta_hi] is valid. Negative rates are allowed: for samples that are not
+/// contracting (beta_hi <= 0) the result reports the best, non-positive rate
+/// and the status kNotContracting, never a positive certificate.
+///
+/// Feasibility test at a fixed beta. DSDP solves (in its dual form)
+///
+///     maximise t  over  M = M' (m(m+1)/2 unknowns) and t
+///     subject to  -(A_i' M + M A_i + beta M) - t I >= 0   (i in W),
+///                 M - I >= 0,   c I - M >= 0,
+///
+/// on a working set W of samples (internally the bounds are imposed as
+/// c^-1/2 I <= M <= c^1/2 I, the same set scaled by c^-1/2, which keeps the
+/// variables far from DSDP's internal limits for any c). The LMI holds at
+/// beta on W iff the optimal t* >= 0; since M >= I, t* >= beta_W - beta where
+/// beta_W is the optimum rate over W. DSDP's answer is never the certificate:
+/// the candidate M is checked on ALL K samples with Eigen (symmetric
+/// eigenvalues) and beta is accepted iff M > 0 and
+///
+///     max_i lambda_max(A_i' M + M A_i + beta M) <= feasibility_margin * s,
+///     s = lambda_max(M) (2 max_i ||A_i||_F + |beta|).
+///
+/// Otherwise:
+///  - if samples outside W are violated, the worst ones (max_cuts_per_round)
+///    are added to W and the SDP is solved again (cutting planes / active
+///    set: the SDP sees a few dozen of the K samples, the certificate is
+///    checked on all of them; W persists across the bisection);
+///  - beta is rejected if DSDP shows t* < 0 on W (W is a subset, so beta is
+///    infeasible for all samples): a converged run (DSDP_CONVERGED with
+///    DSDP_PDFEASIBLE) with t < 0, or a run stopped by numerical difficulties
+///    whose primal objective, an upper bound on t*, is negative with a
+///    feasible primal point and a small duality gap;
+///  - a run that ends without a decision (short steps, indefinite Schur
+///    matrix, "numerical error", a point that does not verify) is repeated
+///    with other DSDP settings (solve to optimality, penalty, trust radius,
+///    interior starting point, step tolerance). If none decides but DSDP's
+///    primal bound shows t* < 1e-6 (normalised units), beta is within the
+///    solver's resolution of the optimum and is rejected; this is counted in
+///    unresolved_tests and named in the message. Otherwise the synthesis ends
+///    with kSolverFailed.
+/// A rejection only ever lowers the upper end of the bracket; no rate is
+/// reported that the Eigen check did not accept.
+///
+/// Result. M is returned scaled to lambda_min(M) = 1 (so I <= M <= cond(M) I,
+/// cond(M) <= c); beta is the largest accepted rate, within beta_tolerance of
+/// the smallest rejected one (beta_upper) unless max_bisections ran out.
+/// The status is kOk for beta > 0 and kNotContracting for beta <= 0.
+///
+/// Samples are scaled internally by 1 / max_i ||A_i||_F (beta scales the same
+/// way); all reported numbers are in the units of the input.
+///
+/// DSDP is not thread-safe (it keeps static event logs); calls into it are
+/// serialised by a process-wide mutex. DSDP itself prints nothing during a
+/// normal solve; on an internal error it writes a trace to stdout, which the
+/// library cannot redirect.
+
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "contrail/core/types.hpp"
+
+namespace contrail {
+
+/// Settings of synthesize_metric().
+struct MetricSynthesisOptions {
+  /// c >= 1 in I <= M <= c I: the largest condition number allowed for M.
+  double max_condition = 1e4;
+  /// Bisection stops when the bracket [feasible beta, rejected beta] is at
+  /// most this wide (absolute, in the units of the samples, 1/s). > 0.
+  double beta_tolerance = 1e-4;
+  /// Upper limit on the number of bisection steps (SDP feasibility tests
+  /// at a midpoint). >= 0.
+  int max_bisections = 60;
+  /// Relative tolerance of the independent Eigen check (see file comment):
+  /// a pair (M, beta) is accepted iff max_i lambda_max(A_i'M + M A_i + beta M)
+  /// <= feasibility_margin * lambda_max(M) * (2 max_i ||A_i||_F + |beta|).
+  /// >= 0; the default is a few hundred times the double round-off.
+  double feasibility_margin = 1e-10;
+  /// Smallest rate of interest. When finite and above the logarithmic-norm
+  /// bound beta_lo, the synthesis first tests this rate and returns
+  /// kInfeasible if no metric achieves it (or if it exceeds the spectral upper
+  /// bound beta_hi). -infinity (default): the search starts at beta_lo.
+  double min_beta = -std::numeric_limits<double>::infinity();
+  /// Most samples added to the DSDP working set per cutting-plane round. >= 1.
+  int max_cuts_per_round = 4;
+};
+
+/// Outcome of synthesize_metric().
+enum class SynthesisStatus {
+  kOk,              ///< verified M with beta > 0: the samples contract at rate beta in M
+  kNotContracting,  ///< verified M, but the best rate found is beta <= 0: no contraction certificate
+  kInfeasible,      ///< no M with I <= M <= c I achieves min_beta (only with a finite min_beta)
+  kSolverFailed,    ///< DSDP did not converge / reported an infeasible or unbounded problem
+};
+std::string to_string(SynthesisStatus status);  ///< "ok", "not_contracting", "infeasible", "solver_failed"
+
+/// Result of synthesize_metric(). All numbers are in the units of the input.
+struct MetricSynthesisResult {
+  SynthesisStatus status = SynthesisStatus::kSolverFailed;
+  std::string message;  ///< one line: what was found, or why it failed
+  /// The metric of the best verified pair (M, beta). For kOk and
+  /// kNotContracting this is the result; for kSolverFailed it is the best pair
+  /// verified before the failure (still valid for that beta, but the
+  /// bisection was not completed); empty for kInfeasible.
+  Mat M;
+  double beta = std::numeric_limits<double>::quiet_NaN();  ///< rate of the verified pair
+  /// Upper end of the final bisection bracket: the smallest rate rejected
+  /// (numerically, with the condition bound) or the spectral bound beta_hi.
+  double beta_upper = std::numeric_limits<double>::quiet_NaN();
+  double beta_spectral_bound = std::numeric_limits<double>::quiet_NaN();  ///< -2 max_i max Re lambda(A_i)
+  double condition_number = std::numeric_limits<double>::quiet_NaN();     ///< lambda_max(M) / lambda_min(M)
+  /// Independent check, over all samples: max_i lambda_max(A_i' M + M A_i + beta M).
+  double max_residual_eigenvalue = std::numeric_limits<double>::quiet_NaN();
+  double min_eigenvalue_M = std::numeric_limits<double>::quiet_NaN();  ///< lambda_min(M) (> 0 for a valid M)
+  int bisections = 0;                                                  ///< feasibility tests at bisection midpoints
+  int solver_calls = 0;      ///< DSDP solves (several per test when cutting planes are added)
+  int working_set_size = 0;  ///< samples in the DSDP working set at the end
+  /// Bisection tests whose sign DSDP could not decide with any of its
+  /// settings but whose optimum it bounds by a tiny margin (t* < 1e-6 in the
+  /// normalised problem): rejected "at the solver's resolution" (listed in
+  /// the message). Such a rejection only lowers beta_upper, never beta.
+  int unresolved_tests = 0;
+  double solve_time_s = 0.0;  ///< wall time of the whole synthesis
+  std::string solver = "DSDP 5.8";
+};
+
+/// Synthesises a constant metric for the samples A (see the file comment).
+/// Throws Error (kUsage) for an empty list, non-square or mismatched samples,
+/// non-finite entries, or invalid options (max_condition < 1, beta_tolerance
+/// <= 0, max_bisections < 0, feasibility_margin < 0, max_cuts_per_round < 1,
+/// min_beta NaN or +infinity).
+MetricSynthesisResult synthesize_metric(const std::vector<Mat>& A, const MetricSynthesisOptions& opts = {});
+
+/// Radius of the error tube implied by a metric for a bounded disturbance,
+/// with the rate convention of synthesize_metric (A'M + M A + beta M <= 0).
+/// For de/dt = A(t) e + w, |w| <= d, W = sqrt(e' M e) obeys
+/// dW/dt <= -(beta / 2) W + sqrt(lambda_max(M)) d, so ultimately
+/// W <= 2 sqrt(lambda_max) d / beta and |e| <= W / sqrt(lambda_min), i.e.
+///
+///     radius = 2 sqrt(cond(M)) d / beta.
+///
+/// (The factor 2 is because beta is the decay rate of e'Me; for the distance
+/// rate lambda = beta / 2 this reads sqrt(cond(M)) d / lambda.) Returns
+/// +infinity for beta <= 0. Throws Error (kUsage) for a condition number < 1,
+/// a negative disturbance bound, or a non-finite/NaN argument (beta may be
+/// any finite value).
+double error_tube_radius(double condition_number, double beta, double disturbance_bound);
+
+}  // namespace contrail

@@ -1,0 +1,564 @@
+/// @file
+/// Constant contraction-metric synthesis: bisection on the rate, DSDP for the
+/// semidefinite feasibility problems, Eigen for the independent check. The
+/// mathematics is documented in contrail/contraction/synthesis.hpp.
+
+#include "contrail/contraction/synthesis.hpp"
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <memory>
+#include <mutex>
+#include <numeric>
+#include <sstream>
+
+#include "contrail/core/error.hpp"
+
+extern "C" {
+#include <dsdp5.h>
+}
+
+namespace contrail {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+/// DSDP keeps static state (event logs): one solve at a time per process.
+std::mutex& dsdp_mutex() {
+  static std::mutex m;
+  return m;
+}
+
+struct DsdpDeleter {
+  void operator()(DSDP_C* p) const { DSDPDestroy(p); }
+};
+using DsdpHandle = std::unique_ptr<DSDP_C, DsdpDeleter>;
+
+std::string fmt(double v) {
+  std::ostringstream os;
+  os.precision(6);
+  os << v;
+  return os.str();
+}
+
+std::string reason_name(DSDPTerminationReason r) {
+  switch (r) {
+    case DSDP_CONVERGED:
+      return "converged";
+    case DSDP_INFEASIBLE_START:
+      return "infeasible start";
+    case DSDP_SMALL_STEPS:
+      return "short steps (numerical difficulties)";
+    case DSDP_INDEFINITE_SCHUR_MATRIX:
+      return "indefinite Schur matrix";
+    case DSDP_MAX_IT:
+      return "iteration limit";
+    case DSDP_NUMERICAL_ERROR:
+      return "numerical error";
+    case DSDP_UPPERBOUND:
+      return "objective bound reached";
+    case DSDP_USER_TERMINATION:
+      return "user termination";
+    case CONTINUE_ITERATING:
+      return "not finished";
+  }
+  return "unknown stop reason " + std::to_string(static_cast<int>(r));
+}
+
+std::string type_name(DSDPSolutionType t) {
+  switch (t) {
+    case DSDP_PDUNKNOWN:
+      return "feasibility unknown";
+    case DSDP_PDFEASIBLE:
+      return "primal and dual feasible";
+    case DSDP_UNBOUNDED:
+      return "dual unbounded / primal infeasible";
+    case DSDP_INFEASIBLE:
+      return "dual infeasible / primal unbounded";
+  }
+  return "unknown solution type " + std::to_string(static_cast<int>(t));
+}
+
+/// Packed index of entry (i, j), i >= j, in DSDP's 'P' storage (lower
+/// triangle by rows): i (i + 1) / 2 + j. Each stored value is the value of the
+/// matrix entry (and of its mirror), not a doubled coefficient.
+inline int packed(int i, int j) { return i * (i + 1) / 2 + j; }
+
+double lambda_max_sym(const Mat& S) {
+  Eigen::SelfAdjointEigenSolver<Mat> es(S, Eigen::EigenvaluesOnly);
+  return es.eigenvalues().maxCoeff();
+}
+
+/// Outcome of one feasibility test at a fixed (scaled) beta.
+struct Test {
+  enum Kind {
+    kFeasible,    ///< M verified with Eigen on all samples
+    kInfeasible,  ///< DSDP shows the working-set optimum t* < 0
+    kResolution,  ///< DSDP cannot tell the sign of t*, but shows t* < kResolutionT: rejected at its resolution
+    kUndecided,   ///< DSDP failed on every configuration, far from the boundary
+    kFailed,      ///< DSDP returned an error code or a non-finite point
+    kCut,         ///< internal: samples were added to the working set, solve again
+  } kind = kFailed;
+  Mat M;
+  std::string why;
+};
+
+/// What one DSDP run returned.
+struct Solve {
+  bool error = false;  ///< an error code / non-finite output: nothing usable
+  bool hard = false;   ///< the error was in building the problem (it would repeat with any settings)
+  bool converged = false;
+  DSDPTerminationReason reason = CONTINUE_ITERATING;
+  DSDPSolutionType type = DSDP_PDUNKNOWN;
+  Mat M;
+  double t = 0.0;
+  double pobj = 0.0, dobj = 0.0;  ///< DSDP's primal (upper bound on t* for a feasible X) and dual objectives
+  double pinfeas = 0.0;           ///< primal infeasibility of X
+  std::string why;
+};
+
+/// DSDP settings tried in turn when a run ends without a decision (DSDP's
+/// interior-point iteration occasionally breaks down: short steps, an
+/// indefinite Schur matrix, "numerical error").
+enum class Config {
+  kEarlyStop,    ///< default settings, stop as soon as t >= kEarlyStopT
+  kPlain,        ///< default settings, solved to optimality
+  kPenalty,      ///< DSDPUsePenalty(1)
+  kTrustRadius,  ///< DSDPSetMaxTrustRadius(1)
+  kInteriorY0,   ///< start at the strictly feasible point M = I, t = -10
+  kStepTol,      ///< DSDPSetStepTolerance(1e-6)
+};
+constexpr Config kConfigs[] = {Config::kEarlyStop,   Config::kPlain,      Config::kPenalty,
+                               Config::kTrustRadius, Config::kInteriorY0, Config::kStepTol};
+
+/// Synthesis state shared by the feasibility tests (all in scaled units:
+/// ||A_i||_F <= 1, so |beta| <= 2 in the bisection range).
+class Synthesizer {
+ public:
+  Synthesizer(const std::vector<Mat>& A, double c, double margin, int cuts, MetricSynthesisResult& res)
+      : A_(A),
+        m_(static_cast<int>(A.front().rows())),
+        p_(m_ * (m_ + 1) / 2),
+        c_(c),
+        margin_(margin),
+        cuts_(cuts),
+        res_(res),
+        in_w_(A.size(), 0) {}
+
+  void add_to_working_set(std::size_t i) {
+    if (!in_w_[i]) {
+      in_w_[i] = 1;
+      W_.push_back(i);
+    }
+  }
+  int working_set_size() const { return static_cast<int>(W_.size()); }
+
+  /// Is the LMI feasible at beta on all samples? Cutting-plane loop over the
+  /// working set; every accepted M is verified on all samples.
+  Test test(double beta) {
+    for (;;) {
+      Test r;
+      double best_pobj = std::numeric_limits<double>::infinity();
+      std::string last_why;
+      for (Config cfg : kConfigs) {
+        const Solve s = solve(beta, cfg);
+        r = judge(beta, s);
+        if (r.kind != Test::kUndecided) break;
+        last_why = r.why;
+        if (!s.error && s.pinfeas <= kPrimalInfeasTol) best_pobj = std::min(best_pobj, s.pobj);
+      }
+      if (r.kind == Test::kCut) continue;
+      if (r.kind == Test::kUndecided && best_pobj < kResolutionT)
+        return {Test::kResolution,
+                {},
+                "DSDP could not decide (" + last_why + "); its primal bound t* <= " + fmt(best_pobj) +
+                    " is below its resolution"};
+      return r;
+    }
+  }
+
+ private:
+  /// Residuals r_i = lambda_max(A_i'M + M A_i + beta M) over all samples.
+  std::vector<double> residuals(const Mat& M, double beta) const {
+    std::vector<double> r(A_.size());
+    Mat S(m_, m_);
+    Eigen::SelfAdjointEigenSolver<Mat> es(m_);
+    for (std::size_t i = 0; i < A_.size(); ++i) {
+      S.noalias() = A_[i].transpose() * M;
+      S += S.transpose().eval();
+      S += beta * M;
+      es.compute(S, Eigen::EigenvaluesOnly);
+      r[i] = es.eigenvalues()(m_ - 1);
+    }
+    return r;
+  }
+
+  /// Decides from one DSDP run (kCut: samples were added, solve again;
+  /// kUndecided: try the next configuration).
+  Test judge(double beta, const Solve& s) {
+    if (s.error) return {s.hard ? Test::kFailed : Test::kUndecided, {}, s.why};
+    Eigen::SelfAdjointEigenSolver<Mat> esM(s.M, Eigen::EigenvaluesOnly);
+    const bool spd = esM.eigenvalues().minCoeff() > 0.0;
+    const std::vector<double> r = residuals(s.M, beta);
+    const double tol = margin_ * esM.eigenvalues().cwiseAbs().maxCoeff() * (2.0 + std::abs(beta));
+    const double rmax = *std::max_element(r.begin(), r.end());
+    // The certificate is the Eigen check, whatever DSDP's status.
+    if (spd && rmax <= tol) return {Test::kFeasible, s.M, {}};
+    // Rejection needs DSDP's evidence that the working-set optimum is negative
+    // (the working set is a subset of the samples, so this rejects beta for
+    // all of them): a converged run with t* < 0, or a run stopped by
+    // numerical difficulties whose primal objective, an upper bound on t* for
+    // a feasible X, is negative, with a small primal infeasibility and gap.
+    if (s.converged && s.t < 0.0) return {Test::kInfeasible, {}, "working-set SDP optimum t = " + fmt(s.t) + " < 0"};
+    const bool stopped = !s.converged && s.reason != DSDP_UPPERBOUND;
+    const bool small_gap = std::abs(s.pobj - s.dobj) <= kNearGapTol * (1.0 + std::abs(s.pobj) + std::abs(s.dobj));
+    if (stopped && s.pinfeas <= kPrimalInfeasTol && small_gap && s.pobj < 0.0)
+      return {Test::kInfeasible, {}, "working-set SDP primal bound t* <= " + fmt(s.pobj) + " < 0 (" + s.why + ")"};
+    // Not verified: add the worst violators outside the working set (always
+    // sound, whatever DSDP's status: they are samples of the problem).
+    std::vector<std::size_t> viol;
+    for (std::size_t i = 0; i < r.size(); ++i)
+      if (r[i] > tol && !in_w_[i]) viol.push_back(i);
+    if (viol.empty()) {
+      if (stopped) return {Test::kUndecided, {}, s.why};
+      return {Test::kUndecided,
+              {},
+              "DSDP's point fails the Eigen check on its own working set (" + fmt(rmax) + " > " + fmt(tol) + ")"};
+    }
+    const std::size_t k = std::min<std::size_t>(viol.size(), static_cast<std::size_t>(cuts_));
+    std::partial_sort(viol.begin(), viol.begin() + static_cast<std::ptrdiff_t>(k), viol.end(),
+                      [&](std::size_t a, std::size_t b) { return r[a] > r[b]; });
+    for (std::size_t j = 0; j < k; ++j) add_to_working_set(viol[j]);
+    return {Test::kCut, {}, {}};
+  }
+
+  /// One DSDP solve on the working set at fixed beta. Variables y_1..y_p are
+  /// the entries M(i, j), i >= j, in packed order; y_{p+1} = t. DSDP's dual
+  /// form is: maximise b'y s.t. C - sum_k y_k A_k >= 0 in every block. The
+  /// normalisation is imposed as c^-1/2 I <= M <= c^1/2 I (the documented
+  /// I <= M <= c I scaled by c^-1/2), which keeps both eigenvalue bounds, t
+  /// and y far from DSDP's internal limits (|y| <= 1e7) for any c.
+  Solve solve(double beta, Config cfg) {
+    Solve out;
+    const int nblocks = static_cast<int>(W_.size()) + 2;
+    const int nvars = p_ + 1;
+    const double sc = std::sqrt(c_);
+    // DSDP keeps pointers to the data arrays: they must outlive the solve.
+    std::vector<double> dense(W_.size() * static_cast<std::size_t>(p_ * p_));
+    std::vector<int> diag_idx(m_), e_idx(p_);
+    std::vector<double> ones(m_, 1.0), lower(m_, -1.0 / sc), upper(m_, sc), e_pos(1, 1.0), e_neg(1, -1.0);
+    for (int i = 0; i < m_; ++i) diag_idx[i] = packed(i, i);
+    std::iota(e_idx.begin(), e_idx.end(), 0);
+
+    // F_k = A'E_k + E_k A + beta E_k for the basis E_k of symmetric matrices
+    // (E_k = e_i e_j' + e_j e_i', or e_i e_i' on the diagonal): M = sum_k y_k E_k.
+    Mat E = Mat::Zero(m_, m_), F(m_, m_);
+    for (std::size_t w = 0; w < W_.size(); ++w) {
+      const Mat& A = A_[W_[w]];
+      for (int i = 0, k = 0; i < m_; ++i) {
+        for (int j = 0; j <= i; ++j, ++k) {
+          E.setZero();
+          E(i, j) = 1.0;
+          E(j, i) = 1.0;
+          F.noalias() = A.transpose() * E;
+          F.noalias() += E * A;
+          F += beta * E;
+          double* dst = dense.data() + (w * p_ + k) * p_;
+          for (int r = 0; r < m_; ++r)
+            for (int s = 0; s <= r; ++s) dst[packed(r, s)] = F(r, s);
+        }
+      }
+    }
+
+    std::lock_guard<std::mutex> lock(dsdp_mutex());
+    auto fail = [&](const std::string& what, int code) {
+      out.error = true;
+      out.hard = what != "DSDPSolve failed";
+      out.why = what + " (DSDP error code " + std::to_string(code) + ")";
+      return out;
+    };
+    DSDP raw = nullptr;
+    int info = DSDPCreate(nvars, &raw);
+    if (info != 0 || raw == nullptr) return fail("DSDPCreate failed", info);
+    DsdpHandle dsdp(raw);
+    SDPCone cone = nullptr;
+    info = DSDPCreateSDPCone(dsdp.get(), nblocks, &cone);
+    for (int b = 0; b < nblocks && info == 0; ++b) info = SDPConeSetBlockSize(cone, b, m_);
+    // LMI blocks: C = 0, A_k = F_k, A_t = I:  -(A'M + M A + beta M) - t I >= 0.
+    for (std::size_t w = 0; w < W_.size() && info == 0; ++w) {
+      const int b = static_cast<int>(w);
+      for (int k = 0; k < p_ && info == 0; ++k)
+        info = SDPConeSetADenseVecMat(cone, b, k + 1, m_, 1.0, dense.data() + (w * p_ + k) * p_, p_);
+      if (info == 0) info = SDPConeSetASparseVecMat(cone, b, nvars, m_, 1.0, 0, diag_idx.data(), ones.data(), m_);
+    }
+    // Bound blocks: M - c^-1/2 I >= 0 (C = -c^-1/2 I, A_k = -E_k), c^1/2 I - M >= 0 (C = c^1/2 I, A_k = E_k).
+    const int blo = nblocks - 2, bhi = nblocks - 1;
+    if (info == 0) info = SDPConeSetASparseVecMat(cone, blo, 0, m_, 1.0, 0, diag_idx.data(), lower.data(), m_);
+    if (info == 0) info = SDPConeSetASparseVecMat(cone, bhi, 0, m_, 1.0, 0, diag_idx.data(), upper.data(), m_);
+    for (int k = 0; k < p_ && info == 0; ++k) {
+      info = SDPConeSetASparseVecMat(cone, blo, k + 1, m_, 1.0, 0, e_idx.data() + k, e_neg.data(), 1);
+      if (info == 0) info = SDPConeSetASparseVecMat(cone, bhi, k + 1, m_, 1.0, 0, e_idx.data() + k, e_pos.data(), 1);
+    }
+    // Objective: maximise t.
+    for (int k = 1; k <= p_ && info == 0; ++k) info = DSDPSetDualObjective(dsdp.get(), k, 0.0);
+    if (info == 0) info = DSDPSetDualObjective(dsdp.get(), nvars, 1.0);
+    if (info == 0) info = DSDPSetGapTolerance(dsdp.get(), 1e-7);
+    if (info == 0) info = DSDPSetMaxIts(dsdp.get(), 200);
+    if (info == 0) {
+      switch (cfg) {
+        case Config::kEarlyStop:
+          info = DSDPSetDualBound(dsdp.get(), kEarlyStopT);
+          break;
+        case Config::kPlain:
+          break;
+        case Config::kPenalty:
+          info = DSDPUsePenalty(dsdp.get(), 1);
+          break;
+        case Config::kTrustRadius:
+          info = DSDPSetMaxTrustRadius(dsdp.get(), 1.0);
+          break;
+        case Config::kInteriorY0:
+          // M = I, t = -10: strictly feasible (lambda_max(A + A') <= 2, |beta| <= 2, c > 1).
+          for (int i = 0; i < m_ && info == 0; ++i) info = DSDPSetY0(dsdp.get(), packed(i, i) + 1, 1.0);
+          if (info == 0) info = DSDPSetY0(dsdp.get(), nvars, -10.0);
+          break;
+        case Config::kStepTol:
+          info = DSDPSetStepTolerance(dsdp.get(), 1e-6);
+          break;
+      }
+    }
+    if (info != 0) return fail("DSDP data setup failed", info);
+    if ((info = DSDPSetup(dsdp.get())) != 0) return fail("DSDPSetup failed", info);
+    ++res_.solver_calls;
+    if ((info = DSDPSolve(dsdp.get())) != 0) return fail("DSDPSolve failed", info);
+    DSDPStopReason(dsdp.get(), &out.reason);
+    DSDPGetSolutionType(dsdp.get(), &out.type);
+    out.converged = out.reason == DSDP_CONVERGED && out.type == DSDP_PDFEASIBLE;
+    if (!out.converged)
+      out.why = "DSDP stopped with \"" + reason_name(out.reason) + "\", solution type \"" + type_name(out.type) + "\"";
+    std::vector<double> y(nvars);
+    if ((info = DSDPGetY(dsdp.get(), y.data(), nvars)) != 0) return fail("DSDPGetY failed", info);
+    out.M.resize(m_, m_);
+    for (int i = 0; i < m_; ++i)
+      for (int j = 0; j <= i; ++j) out.M(i, j) = out.M(j, i) = y[packed(i, j)];
+    out.t = y[p_];
+    DSDPGetPPObjective(dsdp.get(), &out.pobj);
+    DSDPGetDDObjective(dsdp.get(), &out.dobj);
+    DSDPGetPInfeasibility(dsdp.get(), &out.pinfeas);
+    if (!out.M.allFinite() || !std::isfinite(out.t)) {
+      out.error = true;
+      out.why = "DSDP returned a non-finite point (" + reason_name(out.reason) + ")";
+    }
+    return out;
+  }
+
+  /// The first run of a test stops as soon as t >= kEarlyStopT: a strictly
+  /// positive t is all that feasibility needs.
+  static constexpr double kEarlyStopT = 1e-10;
+  /// Evidence of a negative optimum from a run that stopped early.
+  static constexpr double kPrimalInfeasTol = 1e-6;
+  static constexpr double kNearGapTol = 1e-3;
+  /// A rate whose working-set optimum DSDP bounds by t* < kResolutionT but
+  /// whose sign it cannot decide is rejected (the LMI entries are O(1)).
+  static constexpr double kResolutionT = 1e-6;
+
+  const std::vector<Mat>& A_;
+  int m_, p_;
+  double c_, margin_;
+  int cuts_;
+  MetricSynthesisResult& res_;
+  std::vector<char> in_w_;
+  std::vector<std::size_t> W_;
+};
+
+void validate(const std::vector<Mat>& A, const MetricSynthesisOptions& o) {
+  const std::string where = "synthesize_metric: ";
+  if (A.empty()) throw_usage(where + "empty sample list (expected at least one Jacobian sample)");
+  const Eigen::Index m = A.front().rows();
+  for (std::size_t i = 0; i < A.size(); ++i) {
+    if (A[i].rows() != A[i].cols() || A[i].rows() == 0)
+      throw_usage(where + "sample " + std::to_string(i) + " is " + std::to_string(A[i].rows()) + "x" +
+                  std::to_string(A[i].cols()) + " (expected a non-empty square matrix)");
+    if (A[i].rows() != m)
+      throw_usage(where + "sample " + std::to_string(i) + " is " + std::to_string(A[i].rows()) + "x" +
+                  std::to_string(A[i].cols()) + " (expected " + std::to_string(m) + "x" + std::to_string(m) +
+                  " like sample 0)");
+    if (!A[i].allFinite())
+      throw_usage(where + "sample " + std::to_string(i) + " has a non-finite entry (expected finite values)");
+  }
+  if (!(o.max_condition >= 1.0) || !std::isfinite(o.max_condition))
+    throw_usage(where + "max_condition = " + fmt(o.max_condition) + " (expected a finite value >= 1)");
+  if (!(o.beta_tolerance > 0.0) || !std::isfinite(o.beta_tolerance))
+    throw_usage(where + "beta_tolerance = " + fmt(o.beta_tolerance) + " (expected a finite value > 0)");
+  if (o.max_bisections < 0)
+    throw_usage(where + "max_bisections = " + std::to_string(o.max_bisections) + " (expected >= 0)");
+  if (!(o.feasibility_margin >= 0.0) || !std::isfinite(o.feasibility_margin))
+    throw_usage(where + "feasibility_margin = " + fmt(o.feasibility_margin) + " (expected a finite value >= 0)");
+  if (std::isnan(o.min_beta) || o.min_beta == std::numeric_limits<double>::infinity())
+    throw_usage(where + "min_beta = " + fmt(o.min_beta) + " (expected a finite value or -infinity)");
+  if (o.max_cuts_per_round < 1)
+    throw_usage(where + "max_cuts_per_round = " + std::to_string(o.max_cuts_per_round) + " (expected >= 1)");
+}
+
+}  // namespace
+
+std::string to_string(SynthesisStatus status) {
+  switch (status) {
+    case SynthesisStatus::kOk:
+      return "ok";
+    case SynthesisStatus::kNotContracting:
+      return "not_contracting";
+    case SynthesisStatus::kInfeasible:
+      return "infeasible";
+    case SynthesisStatus::kSolverFailed:
+      return "solver_failed";
+  }
+  return "unknown";
+}
+
+double error_tube_radius(double condition_number, double beta, double disturbance_bound) {
+  const std::string where = "error_tube_radius: ";
+  if (!std::isfinite(condition_number) || condition_number < 1.0)
+    throw_usage(where + "condition number " + fmt(condition_number) + " (expected a finite value >= 1)");
+  if (!std::isfinite(beta)) throw_usage(where + "beta = " + fmt(beta) + " (expected a finite value)");
+  if (!std::isfinite(disturbance_bound) || disturbance_bound < 0.0)
+    throw_usage(where + "disturbance bound " + fmt(disturbance_bound) + " (expected a finite value >= 0)");
+  if (beta <= 0.0) return std::numeric_limits<double>::infinity();
+  return 2.0 * std::sqrt(condition_number) * disturbance_bound / beta;
+}
+
+MetricSynthesisResult synthesize_metric(const std::vector<Mat>& A_in, const MetricSynthesisOptions& opts) {
+  const auto t0 = Clock::now();
+  validate(A_in, opts);
+  MetricSynthesisResult res;
+  const int m = static_cast<int>(A_in.front().rows());
+  const std::size_t K = A_in.size();
+
+  // Scale the samples to max ||A_i||_F = 1 (rates scale by the same factor).
+  double scale = 0.0;
+  for (const Mat& a : A_in) scale = std::max(scale, a.norm());
+  if (scale == 0.0) scale = 1.0;
+  std::vector<Mat> A(K);
+  for (std::size_t i = 0; i < K; ++i) A[i] = A_in[i] / scale;
+
+  // Known ends of the bracket (scaled): lo feasible with M = I, hi spectral bound.
+  double lo = std::numeric_limits<double>::infinity(), hi = std::numeric_limits<double>::infinity();
+  std::size_t arg_spec = 0, arg_log = 0;
+  for (std::size_t i = 0; i < K; ++i) {
+    const double b_log = -lambda_max_sym(A[i] + A[i].transpose());
+    Eigen::EigenSolver<Mat> es(A[i], false);
+    const double b_spec = -2.0 * es.eigenvalues().real().maxCoeff();
+    if (b_log < lo) lo = b_log, arg_log = i;
+    if (b_spec < hi) hi = b_spec, arg_spec = i;
+  }
+  hi = std::max(hi, lo);                       // lo <= hi in exact arithmetic; guard round-off
+  res.beta_spectral_bound = hi * scale + 0.0;  // + 0.0: no "-0"
+  Mat M_lo = Mat::Identity(m, m);
+
+  Synthesizer syn(A, opts.max_condition, opts.feasibility_margin, opts.max_cuts_per_round, res);
+  syn.add_to_working_set(arg_spec);
+  syn.add_to_working_set(arg_log);
+
+  auto finish = [&](SynthesisStatus st, std::string msg) {
+    res.status = st;
+    res.message = std::move(msg);
+    res.working_set_size = syn.working_set_size();
+    res.solve_time_s = std::chrono::duration<double>(Clock::now() - t0).count();
+    return res;
+  };
+  auto fill_check = [&]() {
+    // The LMI is homogeneous in M: report M scaled to lambda_min(M) = 1.
+    Eigen::SelfAdjointEigenSolver<Mat> es0(M_lo, Eigen::EigenvaluesOnly);
+    res.M = M_lo / es0.eigenvalues().minCoeff();
+    res.M = 0.5 * (res.M + res.M.transpose()).eval();
+    res.beta = lo * scale + 0.0;
+    res.beta_upper = hi * scale + 0.0;
+    Eigen::SelfAdjointEigenSolver<Mat> esM(res.M, Eigen::EigenvaluesOnly);
+    res.min_eigenvalue_M = esM.eigenvalues().minCoeff();
+    res.condition_number = esM.eigenvalues().maxCoeff() / res.min_eigenvalue_M;
+    // Independent check on the input samples (original units).
+    double rmax = -std::numeric_limits<double>::infinity();
+    for (const Mat& a : A_in) {
+      Mat S = a.transpose() * res.M;
+      S += S.transpose().eval();
+      S += res.beta * res.M;
+      rmax = std::max(rmax, lambda_max_sym(S));
+    }
+    res.max_residual_eigenvalue = rmax;
+  };
+
+  // With max_condition = 1, M = I is the only candidate (no SDP needed).
+  const bool identity_only = opts.max_condition <= 1.0 + 1e-12;
+  std::string notes;
+  auto decided = [&](const Test& r, double at) -> bool {
+    if (r.kind == Test::kResolution) {
+      ++res.unresolved_tests;
+      notes += "; beta = " + fmt(at * scale) + " rejected: " + r.why;
+    }
+    return r.kind != Test::kFailed && r.kind != Test::kUndecided;
+  };
+
+  // A rate requested by the caller above the M = I bound: test it first.
+  if (std::isfinite(opts.min_beta) && opts.min_beta / scale > lo) {
+    const double mb = opts.min_beta / scale;
+    res.beta_upper = std::min(hi, mb) * scale;
+    if (mb > hi)
+      return finish(SynthesisStatus::kInfeasible, "min_beta = " + fmt(opts.min_beta) +
+                                                      " exceeds the spectral upper bound -2 max Re eig = " +
+                                                      fmt(hi * scale) + ": no common metric achieves it");
+    if (identity_only)
+      return finish(SynthesisStatus::kInfeasible, "min_beta = " + fmt(opts.min_beta) +
+                                                      " exceeds the rate of M = I, the only metric with max_condition "
+                                                      "= 1 (" +
+                                                      fmt(lo * scale) + ")");
+    Test r = syn.test(mb);
+    if (!decided(r, mb)) {
+      fill_check();
+      return finish(SynthesisStatus::kSolverFailed, "DSDP failed at beta = " + fmt(opts.min_beta) + ": " + r.why +
+                                                        "; M and beta hold the identity metric's rate");
+    }
+    if (r.kind != Test::kFeasible) {
+      res.beta_upper = opts.min_beta;
+      return finish(SynthesisStatus::kInfeasible, "no metric with cond <= " + fmt(opts.max_condition) +
+                                                      " achieves min_beta = " + fmt(opts.min_beta) + " (" + r.why +
+                                                      ")");
+    }
+    lo = mb;
+    M_lo = r.M;
+  }
+
+  // Bisection on [lo, hi]: lo always has a verified metric M_lo.
+  if (identity_only) hi = lo;
+  while ((hi - lo) * scale > opts.beta_tolerance && res.bisections < opts.max_bisections) {
+    const double mid = 0.5 * (lo + hi);
+    Test r = syn.test(mid);
+    ++res.bisections;
+    if (!decided(r, mid)) {
+      fill_check();
+      return finish(SynthesisStatus::kSolverFailed, "DSDP failed at beta = " + fmt(mid * scale) + ": " + r.why +
+                                                        "; M and beta hold the best pair verified before");
+    }
+    if (r.kind == Test::kFeasible) {
+      lo = mid;
+      M_lo = std::move(r.M);
+    } else {
+      hi = mid;
+    }
+  }
+  fill_check();
+  const bool converged = (hi - lo) * scale <= opts.beta_tolerance;
+  std::string msg = "beta = " + fmt(res.beta) + " (bracket [" + fmt(res.beta) + ", " + fmt(res.beta_upper) +
+                    "]), cond(M) = " + fmt(res.condition_number) + ", max residual eigenvalue " +
+                    fmt(res.max_residual_eigenvalue) + " over " + std::to_string(K) + " samples";
+  if (!converged) msg += " (bisection limit reached before beta_tolerance)";
+  if (res.unresolved_tests > 0)
+    msg += "; " + std::to_string(res.unresolved_tests) + " rate(s) rejected at DSDP's resolution" + notes;
+  if (res.beta > 0.0) return finish(SynthesisStatus::kOk, "contracting: " + msg);
+  return finish(SynthesisStatus::kNotContracting, "not contracting: best rate is non-positive (spectral bound " +
+                                                      fmt(res.beta_spectral_bound) + "); " + msg);
+}
+
+}  // namespace contrail
