@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "contrail/core/error.hpp"
+#include "contrail/io/reproduce.hpp"
 #include "contrail/io/run.hpp"
 #include "contrail/io/scenario.hpp"
 #include "contrail/plot/figures.hpp"
@@ -159,6 +160,42 @@ void add_plot_command(CLI::App& app, std::function<int()>& action) {
   cmd->callback([args, &action] { action = [args] { return plot_command(*args); }; });
 }
 
+// --- contrail reproduce -------------------------------------------------------------
+
+struct ReproduceArgs {
+  ScenarioArgs scenario;
+  contrail::ReproduceOptions options;
+};
+
+int reproduce_command(ReproduceArgs& args) {
+  args.options.log = &std::cerr;
+  const std::string yaml =
+      args.scenario.file.empty() ? contrail::default_scenario_yaml() : contrail::read_text_file(args.scenario.file);
+  const std::string source = args.scenario.file.empty() ? "<built-in>" : args.scenario.file;
+  const auto report = contrail::reproduce_paper(yaml, source, args.scenario.sets, args.options);
+  for (const auto& c : report.claims) std::cerr << c.claim << ": " << c.verdict << "\n";
+  std::cerr << "report written to " << args.options.doc_path << "\n";
+  return 0;
+}
+
+void add_reproduce_command(CLI::App& app, std::function<int()>& action) {
+  auto args = std::make_shared<ReproduceArgs>();
+  auto* cmd = app.add_subcommand(
+      "reproduce", "Measure the paper's CBR-versus-LBR claims, sweep LBR's gains and write a Markdown report");
+  add_scenario_args(*cmd, args->scenario, false);
+  cmd->add_option("--out,-o", args->options.results_dir, "Results folder of the comparison run (with figures)")
+      ->capture_default_str();
+  cmd->add_option("--doc", args->options.doc_path, "The report to write (figures are copied beside it)")
+      ->capture_default_str();
+  cmd->add_option("--sampled-rate", args->options.sampled_rate,
+                  "Sampled-data rate [Hz] of the second sweep (zero-order hold)")
+      ->capture_default_str();
+  cmd->footer(std::string("The scenario must hold a CBR controller named cbr and an LBR controller named lbr (the "
+                          "built-in paper scenario does).\n\n") +
+              kExitCodes);
+  cmd->callback([args, &action] { action = [args] { return reproduce_command(*args); }; });
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -173,6 +210,7 @@ int main(int argc, char** argv) {
   add_run_command(app, action);
   add_scenario_command(app, action);
   add_plot_command(app, action);
+  add_reproduce_command(app, action);
 
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
