@@ -1,16 +1,21 @@
-// The whole paper scenario (spec 9): 10 s of the uncertain cart-pendulum under
-// CBR direct (J = P = 400 I, eps = 4, N_g = 10 Euler), with Dormand-Prince at
-// rtol 1e-8 / atol 1e-10 and with RK4 at dt = 0.1 ms; with a no-op observer
-// and with the MetricsAccumulator (default contraction stride) to show its cost.
+// The whole paper scenario (spec 9, the built-in default: 10 s of the
+// uncertain cart-pendulum) per controller (CBR direct, LBR) and integrator
+// (RK4 at dt = 0.1 ms, Dormand-Prince and CVODE BDF at rtol 1e-6 and 1e-8,
+// atol = rtol / 100), with a no-op observer: the simulation alone. Counters:
+// steps, evaluations, and the accuracy actually reached, err = max |e(t) -
+// e_ref(t)| over t = 1, 2, 3, 5 s against Dormand-Prince at rtol 1e-12, so the
+// integrators are compared at equal accuracy. A last case adds the run's
+// metrics (exact closed-loop Jacobian every 10 ms) to show their cost.
 
 #include <benchmark/benchmark.h>
 
+#include <cmath>
+#include <map>
 #include <memory>
 #include <vector>
 
 #include "contrail/analysis/metrics.hpp"
-#include "contrail/controllers/cbr.hpp"
-#include "contrail/models/builtin.hpp"
+#include "contrail/io/scenario.hpp"
 #include "contrail/simulation/closed_loop.hpp"
 #include "contrail/simulation/simulate.hpp"
 
@@ -18,92 +23,99 @@ namespace {
 
 using namespace contrail;
 
+/// Keeps e(t) at the check times 1, 2, 3, 5 s.
+class Probe final : public Observer {
+ public:
+  void on_sample(const Sample& s) override {
+    for (double tc : {1.0, 2.0, 3.0, 5.0})
+      if (std::abs(s.t - tc) < 1e-9) e[tc] = s.q - s.qr;
+  }
+  std::map<double, Vec> e;
+};
+
+const Scenario& paper() {
+  static const Scenario s = load_scenario_string(default_scenario_yaml(), "<built-in>");
+  return s;
+}
+
+SimulationOptions options(int integrator, int rtol_exp) {
+  SimulationOptions o = paper().simulation;
+  o.integrator = integrator == 0 ? IntegratorKind::kRk4
+                                 : (integrator == 1 ? IntegratorKind::kDopri5 : IntegratorKind::kCvodeBdf);
+  o.dt = 1e-4;
+  o.rtol = std::pow(10.0, -rtol_exp);
+  o.atol = o.rtol * 1e-2;
+  return o;
+}
+
+Probe probe(int controller, const SimulationOptions& o) {
+  const Scenario& sc = paper();
+  const TruePlant plant = sc.make_true_plant();
+  const auto ref = sc.make_reference();
+  Probe p;
+  simulate(plant, *ref, *sc.controllers[static_cast<std::size_t>(controller)].controller, sc.q0, sc.dq0, o, p);
+  return p;
+}
+
+double accuracy(int controller, const SimulationOptions& o) {
+  static std::map<int, Probe> refs;
+  if (!refs.count(controller)) {
+    SimulationOptions r = options(1, 12);
+    refs[controller] = probe(controller, r);
+  }
+  const Probe got = probe(controller, o);
+  double err = 0.0;
+  for (const auto& [t, e] : refs[controller].e) err = std::max(err, (got.e.at(t) - e).cwiseAbs().maxCoeff());
+  return err;
+}
+
 class NullObserver final : public Observer {
  public:
   void on_sample(const Sample& s) override { benchmark::DoNotOptimize(s.t); }
 };
 
-struct Scenario {
-  std::shared_ptr<const Model> model = std::make_shared<CartPendulum>();
-  std::shared_ptr<const Plant> nominal;
-  TruePlant truth;
-  SinusoidReference ref;
-  CbrDirect ctrl;
-  Vec q0, qd0;
-
-  static Vec v2(double a, double b) {
-    Vec v(2);
-    v << a, b;
-    return v;
-  }
-  static std::shared_ptr<const Plant> make_nominal(const std::shared_ptr<const Model>& m) {
-    Vec th(4);
-    th << 10.0, 1.0, 1.0, 9.8;
-    return std::make_shared<Plant>(m, th);
-  }
-  static ParameterSchedule true_params() {
-    std::vector<ParameterSource> s(4);
-    s[0].value = 11.0;
-    s[1].value = 1.1;
-    s[2].value = 0.9;
-    s[3].expr = Expression("9.8 + sin(t)", {"t"}, "true_plant.g");
-    return ParameterSchedule(s);
-  }
-  Scenario()
-      : nominal(make_nominal(model)),
-        truth(model, Mat::Identity(2, 2), true_params()),
-        ref(v2(0.0, 1.5), v2(1.0, 0.0), v2(0.0, -1.0), v2(1.0, 1.0)),
-        ctrl(nominal, 400.0 * Mat::Identity(2, 2), 400.0 * Mat::Identity(2, 2), 4.0, {10, GeodesicRule::kEuler}),
-        q0(v2(2.0, 1.0)),
-        qd0(v2(0.1, 0.1)) {}
-};
-
-SimulationOptions options(bool dopri) {
-  SimulationOptions o;
-  o.horizon = 10.0;
-  o.output_dt = 1e-3;
-  if (dopri) {
-    o.integrator = IntegratorKind::kDopri5;
-    o.rtol = 1e-8;
-    o.atol = 1e-10;
-  } else {
-    o.integrator = IntegratorKind::kRk4;
-    o.dt = 1e-4;
-  }
-  return o;
-}
-
-void run(benchmark::State& state, bool dopri, bool metrics) {
-  Scenario sc;
-  const SimulationOptions o = options(dopri);
+/// Args: controller (0 cbr, 1 lbr), integrator (0 rk4, 1 dopri5, 2 cvode_bdf), -log10 rtol, metrics (0/1).
+void BM_PaperScenario(benchmark::State& state) {
+  const int controller = static_cast<int>(state.range(0));
+  const SimulationOptions o = options(static_cast<int>(state.range(1)), static_cast<int>(state.range(2)));
+  const bool with_metrics = state.range(3) != 0;
+  const Scenario& sc = paper();
+  const Controller& ctrl = *sc.controllers[static_cast<std::size_t>(controller)].controller;
   SimulationResult res;
   for (auto _ : state) {
-    if (metrics) {
-      ClosedLoop loop(sc.truth, sc.ref, sc.ctrl);
-      MetricsAccumulator acc(2, o.t0, o.horizon, MetricsOptions{}, &loop);
-      res = simulate(sc.truth, sc.ref, sc.ctrl, sc.q0, sc.qd0, o, acc);
+    const TruePlant plant = sc.make_true_plant();
+    const auto ref = sc.make_reference();
+    if (with_metrics) {
+      ClosedLoop loop(plant, *ref, ctrl);
+      MetricsAccumulator acc(2, o.t0, o.horizon, sc.metrics, &loop);
+      res = simulate(plant, *ref, ctrl, sc.q0, sc.dq0, o, acc);
       benchmark::DoNotOptimize(acc.result().rms_error.data());
     } else {
       NullObserver obs;
-      res = simulate(sc.truth, sc.ref, sc.ctrl, sc.q0, sc.qd0, o, obs);
+      res = simulate(plant, *ref, ctrl, sc.q0, sc.dq0, o, obs);
     }
     if (!res.ok()) state.SkipWithError(res.message.c_str());
   }
+  state.SetLabel(sc.controllers[static_cast<std::size_t>(controller)].name + " " + to_string(o.integrator) +
+                 (o.integrator == IntegratorKind::kRk4 ? " dt 1e-4" : " rtol 1e-" + std::to_string(state.range(2))) +
+                 (with_metrics ? " +metrics" : ""));
   state.counters["steps"] = static_cast<double>(res.stats.steps);
-  state.counters["rejected"] = static_cast<double>(res.stats.rejected_steps);
   state.counters["rhs_evals"] = static_cast<double>(res.stats.rhs_evaluations);
   state.counters["ctrl_evals"] = static_cast<double>(res.stats.controller_evaluations);
+  state.counters["err"] = accuracy(controller, o);
 }
 
-void BM_PaperScenarioDopri5(benchmark::State& s) { run(s, true, false); }
-void BM_PaperScenarioDopri5Metrics(benchmark::State& s) { run(s, true, true); }
-void BM_PaperScenarioRk4(benchmark::State& s) { run(s, false, false); }
-void BM_PaperScenarioRk4Metrics(benchmark::State& s) { run(s, false, true); }
+void Cases(benchmark::internal::Benchmark* b) {
+  for (int c : {0, 1}) {
+    b->Args({c, 0, 8, 0});
+    for (int integ : {1, 2})
+      for (int r : {6, 8}) b->Args({c, integ, r, 0});
+  }
+  b->Args({0, 2, 8, 1});
+  b->Args({0, 1, 8, 1});
+}
 
-BENCHMARK(BM_PaperScenarioDopri5)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_PaperScenarioDopri5Metrics)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_PaperScenarioRk4)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_PaperScenarioRk4Metrics)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_PaperScenario)->Apply(Cases)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 

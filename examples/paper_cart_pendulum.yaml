@@ -44,7 +44,7 @@ initial_state:
 
 simulation:
   horizon: 10          # s
-  integrator: dopri5
+  integrator: cvode_bdf  # BDF: the loop is stiff; the fastest at this accuracy (bench/RESULTS.md)
   rtol: 1.0e-8
   atol: 1.0e-10
   output_dt: 1.0e-3    # s, output grid

@@ -29,8 +29,7 @@ std::shared_ptr<const Controller> build_lbr(const YAML::Node& node, const Contro
   g.kappa = positive("kappa", g.kappa);
   g.eps_h = positive("eps_h", g.eps_h);
   g.rho_E = r.number_or(node, "rho_E", c.path, g.rho_E);
-  if (!(g.rho_E > -1.0))
-    r.fail(node["rho_E"], c.path + ".rho_E", "must be > -1 (got " + std::to_string(g.rho_E) + ")");
+  if (!(g.rho_E > -1.0)) r.fail(node["rho_E"], c.path + ".rho_E", "must be > -1 (got " + std::to_string(g.rho_E) + ")");
   g.P = r.spd_matrix_or(node, "P", c.path, n, 1.0);
 
   LbrBound b;

@@ -12,6 +12,8 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <charconv>
+#include <future>
 #include <filesystem>
 #include <fstream>
 #include <limits>
@@ -146,9 +148,14 @@ std::optional<Table> read_csv(const fs::path& path, std::string& why) {
       return std::nullopt;
     }
     for (std::size_t c = 0; c < fields.size(); ++c) {
-      char* end = nullptr;
-      double v = fields[c].empty() ? kNaN : std::strtod(fields[c].c_str(), &end);
-      if (!fields[c].empty() && (end == fields[c].c_str() || *end != '\0')) v = kNaN;
+      // std::from_chars: exact round trip of the shortest form the writer uses, and
+      // several times faster than strtod (reading back is a large part of a run).
+      const std::string& f = fields[c];
+      double v = kNaN;
+      if (!f.empty()) {
+        const auto [ptr, ec] = std::from_chars(f.data(), f.data() + f.size(), v);
+        if (ec != std::errc() || ptr != f.data() + f.size()) v = kNaN;
+      }
       table.columns[c].push_back(v);
     }
   }
@@ -842,8 +849,19 @@ FigureReport render_figures(const std::string& results_dir) {
     report.notes.push_back("gnuplot not found: figure data written, images skipped");
     return report;
   }
+  // The scripts are independent: run the gnuplot processes concurrently
+  // (rendering is most of the time of a `contrail run`), then merge in order.
+  std::vector<std::future<std::pair<std::string, FigureReport>>> jobs;
   for (const auto& [script, stem] : scripts) {
-    std::string note = run_gnuplot(exe, fig_dir, script, stem, report);
+    jobs.push_back(std::async(std::launch::async, [&exe, &fig_dir, script = script, stem = stem] {
+      FigureReport part;
+      std::string note = run_gnuplot(exe, fig_dir, script, stem, part);
+      return std::make_pair(std::move(note), std::move(part));
+    }));
+  }
+  for (auto& job : jobs) {
+    auto [note, part] = job.get();
+    report.written.insert(report.written.end(), part.written.begin(), part.written.end());
     if (!note.empty()) report.notes.push_back(note);
   }
   return report;

@@ -103,7 +103,7 @@ TEST(Output, SummaryJsonHasTheFieldsAndNullForNaN) {
   for (const char* k : {"steps", "rejected_steps", "rhs_evaluations", "controller_evaluations", "output_samples"})
     EXPECT_TRUE(j["stats"].contains(k)) << k;
   EXPECT_EQ(j["stats"]["steps"], 42);
-  EXPECT_EQ(j["integrator"]["method"], "dopri5");
+  EXPECT_EQ(j["integrator"]["method"], "cvode_bdf");  // the default integrator
   EXPECT_TRUE(j.contains("wall_time_s"));
 }
 

@@ -53,7 +53,7 @@ TEST(Scenario, BuiltInDefaultIsThePaperExampleFile) {
   EXPECT_EQ(s.q0, (Vec(2) << 2, 1).finished());
   EXPECT_EQ(s.dq0, (Vec(2) << 0.1, 0.1).finished());
   EXPECT_EQ(s.simulation.horizon, 10.0);
-  EXPECT_EQ(s.simulation.integrator, IntegratorKind::kDopri5);
+  EXPECT_EQ(s.simulation.integrator, IntegratorKind::kCvodeBdf);
   ASSERT_EQ(s.controllers.size(), 2u);  // CBR and the LBR baseline
   EXPECT_EQ(s.controllers[1].type, "lbr");
   const auto* lbr = dynamic_cast<const LbrController*>(s.controllers[1].controller.get());
@@ -204,7 +204,7 @@ const Broken kBroken[] = {
     {"horizon", "horizon: 10 ", "horizon: -1 ", "simulation.horizon: must be > 0"},
     {"rtol", "rtol: 1.0e-8", "rtol: 0", "simulation.rtol: must be > 0"},
     {"output_dt", "output_dt: 1.0e-3", "output_dt: 0", "simulation.output_dt"},
-    {"integrator", "integrator: dopri5", "integrator: dopri", "simulation.integrator"},
+    {"integrator", "integrator: cvode_bdf", "integrator: cvode", "simulation.integrator"},
     {"initial_state_size", "q: [2, 1]", "q: [2, 1, 0]", "initial_state.q: has 3 entries (expected 2)"},
     {"reference_size", "offset: [0, 1.5]", "offset: [0, 1.5, 2]", "reference.offset"},
     {"expression_syntax", "g: \"9.8 + sin(t)\"", "g: \"9.8 + sin(t\"", "plant.parameters.g: cannot parse"},

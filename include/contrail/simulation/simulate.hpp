@@ -39,7 +39,10 @@ std::string to_string(RunStatus status);
 struct SimulationOptions {
   double t0 = 0.0;
   double horizon = 10.0;  ///< simulated time [s], > 0
-  IntegratorKind integrator = IntegratorKind::kDopri5;
+  /// Default: CVODE's BDF, the fastest at the requested accuracy on the
+  /// paper's stiff loop (fast mode near -2000 1/s), measured in
+  /// bench/RESULTS.md: 6.5x faster than Dormand-Prince for CBR at rtol 1e-8.
+  IntegratorKind integrator = IntegratorKind::kCvodeBdf;
   double dt = 1e-4;  ///< RK4 step [s]
   double rtol = 1e-8, atol = 1e-10;
   double h_max = 0.0;        ///< largest adaptive step [s]; 0: no limit
