@@ -16,6 +16,7 @@ endif()
 option(CONTRAIL_BUILD_TESTS "Build the GoogleTest suite" ${CONTRAIL_TOP_LEVEL})
 option(CONTRAIL_BUILD_BENCHMARKS "Build the Google Benchmark targets" ${CONTRAIL_TOP_LEVEL})
 option(CONTRAIL_BUILD_APPS "Build the contrail command-line tool" ON)
+option(CONTRAIL_BUILD_EXAMPLES "Build the C++ examples" ${CONTRAIL_TOP_LEVEL})
 option(CONTRAIL_WERROR "Treat warnings as errors" OFF)
 option(CONTRAIL_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 
@@ -45,6 +46,9 @@ if(CONTRAIL_BUILD_TESTS)
 endif()
 if(CONTRAIL_BUILD_BENCHMARKS)
   add_subdirectory(bench)
+endif()
+if(CONTRAIL_BUILD_EXAMPLES)
+  add_subdirectory(examples/cpp)
 endif()
 
 # Package export: find_package(contrail) gives contrail::contrail.

@@ -27,3 +27,9 @@ if(TARGET contrail_cli AND TARGET test_cli)
     CONTRAIL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   add_dependencies(test_cli contrail_cli)
 endif()
+
+# The installed package works downstream (find_package(contrail)).
+add_test(NAME Package.FindPackageDownstream
+         COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+                 -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/package_test -P ${CMAKE_CURRENT_SOURCE_DIR}/package_test.cmake)
+set_tests_properties(Package.FindPackageDownstream PROPERTIES TIMEOUT 600)

@@ -797,8 +797,8 @@ FigureReport render_figures(const std::string& results_dir) {
     write_atomically(fig_dir / run.ratio_file,
                      data_text(*assumptions, {tc, rc}, "run " + run.name + ": t, ||N^||/||N|| (decimated)"));
     report.written.push_back((fig_dir / run.ratio_file).string());
-    if (std::isnan(run.eps))
-      report.notes.push_back("run " + run.name + ": no eps in summary.json; Fig. 6 shows no bounds for it");
+    // A run without eps (LBR, computed torque: no Assumption 2 bound) is
+    // plotted without bound lines; that is expected, not worth a note.
   }
 
   // Scripts.

@@ -1,0 +1,11 @@
+# Stand-alone consumer of an installed contrail (proves the exported package):
+#   cmake -S examples/cpp -B build-example -DCMAKE_PREFIX_PATH=<install prefix>
+# Inside the main build it is built against the in-tree target instead.
+cmake_minimum_required(VERSION 3.20)
+project(contrail_examples LANGUAGES CXX)
+if(NOT TARGET contrail::contrail)
+  find_package(contrail REQUIRED)
+endif()
+add_executable(track_paper track_paper.cpp)
+target_link_libraries(track_paper PRIVATE contrail::contrail)
+target_compile_features(track_paper PRIVATE cxx_std_20)
