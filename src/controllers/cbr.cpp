@@ -71,17 +71,20 @@ std::unique_ptr<ControllerWorkspace> IncrementalController::make_workspace() con
   return std::make_unique<Workspace>(dof());
 }
 
-template <class T>
-void IncrementalController::integrate(const double* qr, const double* qrd, const T* e, const T* ed, const T* v,
-                                      const double* ustar, T* u) const {
+template <class T, int N>
+void IncrementalController::integrate_n(const double* qr, const double* qrd, const T* e, const T* ed, const T* v,
+                                        const double* ustar, T* u) const {
   // The geodesic ODE du/ds = (1 + eps) R^-1 w(s, u), w = dN[e] a + dh[x] - N v
   // (= -N (df2/dx x + v)), from u(0) = u* along q = qr + s e, qd = qrd + s ed.
   const Plant& p = *plant_;
-  const int n = p.dof();
+  // N: the number of degrees of freedom when known at compile time (loops
+  // unroll), else Eigen::Dynamic with stack storage up to kMaxDof.
+  const int n = N == Eigen::Dynamic ? p.dof() : N;
   const double c = 1.0 + eps_;
-  SVec<T> q(n), qd(n), Ru(n), w(n), uj(n), tmp(n), k1(n), k2(n), k3(n), k4(n);
+  using Vn = Eigen::Matrix<T, N, 1, 0, N == Eigen::Dynamic ? kMaxDof : N, 1>;
+  Vn q(n), qd(n), Ru(n), w(n), uj(n), tmp(n), k1(n), k2(n), k3(n), k4(n);
   for (int i = 0; i < n; ++i) uj[i] = T(ustar[i]);
-  const auto node = [&](double s, const SVec<T>& uin, SVec<T>& du) {
+  const auto node = [&](double s, const Vn& uin, Vn& du) {
     for (int i = 0; i < n; ++i) {
       q[i] = qr[i] + s * e[i];
       qd[i] = qrd[i] + s * ed[i];
@@ -140,6 +143,17 @@ void IncrementalController::integrate(const double* qr, const double* qrd, const
     }
   }
   for (int i = 0; i < n; ++i) u[i] = uj[i];
+}
+
+template <class T>
+void IncrementalController::integrate(const double* qr, const double* qrd, const T* e, const T* ed, const T* v,
+                                      const double* ustar, T* u) const {
+  switch (plant_->dof()) {
+    case 1: return integrate_n<T, 1>(qr, qrd, e, ed, v, ustar, u);
+    case 2: return integrate_n<T, 2>(qr, qrd, e, ed, v, ustar, u);
+    case 3: return integrate_n<T, 3>(qr, qrd, e, ed, v, ustar, u);
+    default: return integrate_n<T, Eigen::Dynamic>(qr, qrd, e, ed, v, ustar, u);
+  }
 }
 
 void IncrementalController::target_input(const ReferenceSample& ref, Workspace& w) const {

@@ -81,6 +81,10 @@ class IncrementalController : public Controller {
   template <class T>
   void integrate(const double* qr, const double* qrd, const T* e, const T* ed, const T* v, const double* ustar,
                  T* u) const;
+  /// integrate() for N degrees of freedom known at compile time (1, 2, 3) or Eigen::Dynamic.
+  template <class T, int N>
+  void integrate_n(const double* qr, const double* qrd, const T* e, const T* ed, const T* v, const double* ustar,
+                   T* u) const;
   /// w.ustar = ID(qr, qrd, qrdd).
   void target_input(const ReferenceSample& ref, Workspace& w) const;
 
