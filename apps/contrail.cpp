@@ -160,6 +160,44 @@ void add_plot_command(CLI::App& app, std::function<int()>& action) {
   cmd->callback([args, &action] { action = [args] { return plot_command(*args); }; });
 }
 
+// --- contrail certify -----------------------------------------------------------------
+
+struct CertifyArgs {
+  ScenarioArgs scenario;
+  std::string out = "results/certificate";
+  int samples = 0;
+  long long seed = -1;
+};
+
+int certify_command(const CertifyArgs& args) {
+  contrail::Scenario scenario = load(args.scenario);
+  if (args.samples != 0) scenario.certify.samples = args.samples;
+  if (args.seed >= 0) scenario.certify.seed = static_cast<unsigned long long>(args.seed);
+  contrail::certify_scenario(scenario, scenario.certify, args.out);
+  std::cerr << "certificate written to " << args.out << "/certificate.json\n";
+  return 0;
+}
+
+void add_certify_command(CLI::App& app, std::function<int()>& action) {
+  auto args = std::make_shared<CertifyArgs>();
+  auto* cmd = app.add_subcommand("certify",
+                                 "Check contraction: the paper's conditions, the closed loop's rate, "
+                                 "Assumptions 1-2, a sampled region, and a synthesised metric");
+  add_scenario_args(*cmd, args->scenario, false);
+  cmd->add_option("--out,-o", args->out, "Output folder (certificate.json, figures/)")->capture_default_str();
+  cmd->add_option("--samples", args->samples, "Region samples (overrides certify.samples; default 10000)")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--seed", args->seed, "Random seed of the region samples (overrides certify.seed)")
+      ->check(CLI::NonNegativeNumber);
+  cmd->footer(std::string("For every controller: lambda_max of the paper's (17)/(22) along the run (CBR only), the "
+                          "closed loop's rate beta(t) in the metric, Assumptions 1 and 2 along the run and over the "
+                          "samples, the worst rate over a sampled region (error box x uncertainty set x one period; "
+                          "labelled sampled, not proven), and a metric M maximising the worst rate (DSDP). Settings: "
+                          "the scenario's certify section (docs/scenario-format.md).\n\n") +
+              kExitCodes);
+  cmd->callback([args, &action] { action = [args] { return certify_command(*args); }; });
+}
+
 // --- contrail reproduce -------------------------------------------------------------
 
 struct ReproduceArgs {
@@ -211,6 +249,7 @@ int main(int argc, char** argv) {
   add_scenario_command(app, action);
   add_plot_command(app, action);
   add_reproduce_command(app, action);
+  add_certify_command(app, action);
 
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);

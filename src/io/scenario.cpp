@@ -154,7 +154,7 @@ class Loader {
   Scenario load() {
     r_.check_keys(root_, "",
                   {"name", "description", "model", "plant", "uncertainty", "reference", "initial_state", "simulation",
-                   "metrics", "controllers"});
+                   "metrics", "certify", "controllers"});
     s_.name = r_.string_or(root_, "name", "", "scenario");
     if (root_["description"].IsDefined()) r_.string(root_["description"], "description");
     load_model();
@@ -164,6 +164,7 @@ class Loader {
     load_reference();
     load_initial_state();
     load_metrics();
+    load_certify();
     load_controllers();
     return std::move(s_);
   }
@@ -534,6 +535,59 @@ class Loader {
     o.contraction_stride = static_cast<int>(stride);
   }
 
+  void load_certify() {
+    const YAML::Node& m = section("certify", false);
+    if (!m.IsDefined() || m.IsNull()) return;
+    const std::string P = "certify";
+    r_.check_keys(m, P,
+                  {"metric", "paper_metric", "beta", "samples", "seed", "e_box", "de_box", "period", "stride",
+                   "disturbance_bound", "xi", "synthesize", "max_condition"});
+    const int n = s_.model->dof();
+    CertifyOptions& o = s_.certify;
+    if (m["metric"].IsDefined()) o.metric = r_.spd_matrix_or(m, "metric", P, 2 * n, 1.0);
+    if (m["paper_metric"].IsDefined()) o.paper_metric = r_.spd_matrix_or(m, "paper_metric", P, 2 * n, 1.0);
+    o.paper_beta = r_.number_or(m, "beta", P, o.paper_beta);
+    if (!(o.paper_beta > 0.0)) r_.fail(m["beta"], P + ".beta", "must be > 0");
+    const long samples = r_.integer_or(m, "samples", P, o.samples);
+    if (samples < 1) r_.fail(m["samples"], P + ".samples", "must be >= 1");
+    o.samples = static_cast<int>(samples);
+    const long seed = r_.integer_or(m, "seed", P, static_cast<long>(o.seed));
+    if (seed < 0) r_.fail(m["seed"], P + ".seed", "must be >= 0");
+    o.seed = static_cast<unsigned long long>(seed);
+    for (const char* key : {"e_box", "de_box"}) {
+      if (!m[key].IsDefined()) continue;
+      Vec b = r_.vector(m[key], P + "." + key, n, true);
+      for (Eigen::Index i = 0; i < b.size(); ++i)
+        if (b[i] < 0.0)
+          r_.fail(m[key], P + "." + key,
+                  "half-widths must be >= 0 (the box is [-w, w]; a negative width is a box "
+                  "with lower > upper)");
+      (std::string(key) == "e_box" ? o.e_box : o.de_box) = b;
+    }
+    if (m["period"].IsDefined()) {
+      o.period = r_.number(m["period"], P + ".period");
+      if (!(o.period > 0.0)) r_.fail(m["period"], P + ".period", "must be > 0");
+    }
+    const long stride = r_.integer_or(m, "stride", P, o.stride);
+    if (stride < 1) r_.fail(m["stride"], P + ".stride", "must be >= 1");
+    o.stride = static_cast<int>(stride);
+    if (m["disturbance_bound"].IsDefined()) {
+      o.disturbance_bound = r_.number(m["disturbance_bound"], P + ".disturbance_bound");
+      if (!(o.disturbance_bound >= 0.0)) r_.fail(m["disturbance_bound"], P + ".disturbance_bound", "must be >= 0");
+    }
+    if (m["xi"].IsDefined()) {
+      o.xi = r_.number(m["xi"], P + ".xi");
+      if (!(o.xi > 0.0)) r_.fail(m["xi"], P + ".xi", "must be > 0");
+    }
+    if (m["synthesize"].IsDefined()) {
+      const std::string v = r_.string(m["synthesize"], P + ".synthesize");
+      if (v != "true" && v != "false") r_.fail(m["synthesize"], P + ".synthesize", "expected true or false");
+      o.synthesize = v == "true";
+    }
+    o.synthesis.max_condition = r_.number_or(m, "max_condition", P, o.synthesis.max_condition);
+    if (!(o.synthesis.max_condition >= 1.0)) r_.fail(m["max_condition"], P + ".max_condition", "must be >= 1");
+  }
+
   void load_controllers() {
     const YAML::Node& m = section("controllers", true);
     if (!m.IsSequence() || m.size() == 0)
@@ -579,6 +633,13 @@ class Loader {
 };
 
 }  // namespace
+
+UncertaintySet make_uncertainty_set(const Model& model, CVecRef fill, const std::vector<UncertainParameter>& declared,
+                                    const std::string& where) {
+  std::vector<ParameterRange> ranges;
+  for (const auto& u : declared) ranges.push_back({u.name, u.lo, u.hi, u.expr});
+  return UncertaintySet(model, fill, ranges, where);
+}
 
 Scenario load_scenario_string(const std::string& yaml, const std::string& source_name,
                               const std::vector<std::string>& overrides) {

@@ -907,4 +907,12 @@ void write_comparison_csv(const std::string& results_dir) {
   write_atomically(fs::path(results_dir) / "comparison.csv", out);
 }
 
+std::string render_gnuplot_script(const std::string& dir, const std::string& script, const std::string& stem,
+                                  FigureReport& report) {
+  const std::string exe = find_gnuplot();
+  report.gnuplot = !exe.empty();
+  if (exe.empty()) return "gnuplot not found: figure data written, images skipped";
+  return run_gnuplot(exe, dir, script, stem, report);
+}
+
 }  // namespace contrail

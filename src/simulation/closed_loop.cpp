@@ -1,7 +1,7 @@
 #include "contrail/simulation/closed_loop.hpp"
 
-#include <Eigen/Eigenvalues>
 #include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 
@@ -25,9 +25,25 @@ double contraction_rate(CMatRef A, CMatRef M) {
 }
 
 ClosedLoop::ClosedLoop(const TruePlant& plant, const Reference& ref, const Controller& controller)
-    : plant_(plant), ref_(ref), ctrl_(controller), n_(plant.dof()), pws_(plant.make_workspace()),
-      cws_(controller.make_workspace()), qr_(n_), qrd_(n_), qrdd_(n_), q_(n_), qd_(n_), u_(n_), qdd_(n_),
-      xp_(2 * n_), xm_(2 * n_), fp_(2 * n_), fm_(2 * n_), du_dq_(n_, n_), du_dqd_(n_, n_) {}
+    : plant_(plant),
+      ref_(ref),
+      ctrl_(controller),
+      n_(plant.dof()),
+      pws_(plant.make_workspace()),
+      cws_(controller.make_workspace()),
+      qr_(n_),
+      qrd_(n_),
+      qrdd_(n_),
+      q_(n_),
+      qd_(n_),
+      u_(n_),
+      qdd_(n_),
+      xp_(2 * n_),
+      xm_(2 * n_),
+      fp_(2 * n_),
+      fm_(2 * n_),
+      du_dq_(n_, n_),
+      du_dqd_(n_, n_) {}
 
 bool ClosedLoop::error_rhs(double t, CVecRef x, VecRef xdot) {
   ref_.eval(t, qr_, qrd_, qrdd_);
@@ -48,47 +64,51 @@ bool ClosedLoop::jacobian(double t, CVecRef x, MatRef A) {
   qd_ = qrd_ + x.tail(n);
   const bool ok_u = ctrl_.input_jacobian(t, q_, qd_, ReferenceSample{qr_, qrd_, qrdd_}, *cws_, u_, du_dq_, du_dqd_);
   controller_evals_ += 2 * n + 1;
-  // True plant at time t: N^, h^, F^ and a = FD^(t, q, qd, u).
-  const Model& m = plant_.model();
-  plant_.schedule().eval(t, pws_.theta);
-  Mat N(n, n), dN(n, n);
-  Vec h(n), dh(n), ek = Vec::Zero(n), zero = Vec::Zero(n), F = plant_.disturbance(t, q_, qd_);
-  m.inertia_bias(pws_.theta, q_, qd_, N, h);
-  Eigen::LLT<Mat> llt(N);
-  if (llt.info() != Eigen::Success) return false;
-  const Vec a = llt.solve(plant_.R() * u_ - h - F);
-  Mat dFdq(n, n), dFdqd(n, n);
-  const bool disturbed = !plant_.disturbances().empty();
-  for (int k = 0; k < n; ++k) {
-    ek.setZero();
-    ek[k] = 1.0;
-    m.inertia_bias_jvp(pws_.theta, q_, qd_, ek, zero, N, h, dN, dh);
-    Vec col = dN * a + dh;
-    if (disturbed) {
-      const double hk = 1e-6 * std::max(1.0, std::abs(q_[k]));
-      Vec qp = q_, qm = q_;
-      qp[k] += hk;
-      qm[k] -= hk;
-      col += (plant_.disturbance(t, qp, qd_) - plant_.disturbance(t, qm, qd_)) / (2.0 * hk);
-    }
-    dFdq.col(k) = -llt.solve(col);
-    m.inertia_bias_jvp(pws_.theta, q_, qd_, zero, ek, N, h, dN, dh);
-    col = dN * a + dh;
-    if (disturbed) {
-      const double hk = 1e-6 * std::max(1.0, std::abs(qd_[k]));
-      Vec qp = qd_, qm = qd_;
-      qp[k] += hk;
-      qm[k] -= hk;
-      col += (plant_.disturbance(t, q_, qp) - plant_.disturbance(t, q_, qm)) / (2.0 * hk);
-    }
-    dFdqd.col(k) = -llt.solve(col);
-  }
-  const Mat B = llt.solve(plant_.R());  // dFD^/du = N^^-1 R
+  Mat dFdq(n, n), dFdqd(n, n), B(n, n);
+  if (!plant_jacobian(t, q_, qd_, u_, dFdq, dFdqd, B)) return false;
   A.setZero();
   A.topRightCorner(n, n).setIdentity();
   A.bottomLeftCorner(n, n) = dFdq + B * du_dq_;
   A.bottomRightCorner(n, n) = dFdqd + B * du_dqd_;
   return ok_u && A.allFinite();
+}
+
+bool ClosedLoop::plant_jacobian(double t, CVecRef q, CVecRef qd, CVecRef u, MatRef dFdq, MatRef dFdqd, MatRef B) {
+  const int n = n_;
+  const Model& m = plant_.model();
+  plant_.schedule().eval(t, pws_.theta);
+  Mat N(n, n), dN(n, n);
+  Vec h(n), dh(n), ek = Vec::Zero(n), zero = Vec::Zero(n), F = plant_.disturbance(t, q, qd);
+  m.inertia_bias(pws_.theta, q, qd, N, h);
+  Eigen::LLT<Mat> llt(N);
+  if (llt.info() != Eigen::Success) return false;
+  const Vec a = llt.solve(plant_.R() * u - h - F);
+  const bool disturbed = !plant_.disturbances().empty();
+  // Central difference of the disturbance along coordinate k of q (which = 0) or qd (1).
+  auto dist_diff = [&](int which, int k) {
+    const Vec& base = which == 0 ? q : qd;
+    const double hk = 1e-6 * std::max(1.0, std::abs(base[k]));
+    Vec p = base, mm = base;
+    p[k] += hk;
+    mm[k] -= hk;
+    const Vec Fp = which == 0 ? plant_.disturbance(t, p, qd) : plant_.disturbance(t, q, p);
+    const Vec Fm = which == 0 ? plant_.disturbance(t, mm, qd) : plant_.disturbance(t, q, mm);
+    return Vec((Fp - Fm) / (2.0 * hk));
+  };
+  for (int k = 0; k < n; ++k) {
+    ek.setZero();
+    ek[k] = 1.0;
+    m.inertia_bias_jvp(pws_.theta, q, qd, ek, zero, N, h, dN, dh);
+    Vec col = dN * a + dh;
+    if (disturbed) col += dist_diff(0, k);
+    dFdq.col(k) = -llt.solve(col);
+    m.inertia_bias_jvp(pws_.theta, q, qd, zero, ek, N, h, dN, dh);
+    col = dN * a + dh;
+    if (disturbed) col += dist_diff(1, k);
+    dFdqd.col(k) = -llt.solve(col);
+  }
+  B = llt.solve(plant_.R());  // dFD^/du = N^^-1 R
+  return dFdq.allFinite() && dFdqd.allFinite();
 }
 
 bool ClosedLoop::jacobian_fd(double t, CVecRef x, MatRef A, double rel_step) {

@@ -12,9 +12,11 @@
 #include <vector>
 
 #include "contrail/analysis/metrics.hpp"
+#include "contrail/contraction/certify.hpp"
 #include "contrail/controllers/controller.hpp"
 #include "contrail/models/plant.hpp"
 #include "contrail/models/true_plant.hpp"
+#include "contrail/models/uncertainty.hpp"
 #include "contrail/references/reference.hpp"
 #include "contrail/simulation/simulate.hpp"
 
@@ -29,6 +31,11 @@ struct UncertainParameter {
   double lo = 0.0, hi = 0.0;
   std::optional<std::string> expr;  ///< expression in t, when given as one
 };
+
+/// The declared parameters as an UncertaintySet (undeclared ones take their
+/// value from `fill`). Throws a usage Error naming `where`.
+UncertaintySet make_uncertainty_set(const Model& model, CVecRef fill, const std::vector<UncertainParameter>& declared,
+                                    const std::string& where = "uncertainty");
 
 /// One entry of the scenario's `controllers` list.
 struct ControllerSpec {
@@ -57,6 +64,7 @@ struct Scenario {
   Vec q0, dq0;
   SimulationOptions simulation;
   MetricsOptions metrics;
+  CertifyOptions certify;  ///< the `certify` section (contrail certify)
   std::vector<ControllerSpec> controllers;
 
   /// A fresh true plant (5) for one run (deep copy of the prototype).

@@ -79,4 +79,11 @@ FigureReport render_figures(const std::string& results_dir);
 /// be written.
 void write_comparison_csv(const std::string& results_dir);
 
+/// Runs gnuplot on `script` (a file in `dir`, which sets `suffix` aware
+/// outputs STEM.png/STEM.svg like the figure scripts) and moves the images
+/// into place. Returns an empty string, or a one-line note on failure (or
+/// "gnuplot not found"). Adds the images written to `report`.
+std::string render_gnuplot_script(const std::string& dir, const std::string& script, const std::string& stem,
+                                  FigureReport& report);
+
 }  // namespace contrail

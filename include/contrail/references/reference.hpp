@@ -31,6 +31,7 @@ class SinusoidReference final : public Reference {
   void eval(double t, VecRef qr, VecRef qrd, VecRef qrdd) const override;
   std::unique_ptr<Reference> clone() const override { return std::make_unique<SinusoidReference>(*this); }
   std::string kind() const override { return "sinusoid"; }
+  const Vec& omega() const { return w_; }
 
  private:
   Vec offset_, a_, b_, w_;

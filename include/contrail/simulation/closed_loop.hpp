@@ -32,6 +32,9 @@ class ClosedLoop {
   /// with dFD^/dq[v] = -N^^-1 (dN^[v] a + dh^[v] + dF/dq v), a = FD^(t, q, qd, u).
   /// Disturbance derivatives are central differences (user expressions).
   bool jacobian(double t, CVecRef x, MatRef A);
+  /// The true plant's part at fixed u: dFD^/dq, dFD^/dqd (exact model
+  /// derivatives, disturbances by central differences) and B = N^^-1 R.
+  bool plant_jacobian(double t, CVecRef q, CVecRef qd, CVecRef u, MatRef dfd_dq, MatRef dfd_dqd, MatRef B);
   /// Acl = dF/dx by central differences with relative step `rel_step`
   /// (a cross-check of jacobian(), valid for every controller).
   bool jacobian_fd(double t, CVecRef x, MatRef A, double rel_step = 1e-6);

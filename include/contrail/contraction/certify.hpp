@@ -1,0 +1,78 @@
+#pragma once
+/// @file
+/// Contraction certificates (spec section 8) for a scenario's controllers:
+///
+/// 1. The paper's conditions along a simulated run: the largest eigenvalue of
+///    the matrix of (17) (Theorem 1, metric M, rate beta) or of (22)
+///    (Theorem 2, the controller's W and beta), with the Schur-complement
+///    form S22 - S12' S11^-1 S12 the paper states (valid when S11 < 0).
+/// 2. The closed loop's own rate beta(t) = -lambda_max(M^-1/2 (Acl' M + M Acl) M^-1/2)
+///    along the run, Acl the exact Jacobian of the true plant's error
+///    dynamics under the controller (ClosedLoop::jacobian).
+/// 3. Assumptions 1 and 2 (||N^|| <= xi, 1/eps <= ||N^|| / ||N|| <= eps)
+///    along the run and over the sampled region below.
+/// 4. A region check: error states in a box around the reference, times the
+///    declared uncertainty set, times time over one period of the reference;
+///    the worst rate, where, and the sample count. Sampled, not proven.
+/// 5. Metric synthesis over those samples (synthesize_metric, DSDP) and the
+///    error tube it implies for a bounded disturbance.
+
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "contrail/contraction/synthesis.hpp"
+#include "contrail/core/types.hpp"
+
+namespace contrail {
+
+struct Scenario;
+
+struct CertifyOptions {
+  /// Flat metric of the closed-loop rate and the region check (2n x 2n SPD);
+  /// empty: identity.
+  Mat metric;
+  /// Metric M and rate beta of condition (17) for direct CBR controllers
+  /// (the dual ones use their own W and beta, (22)). Empty: identity.
+  Mat paper_metric;
+  double paper_beta = 1.0;
+  /// Region check: samples, seed, half-widths of the error box (n each; the
+  /// region is e in [-e_box, e_box], ed in [-de_box, de_box]).
+  int samples = 10000;
+  unsigned long long seed = 1;
+  Vec e_box, de_box;  ///< empty: 0.5 each
+  /// Time window of the region [t0, t0 + period]; NaN: one period of a
+  /// sinusoidal reference (2 pi / min omega), else the horizon.
+  double period = std::numeric_limits<double>::quiet_NaN();
+  /// Along-run evaluation every `stride` output samples.
+  int stride = 10;
+  /// Bound on the disturbance's effect on the error dynamics, for the tube
+  /// radius; NaN: not reported.
+  double disturbance_bound = std::numeric_limits<double>::quiet_NaN();
+  /// Assumption 1's xi to check against; NaN: only the largest norm found is reported.
+  double xi = std::numeric_limits<double>::quiet_NaN();
+  bool synthesize = true;
+  MetricSynthesisOptions synthesis;
+};
+
+/// Throws a usage Error naming the key (certify.<key>) for invalid options
+/// (metric not SPD or of the wrong size, beta <= 0, samples < 1, negative box).
+void validate(const CertifyOptions& o, int n);
+
+/// Writes DIR/certificate.json and DIR/figures (certificate_condition, certificate_rate)
+/// for every controller of the scenario; returns the JSON text.
+std::string certify_scenario(const Scenario& scenario, const CertifyOptions& options, const std::string& out_dir);
+
+/// The matrix of (17) at one point: S = Abar' M + K' Bbar' M + M Abar + M Bbar K + beta M with
+/// Abar = [[0, 2I], [df2/de + df^2/de, df2/ded + df^2/ded]], Bbar = [0; (N^-1 + N^^-1) R] (13).
+/// dfn_dx, dft_dx: n x 2n derivatives of the nominal and true f2 at (x, u); Ninv, Ntinv: n x n.
+Mat paper_condition_matrix(CMatRef dfn_dx, CMatRef dft_dx, CMatRef Ninv, CMatRef Ntinv, CMatRef R, CMatRef K, CMatRef M,
+                           double beta);
+/// The dual form (22): W Abar' + Abar W + W K' Bbar' + Bbar K W + beta W.
+Mat paper_dual_condition_matrix(CMatRef dfn_dx, CMatRef dft_dx, CMatRef Ninv, CMatRef Ntinv, CMatRef R, CMatRef K,
+                                CMatRef W, double beta);
+/// lambda_max(S22 - S12' S11^-1 S12) for S = [[S11, S12], [S12', S22]] (n x n
+/// blocks), the paper's Schur form; NaN when S11 is not negative definite.
+double schur_condition(CMatRef S);
+
+}  // namespace contrail

@@ -1,0 +1,449 @@
+#include "contrail/contraction/certify.hpp"
+
+#include <Eigen/Eigenvalues>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <random>
+#include <sstream>
+
+#include "contrail/analysis/assumptions.hpp"
+#include "contrail/controllers/cbr.hpp"
+#include "contrail/core/error.hpp"
+#include "contrail/io/output.hpp"
+#include "contrail/io/scenario.hpp"
+#include "contrail/plot/figures.hpp"
+#include "contrail/simulation/closed_loop.hpp"
+
+namespace contrail {
+
+namespace {
+
+using json = nlohmann::ordered_json;
+namespace fs = std::filesystem;
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+json num(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
+json vec(CVecRef v) {
+  json a = json::array();
+  for (Eigen::Index i = 0; i < v.size(); ++i) a.push_back(num(v[i]));
+  return a;
+}
+json mat(CMatRef m) {
+  json a = json::array();
+  for (Eigen::Index i = 0; i < m.rows(); ++i) a.push_back(vec(m.row(i).transpose()));
+  return a;
+}
+
+double lambda_max_sym(CMatRef S) {
+  Eigen::SelfAdjointEigenSolver<Mat> es(0.5 * (S + S.transpose()), Eigen::EigenvaluesOnly);
+  return es.eigenvalues().maxCoeff();
+}
+
+Mat abar(CMatRef dfn, CMatRef dft) {
+  const Eigen::Index n = dfn.rows();
+  Mat A = Mat::Zero(2 * n, 2 * n);
+  A.topRightCorner(n, n) = 2.0 * Mat::Identity(n, n);
+  A.bottomRows(n) = dfn + dft;
+  return A;
+}
+
+Mat bbar(CMatRef Ninv, CMatRef Ntinv, CMatRef R) {
+  const Eigen::Index n = Ninv.rows();
+  Mat B = Mat::Zero(2 * n, n);
+  B.bottomRows(n) = (Ninv + Ntinv) * R;
+  return B;
+}
+
+/// One sampled point of the region check.
+struct RegionPoint {
+  double t = 0.0;
+  Vec e, de, theta;
+  double rate = kNaN;
+};
+
+/// Along-run evaluation for one controller (every `stride` output samples).
+class AlongRun final : public Observer {
+ public:
+  AlongRun(const Scenario& sc, const TruePlant& plant, const Reference& ref, const Controller& ctrl,
+           const CertifyOptions& o)
+      : sc_(sc), plant_(plant), ctrl_(ctrl), o_(o), loop_(plant, ref, ctrl), inertia_(plant, *sc.nominal, 1) {
+    direct_ = dynamic_cast<const CbrDirect*>(&ctrl);
+    dual_ = dynamic_cast<const CbrDual*>(&ctrl);
+  }
+
+  void on_sample(const Sample& s) override {
+    if (index_++ % std::max(1, o_.stride) != 0) return;
+    const int n = plant_.dof();
+    Vec x(2 * n);
+    x << s.q - s.qr, s.qd - s.qrd;
+    Mat A(2 * n, 2 * n);
+    if (!loop_.jacobian(s.t, x, A)) return;
+    t.push_back(s.t);
+    acl.push_back(A);
+    rate.push_back(contraction_rate(A, o_.metric));
+    inertia_.on_sample(s);
+    if (direct_ || dual_) {
+      // (17)/(22) at the applied input u.
+      Mat dfn_q(n, n), dfn_qd(n, n), dft_q(n, n), dft_qd(n, n), B(n, n);
+      sc_.nominal->forward_dynamics_derivatives(s.q, s.qd, s.u, dfn_q, dfn_qd);
+      loop_.plant_jacobian(s.t, s.q, s.qd, s.u, dft_q, dft_qd, B);
+      Mat dfn(n, 2 * n), dft(n, 2 * n);
+      dfn << dfn_q, dfn_qd;
+      dft << dft_q, dft_qd;
+      const Mat Ninv = sc_.nominal->N(s.q).inverse();
+      const Mat Ntinv = B * sc_.nominal->R_inv();  // B = N^^-1 R (same R in plant and model)
+      Mat S;
+      if (direct_) {
+        const Mat M = o_.paper_metric.size() ? o_.paper_metric : Mat::Identity(2 * n, 2 * n);
+        S = paper_condition_matrix(dfn, dft, Ninv, Ntinv, sc_.R, direct_->gain(s.q, s.qd, s.u), M, o_.paper_beta);
+      } else {
+        S = paper_dual_condition_matrix(dfn, dft, Ninv, Ntinv, sc_.R, dual_->gain(s.q, s.qd, s.u), dual_->W_matrix(),
+                                        dual_->beta());
+      }
+      condition.push_back(lambda_max_sym(S));
+      schur.push_back(schur_condition(S));
+    }
+  }
+
+  bool has_condition() const { return direct_ || dual_; }
+  int theorem() const { return direct_ ? 1 : 2; }
+  const InertiaRatioRecorder& inertia() const { return inertia_; }
+
+  std::vector<double> t, rate, condition, schur;
+  std::vector<Mat> acl;
+
+ private:
+  const Scenario& sc_;
+  const TruePlant& plant_;
+  const Controller& ctrl_;
+  const CertifyOptions& o_;
+  ClosedLoop loop_;
+  InertiaRatioRecorder inertia_;
+  const CbrDirect* direct_ = nullptr;
+  const CbrDual* dual_ = nullptr;
+  long index_ = 0;
+};
+
+double reference_period(const Scenario& sc, const Reference& ref) {
+  if (const auto* s = dynamic_cast<const SinusoidReference*>(&ref)) {
+    double wmin = std::numeric_limits<double>::infinity();
+    for (Eigen::Index i = 0; i < s->omega().size(); ++i)
+      if (std::abs(s->omega()[i]) > 0) wmin = std::min(wmin, std::abs(s->omega()[i]));
+    if (std::isfinite(wmin)) return std::min(2.0 * M_PI / wmin, sc.simulation.horizon);
+  }
+  return sc.simulation.horizon;
+}
+
+std::string write_plot(const std::string& dir, const std::string& stem, const std::string& title,
+                       const std::string& ylabel, const std::vector<std::pair<std::string, std::string>>& series,
+                       double hline, FigureReport& report) {
+  std::ostringstream gp;
+  gp << "# " << title << " (generated by contrail certify; edit and rerun: gnuplot " << stem << ".gp)\n"
+     << "if (!exists(\"suffix\")) suffix = \"\"\n"
+     << "do for [fmt in \"png svg\"] {\n"
+     << "  if (fmt eq \"png\") { set terminal pngcairo size 1200,700 noenhanced font \"Sans,11\" background rgb "
+        "\"white\" } else { set terminal svg size 1200,700 noenhanced font \"Sans,11\" background rgb \"white\" }\n"
+     << "  set output \"" << stem << "\".suffix.\".\".fmt\n"
+     << "  set title \"" << title << "\"\n  set xlabel \"t [s]\"\n  set ylabel \"" << ylabel << "\"\n"
+     << "  set grid\n  set key top right box opaque\n"
+     << "  set arrow 1 from graph 0, first " << hline << " to graph 1, first " << hline
+     << " nohead dt 2 lc rgb \"black\"\n  plot ";
+  for (std::size_t k = 0; k < series.size(); ++k)
+    gp << (k ? ", " : "") << "\"" << series[k].second << "\" using 1:2 with lines lw 1.5 title \"" << series[k].first
+       << "\"";
+  gp << "\n  unset output\n}\n";
+  write_text_file(dir + "/" + stem + ".gp", gp.str());
+  report.written.push_back(dir + "/" + stem + ".gp");
+  return render_gnuplot_script(dir, stem + ".gp", stem, report);
+}
+
+}  // namespace
+
+void validate(const CertifyOptions& o, int n) {
+  if (o.metric.size() != 0) check_spd(o.metric, 2 * n, "certify.metric");
+  if (o.paper_metric.size() != 0) check_spd(o.paper_metric, 2 * n, "certify.paper_metric");
+  if (!std::isfinite(o.paper_beta) || !(o.paper_beta > 0.0))
+    throw_usage("certify.beta: must be > 0 (got " + std::to_string(o.paper_beta) + ")");
+  if (o.samples < 1) throw_usage("certify.samples: must be >= 1 (got " + std::to_string(o.samples) + ")");
+  if (o.stride < 1) throw_usage("certify.stride: must be >= 1");
+  for (const auto* b : {&o.e_box, &o.de_box}) {
+    const char* key = b == &o.e_box ? "certify.e_box" : "certify.de_box";
+    if (b->size() != 0 && b->size() != n)
+      throw_usage(std::string(key) + ": has " + std::to_string(b->size()) + " entries (expected " + std::to_string(n) +
+                  ")");
+    for (Eigen::Index i = 0; i < b->size(); ++i)
+      if (!std::isfinite((*b)[i]) || (*b)[i] < 0.0)
+        throw_usage(std::string(key) + ": half-widths must be >= 0 (a box with lower > upper)");
+  }
+  if (!std::isnan(o.period) && !(o.period > 0.0)) throw_usage("certify.period: must be > 0");
+  if (!std::isnan(o.disturbance_bound) && !(o.disturbance_bound >= 0.0))
+    throw_usage("certify.disturbance_bound: must be >= 0");
+  if (!(o.synthesis.max_condition >= 1.0)) throw_usage("certify.max_condition: must be >= 1");
+}
+
+Mat paper_condition_matrix(CMatRef dfn, CMatRef dft, CMatRef Ninv, CMatRef Ntinv, CMatRef R, CMatRef K, CMatRef M,
+                           double beta) {
+  const Mat A = abar(dfn, dft), B = bbar(Ninv, Ntinv, R);
+  const Mat MBK = M * B * K;
+  return A.transpose() * M + MBK.transpose() + M * A + MBK + beta * M;
+}
+
+Mat paper_dual_condition_matrix(CMatRef dfn, CMatRef dft, CMatRef Ninv, CMatRef Ntinv, CMatRef R, CMatRef K, CMatRef W,
+                                double beta) {
+  const Mat A = abar(dfn, dft), B = bbar(Ninv, Ntinv, R);
+  const Mat BKW = B * K * W;
+  return W * A.transpose() + A * W + BKW.transpose() + BKW + beta * W;
+}
+
+double schur_condition(CMatRef S) {
+  const Eigen::Index n = S.rows() / 2;
+  const Mat S11 = 0.5 * (S.topLeftCorner(n, n) + S.topLeftCorner(n, n).transpose());
+  if (!(lambda_max_sym(S11) < 0.0)) return kNaN;
+  const Mat S12 = S.topRightCorner(n, n);
+  const Mat S22 = S.bottomRightCorner(n, n);
+  // S22 - S12' S11^-1 S12 = S22 + S12' (-S11)^-1 S12, with -S11 positive definite.
+  return lambda_max_sym(S22 + S12.transpose() * (-S11).llt().solve(S12));
+}
+
+std::string certify_scenario(const Scenario& sc, const CertifyOptions& o, const std::string& out_dir) {
+  const int n = sc.model->dof();
+  validate(o, n);
+  AtomicDirectory dir(out_dir);
+  fs::create_directories(dir.path() + "/figures");
+  const auto start = std::chrono::steady_clock::now();
+  json root;
+  root["scenario"] = sc.name;
+  root["label"] =
+      "Along-run values are evaluated on the simulated trajectory; the region check and the synthesis use random "
+      "samples: sampled, not proven.";
+  const Mat M = o.metric.size() ? o.metric : Mat::Identity(2 * n, 2 * n);
+  json settings = {{"metric", mat(M)},
+                   {"paper_metric", mat(o.paper_metric.size() ? o.paper_metric : Mat::Identity(2 * n, 2 * n))},
+                   {"paper_beta", o.paper_beta},
+                   {"samples", o.samples},
+                   {"seed", o.seed},
+                   {"stride", o.stride},
+                   {"disturbance_bound", num(o.disturbance_bound)},
+                   {"xi", num(o.xi)},
+                   {"max_condition", o.synthesis.max_condition}};
+  const Vec ebox = o.e_box.size() ? o.e_box : Vec::Constant(n, 0.5);
+  const Vec debox = o.de_box.size() ? o.de_box : Vec::Constant(n, 0.5);
+  settings["e_box"] = vec(ebox);
+  settings["de_box"] = vec(debox);
+
+  // The uncertainty set to sample (undeclared parameters at the true plant's
+  // value at t; with no declaration at all, the true plant itself).
+  const TruePlant proto = sc.make_true_plant();
+  UncertaintySet set;
+  if (!sc.uncertainty.empty())
+    set = make_uncertainty_set(*sc.model, proto.schedule().at(sc.simulation.t0), sc.uncertainty);
+  std::mt19937_64 rng(o.seed);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  const auto ref0 = sc.make_reference();
+  const double period = std::isnan(o.period) ? reference_period(sc, *ref0) : o.period;
+  settings["period"] = period;
+  // The same region samples for every controller (common random numbers).
+  std::vector<RegionPoint> region(static_cast<std::size_t>(o.samples));
+  std::vector<double> cube(static_cast<std::size_t>(std::max(1, set.uncertain_count())));
+  for (auto& p : region) {
+    p.t = sc.simulation.t0 + period * unit(rng);
+    p.e.resize(n);
+    p.de.resize(n);
+    for (int i = 0; i < n; ++i) p.e[i] = ebox[i] * (2.0 * unit(rng) - 1.0);
+    for (int i = 0; i < n; ++i) p.de[i] = debox[i] * (2.0 * unit(rng) - 1.0);
+    for (auto& c : cube) c = unit(rng);
+    p.theta.resize(proto.schedule().size());
+    // Declared parameters from the set; the others as the true plant has them at t.
+    proto.schedule().eval(p.t, p.theta);
+    if (!set.empty()) {
+      Vec th(p.theta.size());
+      set.point(cube.data(), p.t, th);
+      for (const auto& u : sc.uncertainty) p.theta[u.index] = th[u.index];
+    }
+  }
+  root["settings"] = settings;
+
+  json controllers = json::array();
+  FigureReport figs;
+  std::vector<std::pair<std::string, std::string>> rate_series, cond_series;
+  bool all_contracting = true;
+  for (const auto& spec : sc.controllers) {
+    json cj;
+    cj["controller"] = spec.name;
+    cj["type"] = spec.type;
+    // 1-3. Along the run.
+    const TruePlant plant = sc.make_true_plant();
+    const auto ref = sc.make_reference();
+    AlongRun along(sc, plant, *ref, *spec.controller, o);
+    const SimulationResult res = simulate(plant, *ref, *spec.controller, sc.q0, sc.dq0, sc.simulation, along);
+    cj["run_status"] = to_string(res.status);
+    std::string rate_file = "rate_" + spec.name + ".dat", cond_file = "condition_" + spec.name + ".dat";
+    {
+      std::ostringstream r, c;
+      r << "# t beta(t) in the metric\n";
+      c << "# t lambda_max(S) schur\n";
+      for (std::size_t k = 0; k < along.t.size(); ++k) {
+        r << format_double(along.t[k]) << " " << format_double(along.rate[k]) << "\n";
+        if (along.has_condition())
+          c << format_double(along.t[k]) << " " << format_double(along.condition[k]) << " "
+            << format_double(along.schur[k]) << "\n";
+      }
+      write_text_file(dir.path() + "/figures/" + rate_file, r.str());
+      rate_series.emplace_back(spec.name, rate_file);
+      if (along.has_condition()) {
+        write_text_file(dir.path() + "/figures/" + cond_file, c.str());
+        cond_series.emplace_back(spec.name + " (" + (along.theorem() == 1 ? "(17)" : "(22)") + ")", cond_file);
+      }
+    }
+    double min_rate = kNaN, t_min = kNaN;
+    for (std::size_t k = 0; k < along.rate.size(); ++k)
+      if (std::isnan(min_rate) || along.rate[k] < min_rate) min_rate = along.rate[k], t_min = along.t[k];
+    cj["along_run"] = {{"metric", "settings.metric"},
+                       {"min_rate", num(min_rate)},
+                       {"time_of_min", num(t_min)},
+                       {"evaluations", along.t.size()}};
+    if (along.has_condition()) {
+      double lmax = -std::numeric_limits<double>::infinity(), first_nonneg = kNaN, schur_max = kNaN;
+      for (std::size_t k = 0; k < along.condition.size(); ++k) {
+        lmax = std::max(lmax, along.condition[k]);
+        if (std::isnan(first_nonneg) && along.condition[k] >= 0.0) first_nonneg = along.t[k];
+        if (!std::isnan(along.schur[k]))
+          schur_max = std::isnan(schur_max) ? along.schur[k] : std::max(schur_max, along.schur[k]);
+      }
+      const auto* dual = dynamic_cast<const CbrDual*>(spec.controller.get());
+      cj["paper_condition"] = {
+          {"theorem", along.theorem()},
+          {"equation", along.theorem() == 1 ? "(17)" : "(22)"},
+          {"metric", along.theorem() == 1 ? mat(o.paper_metric.size() ? o.paper_metric : Mat::Identity(2 * n, 2 * n))
+                                          : mat(dual->W_matrix())},
+          {"beta", along.theorem() == 1 ? o.paper_beta : dual->beta()},
+          {"max_lambda", num(lmax)},
+          {"negative_definite_along_run", lmax < 0.0},
+          {"first_nonnegative_time", num(first_nonneg)},
+          {"schur_complement_max", num(schur_max)},
+          {"schur_note", "lambda_max(S22 - S12' S11^-1 S12); null where S11 is not negative definite"}};
+    }
+    // 4. Region check (and the Acl samples for the synthesis).
+    std::vector<Mat> As;
+    As.reserve(region.size());
+    double worst = std::numeric_limits<double>::infinity();
+    std::size_t worst_k = 0;
+    double max_true_norm = 0.0, min_ratio = std::numeric_limits<double>::infinity(), max_ratio = 0.0;
+    int failed = 0;
+    for (std::size_t k = 0; k < region.size(); ++k) {
+      RegionPoint& p = region[k];
+      std::vector<std::unique_ptr<Disturbance>> dist;
+      for (const auto& d : proto.disturbances()) dist.push_back(d->clone());
+      const TruePlant pk(sc.model, sc.R, ParameterSchedule::constant(p.theta), std::move(dist));
+      ClosedLoop loop(pk, *ref, *spec.controller);
+      Vec x(2 * n);
+      x << p.e, p.de;
+      Mat A(2 * n, 2 * n);
+      if (!loop.jacobian(p.t, x, A)) {
+        ++failed;
+        continue;
+      }
+      As.push_back(A);
+      const double r = contraction_rate(A, o.metric);
+      if (r < worst) worst = r, worst_k = k;
+      // Assumptions 1 and 2 at q = qr(t) + e.
+      Vec qr(n), qrd(n), qrdd(n);
+      ref->eval(p.t, qr, qrd, qrdd);
+      const Vec q = qr + p.e;
+      const double nt = symmetric_norm(pk.inertia(p.t, q)), nn = symmetric_norm(sc.nominal->N(q));
+      max_true_norm = std::max(max_true_norm, nt);
+      min_ratio = std::min(min_ratio, nt / nn);
+      max_ratio = std::max(max_ratio, nt / nn);
+    }
+    const RegionPoint& wp = region[worst_k];
+    cj["region"] = {
+        {"label", "sampled, not proven"},
+        {"samples", region.size()},
+        {"failed_samples", failed},
+        {"worst_rate", num(worst)},
+        {"contracting", worst > 0.0},
+        {"worst_sample",
+         {{"index", worst_k}, {"t", wp.t}, {"e", vec(wp.e)}, {"de", vec(wp.de)}, {"theta", vec(wp.theta)}}},
+        {"lipschitz_margin", nullptr},
+        {"lipschitz_note", "no margin added: no Lipschitz bound of the rate is derived for general models"}};
+    if (!(worst > 0.0)) all_contracting = false;
+    double eps = kNaN;
+    if (const auto* ic = dynamic_cast<const IncrementalController*>(spec.controller.get())) eps = ic->eps();
+    const auto& inr = along.inertia();
+    cj["assumptions"] = {
+        {"eps", num(eps)},
+        {"xi", num(o.xi)},
+        {"along_run",
+         {{"max_true_inertia_norm", num(inr.max_true_norm())},
+          {"min_ratio", num(inr.min_ratio())},
+          {"max_ratio", num(inr.max_ratio())}}},
+        {"sampled",
+         {{"max_true_inertia_norm", num(max_true_norm)},
+          {"min_ratio", num(min_ratio)},
+          {"max_ratio", num(max_ratio)},
+          {"samples", region.size() - static_cast<std::size_t>(failed)}}},
+        {"assumption1_holds",
+         std::isnan(o.xi) ? json(nullptr) : json(std::max(max_true_norm, inr.max_true_norm()) <= o.xi)},
+        {"assumption2_holds", std::isnan(eps) ? json(nullptr)
+                                              : json(std::max(max_ratio, inr.max_ratio()) <= eps &&
+                                                     std::min(min_ratio, inr.min_ratio()) >= 1.0 / eps)}};
+    // 5. Metric synthesis over the region's samples.
+    if (o.synthesize && !As.empty()) {
+      const MetricSynthesisResult syn = synthesize_metric(As, o.synthesis);
+      json sj = {{"status", to_string(syn.status)},
+                 {"message", syn.message},
+                 {"solver", syn.solver},
+                 {"M", syn.M.size() ? mat(syn.M) : json(nullptr)},
+                 {"beta", num(syn.beta)},
+                 {"beta_upper_bound", num(syn.beta_upper)},
+                 {"spectral_bound", num(syn.beta_spectral_bound)},
+                 {"condition_number", num(syn.condition_number)},
+                 {"max_residual_eigenvalue", num(syn.max_residual_eigenvalue)},
+                 {"bisections", syn.bisections},
+                 {"solver_calls", syn.solver_calls},
+                 {"solve_time_s", syn.solve_time_s},
+                 {"samples", As.size()}};
+      if (syn.status == SynthesisStatus::kOk) {
+        if (!std::isnan(o.disturbance_bound))
+          sj["tube_radius"] = num(error_tube_radius(syn.condition_number, syn.beta, o.disturbance_bound));
+        sj["tube_note"] =
+            "steady error tube for a disturbance with |effect on xdot| <= d: 2 sqrt(cond(M)) d / beta (beta is the "
+            "rate of dx' M dx; the distance decays at beta / 2)";
+        // The rate along the run in the synthesised metric.
+        double mr = kNaN;
+        for (const Mat& A : along.acl) {
+          const double r = contraction_rate(A, syn.M);
+          if (std::isnan(mr) || r < mr) mr = r;
+        }
+        sj["along_run_min_rate"] = num(mr);
+      } else {
+        sj["certificate"] = nullptr;
+      }
+      cj["synthesis"] = sj;
+    }
+    controllers.push_back(cj);
+  }
+  root["controllers"] = controllers;
+  root["all_sampled_regions_contracting"] = all_contracting;
+  // Plots.
+  json notes = json::array();
+  const std::string fd = dir.path() + "/figures";
+  std::string note = write_plot(fd, "certificate_rate", "closed-loop contraction rate beta(t) along the run",
+                                "beta(t) [1/s]", rate_series, 0.0, figs);
+  if (!note.empty()) notes.push_back(note);
+  if (!cond_series.empty()) {
+    note = write_plot(fd, "certificate_condition", "paper's condition: lambda_max of (17) / (22) along the run",
+                      "lambda_max(S)", cond_series, 0.0, figs);
+    if (!note.empty()) notes.push_back(note);
+  }
+  root["figure_notes"] = notes;
+  root["wall_time_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const std::string text = root.dump(2) + "\n";
+  write_text_file(dir.path() + "/certificate.json", text);
+  dir.commit();
+  return text;
+}
+
+}  // namespace contrail

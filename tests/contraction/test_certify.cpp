@@ -1,0 +1,156 @@
+// contrail certify (spec 8): the closed loop's rate against analytic values on
+// a linear plant, the (17) matrix against a hand computation on one degree of
+// freedom, a controller too weak to contract reported as such with its
+// failing sample, and bad certify settings.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <Eigen/Eigenvalues>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "contrail/contraction/certify.hpp"
+#include "contrail/core/error.hpp"
+#include "contrail/io/scenario.hpp"
+
+namespace contrail {
+namespace {
+
+namespace fs = std::filesystem;
+
+/// A double integrator chain (constant N, no Coriolis, no gravity) under
+/// computed torque, the true plant with damping d_true.
+std::string linear_scenario(double kp, double kd, double d_true, const std::string& certify) {
+  std::ostringstream y;
+  y << "name: linear_ct\n"
+    << "model: {type: linear, dof: 2, parameters: {m1: 1, m2: 2, d1: 0, d2: 0, k1: 0, k2: 0}}\n"
+    << "plant: {parameters: {m1: 1, m2: 2, d1: " << d_true << ", d2: 0, k1: 0, k2: 0}}\n"
+    << "reference: {type: sinusoid, offset: [0, 0], sin: [1, 0.5], cos: [0, 0], omega: [1, 2]}\n"
+    << "initial_state: {q: [0.2, -0.1], dq: [0, 0]}\n"
+    << "simulation: {horizon: 2, output_dt: 0.01}\n"
+    << "controllers:\n  - {name: ct, type: computed_torque, Kp: " << kp << ", Kd: " << kd << "}\n"
+    << certify;
+  return y.str();
+}
+
+nlohmann::json certify(const std::string& yaml, const std::string& tag) {
+  const Scenario s = load_scenario_string(yaml, tag + ".yaml");
+  const fs::path dir = fs::temp_directory_path() / ("contrail_certify_" + tag + "_" + std::to_string(::getpid()));
+  const std::string text = certify_scenario(s, s.certify, dir.string());
+  std::ifstream in(dir / "certificate.json");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  EXPECT_EQ(ss.str(), text);
+  EXPECT_TRUE(fs::exists(dir / "figures" / "certificate_rate.gp"));
+  fs::remove_all(dir);
+  return nlohmann::json::parse(text);
+}
+
+TEST(Certify, LinearPlantRatesMatchTheClosedLoopEigenvalues) {
+  // True plant = nominal, computed torque: Acl = [[0, I], [-Kp I, -Kd I]], the
+  // same everywhere. Eigenvalues solve s^2 + Kd s + Kp = 0.
+  const double kp = 4.0, kd = 5.0;  // s = -1, -4
+  const auto j = certify(linear_scenario(kp, kd, 0.0, "certify: {samples: 50, seed: 3}\n"), "linear");
+  const auto& c = j["controllers"][0];
+  Mat A = Mat::Zero(4, 4);
+  A.topRightCorner(2, 2).setIdentity();
+  A.bottomLeftCorner(2, 2) = -kp * Mat::Identity(2, 2);
+  A.bottomRightCorner(2, 2) = -kd * Mat::Identity(2, 2);
+  // Identity metric: beta = -lambda_max(A + A'), the same at every point.
+  Eigen::SelfAdjointEigenSolver<Mat> es(A + A.transpose());
+  const double identity_rate = -es.eigenvalues().maxCoeff();
+  EXPECT_NEAR(c["along_run"]["min_rate"].get<double>(), identity_rate, 1e-9);
+  EXPECT_NEAR(c["region"]["worst_rate"].get<double>(), identity_rate, 1e-9);
+  // Best metric: beta* = -2 max Re eig(Acl) = 2 (A is diagonalisable).
+  const auto& syn = c["synthesis"];
+  ASSERT_EQ(syn["status"], "ok") << syn["message"];
+  EXPECT_NEAR(syn["beta"].get<double>(), 2.0, 2e-3);
+  EXPECT_LE(syn["beta"].get<double>(), 2.0 + 1e-9);
+  EXPECT_EQ(c["region"]["contracting"], false);  // in the identity metric: -lambda_max(A + A') < 0 here
+  EXPECT_LT(identity_rate, 0.0);
+}
+
+TEST(Certify, PaperConditionMatrixMatchesAHandComputation) {
+  // One degree of freedom, R = 1, M = [[m11, m12], [m12, m22]]. With a = df2/de,
+  // b = df2/ded (nominal), at = df^2/de, bt = df^2/ded (true), Bbar = [0; g],
+  // g = 1/N + 1/N^, K = [k1, k2]: Abar + Bbar K = [[0, 2], [p, r]] with
+  // p = a + at + g k1, r = b + bt + g k2, and S = (Abar + Bbar K)' M + M (Abar + Bbar K) + beta M.
+  const double a = -0.7, b = -0.2, at = -0.9, bt = -0.3, N = 2.0, Nt = 2.5, k1 = -30.0, k2 = -12.0, beta = 0.8;
+  const double m11 = 2.0, m12 = 0.3, m22 = 1.5;
+  const double g = 1.0 / N + 1.0 / Nt, p = a + at + g * k1, r = b + bt + g * k2;
+  const double S11 = 2.0 * m12 * p + beta * m11;
+  const double S12 = m11 * 2.0 + m12 * r + m22 * p + beta * m12;
+  const double S22 = 2.0 * (2.0 * m12 + m22 * r) + beta * m22;
+  Mat dfn(1, 2), dft(1, 2), K(1, 2), M(2, 2);
+  dfn << a, b;
+  dft << at, bt;
+  K << k1, k2;
+  M << m11, m12, m12, m22;
+  const Mat S = paper_condition_matrix(dfn, dft, Mat::Constant(1, 1, 1.0 / N), Mat::Constant(1, 1, 1.0 / Nt),
+                                       Mat::Identity(1, 1), K, M, beta);
+  EXPECT_NEAR(S(0, 0), S11, 1e-12);
+  EXPECT_NEAR(S(0, 1), S12, 1e-12);
+  EXPECT_NEAR(S(1, 0), S12, 1e-12);
+  EXPECT_NEAR(S(1, 1), S22, 1e-12);
+  // The paper's Schur form: S22 - S12^2 / S11 when S11 < 0.
+  ASSERT_LT(S11, 0.0);
+  EXPECT_NEAR(schur_condition(S), S22 - S12 * S12 / S11, 1e-10);
+  // Dual (22) with W = M: W (Abar + Bbar K)' + (Abar + Bbar K) W + beta W.
+  const Mat Ad = (Mat(2, 2) << 0, 2, p, r).finished();
+  const Mat Sd = paper_dual_condition_matrix(dfn, dft, Mat::Constant(1, 1, 1.0 / N), Mat::Constant(1, 1, 1.0 / Nt),
+                                             Mat::Identity(1, 1), K, M, beta);
+  EXPECT_LT((Sd - (M * Ad.transpose() + Ad * M + beta * M)).norm(), 1e-12);
+}
+
+TEST(Certify, TooWeakGainsAreReportedAsNotContractingWithTheFailingSample) {
+  // Negative true damping d1 = -5 on coordinate 1: with Kd = 1 the closed loop
+  // has e1'' = -Kp e1 + (5 - 1) e1' (unstable); with Kd = 20 it contracts.
+  const std::string cfg = "certify: {samples: 40, seed: 9}\n";
+  const auto weak = certify(linear_scenario(4.0, 1.0, -5.0, cfg), "weak");
+  const auto& w = weak["controllers"][0];
+  EXPECT_EQ(w["region"]["contracting"], false);
+  EXPECT_LT(w["region"]["worst_rate"].get<double>(), 0.0);
+  EXPECT_TRUE(w["region"]["worst_sample"].contains("e"));
+  EXPECT_EQ(w["region"]["label"], "sampled, not proven");
+  EXPECT_EQ(w["synthesis"]["status"], "not_contracting") << w["synthesis"]["message"];
+  EXPECT_LE(w["synthesis"]["beta"].get<double>(), 0.0);
+  EXPECT_TRUE(w["synthesis"]["certificate"].is_null());
+  EXPECT_EQ(weak["all_sampled_regions_contracting"], false);
+  const auto strong = certify(linear_scenario(100.0, 20.0, -5.0, cfg), "strong");
+  EXPECT_EQ(strong["controllers"][0]["synthesis"]["status"], "ok");
+  EXPECT_GT(strong["controllers"][0]["synthesis"]["beta"].get<double>(), 0.0);
+}
+
+TEST(Certify, BadSettingsAreOneLineErrorsNamingTheKey) {
+  const auto error_of = [](const std::string& certify_section) {
+    try {
+      load_scenario_string(linear_scenario(4, 5, 0, certify_section), "bad.yaml");
+    } catch (const Error& e) {
+      EXPECT_EQ(e.kind(), ErrorKind::kUsage);
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_NE(
+      error_of("certify: {metric: [[1, 2, 0, 0], [2, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]]}\n").find("certify.metric"),
+      std::string::npos);
+  EXPECT_NE(error_of("certify: {beta: 0}\n").find("certify.beta: must be > 0"), std::string::npos);
+  EXPECT_NE(error_of("certify: {samples: 0}\n").find("certify.samples: must be >= 1"), std::string::npos);
+  EXPECT_NE(error_of("certify: {e_box: [0.5, -0.1]}\n").find("certify.e_box"), std::string::npos);
+  EXPECT_NE(error_of("certify: {sample: 10}\n").find("did you mean 'samples'"), std::string::npos);
+  const std::string m = error_of("certify: {beta: -1}\n");
+  EXPECT_EQ(m.find('\n'), std::string::npos);
+  EXPECT_EQ(m.rfind("bad.yaml:", 0), 0u) << m;
+  // The library's own validation (for callers that bypass the scenario file).
+  CertifyOptions o;
+  o.samples = 0;
+  EXPECT_THROW(validate(o, 2), Error);
+  o = {};
+  o.metric = -Mat::Identity(4, 4);
+  EXPECT_THROW(validate(o, 2), Error);
+}
+
+}  // namespace
+}  // namespace contrail
