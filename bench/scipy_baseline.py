@@ -91,7 +91,8 @@ def n_times_fd_jacobians(q, qd, u, p):
 
 
 def fd_jacobians(q, qd, u, p):
-    """dFD/dq and dFD/dqd at fixed u (used only by the self-check)."""
+    """dFD/dq and dFD/dqd themselves (not used by the controller; for checking
+    the hand derivation, e.g. against complex-step differentiation)."""
     nq, nqd = n_times_fd_jacobians(q, qd, u, p)
     Nq = inertia(q, p)
     return np.linalg.solve(Nq, nq), np.linalg.solve(Nq, nqd)
