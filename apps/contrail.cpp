@@ -15,6 +15,8 @@
 #include <vector>
 
 #include "contrail/core/error.hpp"
+#include "contrail/io/montecarlo.hpp"
+#include "contrail/io/rate.hpp"
 #include "contrail/io/reproduce.hpp"
 #include "contrail/io/run.hpp"
 #include "contrail/io/scenario.hpp"
@@ -198,6 +200,137 @@ void add_certify_command(CLI::App& app, std::function<int()>& action) {
   cmd->callback([args, &action] { action = [args] { return certify_command(*args); }; });
 }
 
+// --- contrail montecarlo | merge | rate ------------------------------------------------
+
+struct MonteCarloArgs {
+  ScenarioArgs scenario;
+  std::string out = "results/montecarlo";
+  long samples = 100;
+  unsigned long long seed = 1;
+  int threads = 1;
+  std::string distribution = "uniform";
+  double sigma = 0.25;
+  std::vector<double> q0_spread, dq0_spread;
+  long first = 0, count = -1, replay = -1;
+};
+
+contrail::Vec to_vec(const std::vector<double>& v) {
+  return v.empty() ? contrail::Vec()
+                   : contrail::Vec(Eigen::Map<const contrail::Vec>(v.data(), static_cast<long>(v.size())));
+}
+
+int montecarlo_command(const MonteCarloArgs& a) {
+  const contrail::Scenario scenario = load(a.scenario);
+  contrail::MonteCarloOptions o;
+  o.samples = a.samples;
+  o.seed = a.seed;
+  o.threads = a.threads;
+  o.distribution = contrail::parse_distribution(a.distribution);
+  o.sigma_fraction = a.sigma;
+  o.q0_spread = to_vec(a.q0_spread);
+  o.dq0_spread = to_vec(a.dq0_spread);
+  o.first = a.first;
+  o.count = a.count;
+  o.cancel = &g_cancel;
+  o.log = &std::cerr;
+  if (a.replay >= 0) {
+    const std::string out = a.out + "/replay_" + std::to_string(a.replay);
+    contrail::replay_sample(scenario, o, a.replay, out);
+    std::cerr << "sample " << a.replay << " replayed into " << out << "\n";
+    return 0;
+  }
+  const auto rep = contrail::run_montecarlo(scenario, a.scenario.file, o, a.out);
+  std::cerr << rep.completed << " of " << rep.requested << " samples written to " << rep.out_dir
+            << (rep.partial ? " (partial: interrupted)" : "") << "\n";
+  return rep.partial ? static_cast<int>(ErrorKind::kNumerical) : 0;
+}
+
+void add_montecarlo_command(CLI::App& app, std::function<int()>& action) {
+  auto a = std::make_shared<MonteCarloArgs>();
+  auto* cmd = app.add_subcommand("montecarlo", "Run every controller on N plants drawn from the uncertainty set");
+  add_scenario_args(*cmd, a->scenario, false);
+  cmd->add_option("--samples,-n", a->samples, "Number of samples N of the study (>= 1)")->capture_default_str();
+  cmd->add_option("--seed", a->seed, "Study seed; sample k's generator is SplitMix64(seed, k)")->capture_default_str();
+  cmd->add_option("--threads,-j", a->threads, "Worker threads (results do not depend on it)")->capture_default_str();
+  cmd->add_option("--distribution", a->distribution, "uniform | truncated_normal (per declared range)")
+      ->capture_default_str();
+  cmd->add_option("--sigma", a->sigma, "truncated_normal: standard deviation as a fraction of the range's width")
+      ->capture_default_str();
+  cmd->add_option("--q0-spread", a->q0_spread, "Uniform dispersion of the initial q: +- these half-widths")
+      ->expected(1, 64);
+  cmd->add_option("--dq0-spread", a->dq0_spread, "Uniform dispersion of the initial dq: +- these half-widths")
+      ->expected(1, 64);
+  cmd->add_option("--first", a->first, "Run only samples [first, first + count): split a study across machines")
+      ->capture_default_str();
+  cmd->add_option("--count", a->count, "Number of samples of this part (-1: to the end)")->capture_default_str();
+  cmd->add_option("--replay", a->replay, "Rerun sample K alone with full trajectories into OUT/replay_K");
+  cmd->add_option("--out,-o", a->out, "Output folder (samples.csv, summary.json, figures/)")->capture_default_str();
+  cmd->footer(
+      std::string("Writes OUT/samples.csv (one row per sample and controller: generator state, parameters, "
+                  "status, metrics), OUT/summary.json (per controller: mean, median, p95, max of each "
+                  "metric, success rate, worst sample with its replay command) and OUT/figures/. A sample "
+                  "that diverges is recorded with its status and the study goes on. Ctrl-C stops within a "
+                  "second and writes the finished samples, marked partial. Merge parts with `contrail merge`.\n\n") +
+      kExitCodes);
+  cmd->callback([a, &action] { action = [a] { return montecarlo_command(*a); }; });
+}
+
+void add_merge_command(CLI::App& app, std::function<int()>& action) {
+  auto dirs = std::make_shared<std::vector<std::string>>();
+  auto out = std::make_shared<std::string>("results/montecarlo");
+  auto* cmd = app.add_subcommand("merge", "Merge Monte Carlo parts (--first/--count) into one study with its summary");
+  cmd->add_option("DIRS", *dirs, "Study folders written by `contrail montecarlo`")->required();
+  cmd->add_option("--out,-o", *out, "Output folder")->capture_default_str();
+  cmd->footer(kExitCodes);
+  cmd->callback([dirs, out, &action] {
+    action = [dirs, out] {
+      contrail::merge_montecarlo(*dirs, *out);
+      std::cerr << "merged " << dirs->size() << " studies into " << *out << "\n";
+      return 0;
+    };
+  });
+}
+
+struct RateArgs {
+  ScenarioArgs scenario;
+  std::string out = "results/rate";
+  contrail::RateOptions options;
+};
+
+int rate_command(RateArgs& a) {
+  const contrail::Scenario scenario = load(a.scenario);
+  a.options.log = &std::cerr;
+  const auto results = contrail::find_min_rates(scenario, a.options);
+  contrail::write_rate_report(results, a.out);
+  for (const auto& r : results) {
+    std::cerr << r.controller << ": ";
+    if (r.found)
+      std::cerr << "slowest rate " << r.rate << " Hz (sample period " << 1.0 / r.rate << " s; tolerance " << r.tolerance
+                << " on max |e_i| over [t_a, T])\n";
+    else
+      std::cerr << "no rate found: " << r.failure << "\n";
+  }
+  std::cerr << "report written to " << a.out << "/rate.json\n";
+  return 0;
+}
+
+void add_rate_command(CLI::App& app, std::function<int()>& action) {
+  auto a = std::make_shared<RateArgs>();
+  auto* cmd = app.add_subcommand("rate", "Find the slowest sampled-data control rate each controller tolerates");
+  add_scenario_args(*cmd, a->scenario, false);
+  cmd->add_option("--tolerance", a->options.tolerance,
+                  "Tolerance on the steady-state max |e_i| over [t_a, T] (default: 2 x the continuous run's)");
+  cmd->add_option("--min-rate", a->options.min_rate, "Lower end of the search [Hz]")->capture_default_str();
+  cmd->add_option("--max-rate", a->options.max_rate, "Upper end of the search [Hz] (must pass)")->capture_default_str();
+  cmd->add_option("--rel-tol", a->options.relative_tol, "Bisection tolerance on the rate (relative)")
+      ->capture_default_str();
+  cmd->add_option("--out,-o", a->out, "Output folder (rate.json)")->capture_default_str();
+  cmd->footer(std::string("A rate passes when the run with zero-order-hold control at that rate finishes (bounded) "
+                          "and its steady-state error stays within the tolerance; bisection on log(rate).\n\n") +
+              kExitCodes);
+  cmd->callback([a, &action] { action = [a] { return rate_command(*a); }; });
+}
+
 // --- contrail reproduce -------------------------------------------------------------
 
 struct ReproduceArgs {
@@ -250,6 +383,9 @@ int main(int argc, char** argv) {
   add_plot_command(app, action);
   add_reproduce_command(app, action);
   add_certify_command(app, action);
+  add_montecarlo_command(app, action);
+  add_merge_command(app, action);
+  add_rate_command(app, action);
 
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);

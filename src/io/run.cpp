@@ -57,9 +57,10 @@ ControllerRun run_controller(const Scenario& scenario, const ControllerSpec& spe
   ClosedLoop loop(plant, *ref, *spec.controller);
   MetricsAccumulator metrics(n, scenario.simulation.t0, scenario.simulation.horizon, scenario.metrics,
                              scenario.metrics.contraction_stride > 0 ? &loop : nullptr);
-  auto trajectory = std::make_shared<TrajectoryRecorder>(n);
+  auto trajectory = std::make_shared<TrajectoryRecorder>(options.record ? n : 0);
   InertiaRatioRecorder inertia(plant, *scenario.nominal, 10);
-  Tee tee({&metrics, trajectory.get(), &inertia, extra});
+  Tee tee(options.record ? std::vector<Observer*>{&metrics, trajectory.get(), &inertia, extra}
+                         : std::vector<Observer*>{&metrics, extra});
 
   SimulationOptions sim = scenario.simulation;
   if (options.cancel) sim.cancel = options.cancel;

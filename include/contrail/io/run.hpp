@@ -50,6 +50,9 @@ struct RunOptions {
   const std::atomic<bool>* cancel = nullptr;
   /// Write DIR/comparison.csv and DIR/figures/ (gnuplot) after the runs.
   bool figures = true;
+  /// Keep the trajectory and the inertia samples in the ControllerRun (off
+  /// for Monte Carlo samples: only the metrics are needed, memory stays flat).
+  bool record = true;
   /// Called after all runs with the *staging* folder (which becomes out_dir
   /// on success) and the report: the hook for extra files such as
   /// comparison.csv and figures, which are then part of the atomic output.

@@ -1,0 +1,672 @@
+#include "contrail/io/montecarlo.hpp"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <map>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <ostream>
+#include <sstream>
+#include <thread>
+
+#include "contrail/core/error.hpp"
+#include "contrail/io/output.hpp"
+#include "contrail/io/run.hpp"
+#include "contrail/plot/figures.hpp"
+
+namespace contrail {
+
+namespace {
+
+namespace fs = std::filesystem;
+using json = nlohmann::ordered_json;
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+/// SplitMix64 (Steele, Lea, Flood 2014): a bijective mixer; good seeds from
+/// consecutive integers.
+std::uint64_t splitmix64(std::uint64_t x) {
+  x += 0x9e3779b97f4a7c15ULL;
+  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
+  return x ^ (x >> 31);
+}
+
+/// A small, fully specified generator (so draws are identical on every
+/// platform and standard library): SplitMix64 as a stream.
+class Rng {
+ public:
+  explicit Rng(std::uint64_t state) : s_(state) {}
+  double uniform() { return static_cast<double>(next() >> 11) * 0x1.0p-53; }  // [0, 1)
+  double normal() {                                                           // Box-Muller
+    const double u1 = 1.0 - uniform(), u2 = uniform();
+    return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * M_PI * u2);
+  }
+
+ private:
+  std::uint64_t next() { return splitmix64(s_++ * 0x9e3779b97f4a7c15ULL + 1); }
+  std::uint64_t s_;
+};
+
+std::string hex(std::uint64_t v) {
+  char buf[19];
+  std::snprintf(buf, sizeof buf, "0x%016llx", static_cast<unsigned long long>(v));
+  return buf;
+}
+
+/// The declared parameters that vary (lo < hi, not expressions).
+std::vector<const UncertainParameter*> ranged(const Scenario& s) {
+  std::vector<const UncertainParameter*> out;
+  for (const auto& u : s.uncertainty)
+    if (!u.expr && u.lo < u.hi) out.push_back(&u);
+  return out;
+}
+
+/// Metric columns of samples.csv (per coordinate i = 1..n, then scalars).
+std::vector<std::string> metric_columns(int n) {
+  std::vector<std::string> c;
+  for (const char* m : {"rms_error", "max_abs_error", "peak_abs_input", "total_variation_input"})
+    for (int i = 1; i <= n; ++i) c.push_back(std::string(m) + "_" + std::to_string(i));
+  for (const char* m : {"settling_time", "control_energy", "min_contraction_rate"}) c.emplace_back(m);
+  return c;
+}
+
+std::vector<double> metric_values(const Metrics& m, int n) {
+  std::vector<double> v;
+  for (const Vec* x : {&m.rms_error, &m.max_abs_error, &m.peak_abs_input, &m.total_variation_input})
+    for (int i = 0; i < n; ++i) v.push_back(x->size() > i ? (*x)[i] : kNaN);
+  v.push_back(m.settling_time);
+  v.push_back(m.control_energy);
+  v.push_back(m.min_contraction_rate);
+  return v;
+}
+
+std::string field(double v) { return std::isfinite(v) ? format_double(v) : std::string(); }
+
+/// Error envelope on a coarse grid (every 10 ms): min and max of e_i(t) over
+/// the samples that finished (order-independent, hence thread-count independent).
+struct Envelope {
+  std::vector<double> t;
+  std::vector<Vec> lo, hi;
+  void init(double t0, double horizon, int n) {
+    const long k = static_cast<long>(std::floor(horizon / 0.01 + 1e-9));
+    for (long i = 0; i <= k; ++i) t.push_back(t0 + 0.01 * i);
+    lo.assign(t.size(), Vec::Constant(n, std::numeric_limits<double>::infinity()));
+    hi.assign(t.size(), Vec::Constant(n, -std::numeric_limits<double>::infinity()));
+  }
+  void merge(const Envelope& o) {
+    for (std::size_t k = 0; k < t.size(); ++k) {
+      lo[k] = lo[k].cwiseMin(o.lo[k]);
+      hi[k] = hi[k].cwiseMax(o.hi[k]);
+    }
+  }
+};
+
+/// Observer collecting one run's e(t) at the envelope's grid.
+class EnvelopeProbe final : public Observer {
+ public:
+  explicit EnvelopeProbe(const Envelope& shape) : env_(shape) {}
+  void on_sample(const Sample& s) override {
+    while (k_ < env_.t.size() && env_.t[k_] < s.t - 1e-9) ++k_;
+    if (k_ < env_.t.size() && std::abs(env_.t[k_] - s.t) < 1e-9) {
+      const Vec e = s.q - s.qr;
+      env_.lo[k_] = env_.lo[k_].cwiseMin(e);
+      env_.hi[k_] = env_.hi[k_].cwiseMax(e);
+    }
+  }
+  const Envelope& envelope() const { return env_; }
+
+ private:
+  Envelope env_;
+  std::size_t k_ = 0;
+};
+
+/// One finished sample: its CSV rows and metric values per controller.
+struct SampleResult {
+  std::vector<std::string> rows;
+  std::vector<std::vector<double>> values;  // per controller
+  std::vector<bool> ok;
+  std::vector<std::string> status;
+};
+
+/// Streams metric values per (controller, column) into binary files (doubles
+/// in index order), read back one at a time for the statistics.
+class ColumnStore {
+ public:
+  ColumnStore(const std::string& dir, std::size_t controllers, std::size_t columns) : dir_(dir), cols_(columns) {
+    std::error_code ec;
+    fs::create_directories(dir_, ec);
+    if (ec) throw Error(ErrorKind::kIo, "cannot create " + dir_ + ": " + ec.message());
+    for (std::size_t c = 0; c < controllers; ++c) {
+      files_.emplace_back();
+      for (std::size_t k = 0; k < columns + 1; ++k) {
+        files_.back().emplace_back(path(c, k), std::ios::binary);
+        if (!files_.back().back()) throw Error(ErrorKind::kIo, "cannot write " + path(c, k));
+      }
+    }
+  }
+  ~ColumnStore() { close(); }
+  /// Removes the scratch files (before the output folder is committed).
+  void close() {
+    files_.clear();
+    std::error_code ec;
+    fs::remove_all(dir_, ec);
+  }
+  /// Column `columns` (the last) holds 1 for ok, 0 otherwise.
+  void append(std::size_t c, const std::vector<double>& v, bool ok) {
+    for (std::size_t k = 0; k < cols_; ++k) files_[c][k].write(reinterpret_cast<const char*>(&v[k]), sizeof(double));
+    const double okd = ok ? 1.0 : 0.0;
+    files_[c][cols_].write(reinterpret_cast<const char*>(&okd), sizeof(double));
+  }
+  std::vector<double> read(std::size_t c, std::size_t k) {
+    files_[c][k].flush();
+    std::ifstream in(path(c, k), std::ios::binary);
+    std::vector<double> v;
+    double x;
+    while (in.read(reinterpret_cast<char*>(&x), sizeof x)) v.push_back(x);
+    return v;
+  }
+
+ private:
+  std::string path(std::size_t c, std::size_t k) const {
+    return dir_ + "/c" + std::to_string(c) + "_" + std::to_string(k) + ".bin";
+  }
+  std::string dir_;
+  std::size_t cols_;
+  std::vector<std::vector<std::ofstream>> files_;
+};
+
+double quantile(std::vector<double> v, double p) {
+  if (v.empty()) return kNaN;
+  std::sort(v.begin(), v.end());
+  const double pos = p * static_cast<double>(v.size() - 1);
+  const auto i = static_cast<std::size_t>(std::floor(pos));
+  const double f = pos - static_cast<double>(i);
+  return i + 1 < v.size() ? v[i] * (1.0 - f) + v[i + 1] * f : v[i];
+}
+
+json stats(const std::vector<double>& all, const std::vector<double>& ok) {
+  std::vector<double> v;
+  for (std::size_t i = 0; i < all.size(); ++i)
+    if (ok[i] > 0.5 && std::isfinite(all[i])) v.push_back(all[i]);
+  if (v.empty()) return {{"count", 0}, {"mean", nullptr}, {"median", nullptr}, {"p95", nullptr}, {"max", nullptr}};
+  double sum = 0.0, mx = -std::numeric_limits<double>::infinity();
+  for (double x : v) sum += x, mx = std::max(mx, x);  // in index order: deterministic
+  return {{"count", v.size()},
+          {"mean", sum / static_cast<double>(v.size())},
+          {"median", quantile(v, 0.5)},
+          {"p95", quantile(v, 0.95)},
+          {"max", mx}};
+}
+
+std::string replay_command(const std::string& scenario_arg, const MonteCarloOptions& o, long k) {
+  std::ostringstream c;
+  c << "contrail montecarlo " << (scenario_arg.empty() ? "" : scenario_arg + " ") << "--samples " << o.samples
+    << " --seed " << o.seed;
+  if (o.distribution != Distribution::kUniform) c << " --distribution " << to_string(o.distribution);
+  if (o.q0_spread.size() || o.dq0_spread.size()) c << " (with the same --q0-spread/--dq0-spread)";
+  c << " --replay " << k;
+  return c.str();
+}
+
+void write_histograms_and_envelope(const std::string& dir, const std::vector<std::string>& names, ColumnStore& store,
+                                   int n, const std::vector<Envelope>* env, json& notes) {
+  FigureReport rep;
+  fs::create_directories(dir + "/figures");
+  // Histograms of three headline metrics (per controller, overlaid): the
+  // steady-state error (norm over coordinates of the RMS), the peak input and
+  // the input's total variation (sum over inputs).
+  struct Headline {
+    const char* stem;
+    const char* label;
+    std::size_t first;  // first column of the group (n columns), combined by `how`
+    int how;            // 0: sqrt of sum of squares, 1: max, 2: sum
+  };
+  const Headline heads[] = {
+      {"mc_hist_rms_error", "RMS of norm(e) over [t_a, T]", 0, 0},
+      {"mc_hist_peak_input", "max abs(u_i) over the run", static_cast<std::size_t>(2 * n), 1},
+      {"mc_hist_total_variation", "total variation of u over [t_a, T]", static_cast<std::size_t>(3 * n), 2}};
+  const std::size_t ok_col = 4 * static_cast<std::size_t>(n) + 3;
+  for (const auto& h : heads) {
+    std::vector<std::vector<double>> per(names.size());
+    double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+    for (std::size_t c = 0; c < names.size(); ++c) {
+      const std::vector<double> okv = store.read(c, ok_col);
+      std::vector<std::vector<double>> cols;
+      for (int i = 0; i < n; ++i) cols.push_back(store.read(c, h.first + static_cast<std::size_t>(i)));
+      for (std::size_t k = 0; k < okv.size(); ++k) {
+        if (okv[k] < 0.5) continue;
+        double v = 0.0;
+        for (int i = 0; i < n; ++i) {
+          const double x = cols[static_cast<std::size_t>(i)][k];
+          v = h.how == 0 ? v + x * x : (h.how == 1 ? std::max(v, x) : v + x);
+        }
+        if (h.how == 0) v = std::sqrt(v);
+        if (std::isfinite(v) && v > 0) {
+          per[c].push_back(v);
+          lo = std::min(lo, v);
+          hi = std::max(hi, v);
+        }
+      }
+    }
+    if (!std::isfinite(lo)) continue;
+    // Log-spaced bins when the values span more than a decade.
+    const bool logx = hi > 10.0 * lo;
+    const int bins = 30;
+    std::ostringstream gp;
+    gp << "# " << h.label << ": histogram per controller (generated by contrail montecarlo)\n"
+       << "if (!exists(\"suffix\")) suffix = \"\"\n"
+       << "do for [fmt in \"png svg\"] {\n"
+       << "  if (fmt eq \"png\") { set terminal pngcairo size 1100,650 noenhanced font \"Sans,11\" background rgb "
+          "\"white\" } else { set terminal svg size 1100,650 noenhanced font \"Sans,11\" background rgb \"white\" }\n"
+       << "  set output \"" << h.stem << "\".suffix.\".\".fmt\n"
+       << "  set title \"Monte Carlo: " << h.label << "\"\n  set xlabel \"" << h.label
+       << "\"\n  set ylabel \"samples\"\n  set grid\n  set style fill transparent solid 0.45 noborder\n"
+       << (logx ? "  set logscale x\n" : "") << "  plot ";
+    for (std::size_t c = 0; c < names.size(); ++c) {
+      std::vector<long> counts(bins, 0);
+      for (double v : per[c]) {
+        const double f = logx ? std::log(v / lo) / std::log(hi / lo) : (hi > lo ? (v - lo) / (hi - lo) : 0.0);
+        counts[static_cast<std::size_t>(std::clamp(static_cast<int>(f * bins), 0, bins - 1))]++;
+      }
+      std::ostringstream dat;
+      for (int b = 0; b < bins; ++b) {
+        const double a = (b + 0.5) / bins;
+        const double x = logx ? lo * std::pow(hi / lo, a) : lo + a * (hi - lo);
+        dat << format_double(x) << " " << counts[static_cast<std::size_t>(b)] << "\n";
+      }
+      const std::string file = std::string(h.stem) + "_" + names[c] + ".dat";
+      write_text_file(dir + "/figures/" + file, dat.str());
+      gp << (c ? ", " : "") << "\"" << file << "\" using 1:2 with boxes title \"" << names[c] << "\"";
+    }
+    gp << "\n  unset output\n}\n";
+    write_text_file(dir + "/figures/" + h.stem + ".gp", gp.str());
+    const std::string note = render_gnuplot_script(dir + "/figures", std::string(h.stem) + ".gp", h.stem, rep);
+    if (!note.empty()) notes.push_back(note);
+  }
+  if (env) {
+    std::ostringstream gp;
+    gp << "# Error envelope: min and max of e_i(t) over the finished samples (generated by contrail montecarlo)\n"
+       << "if (!exists(\"suffix\")) suffix = \"\"\n"
+       << "do for [fmt in \"png svg\"] {\n"
+       << "  if (fmt eq \"png\") { set terminal pngcairo size 1200," << 380 * n
+       << " noenhanced font \"Sans,11\" background rgb \"white\" } else { set terminal svg size 1200," << 380 * n
+       << " noenhanced font \"Sans,11\" background rgb \"white\" }\n"
+       << "  set output \"mc_error_envelope\".suffix.\".\".fmt\n"
+       << "  set multiplot layout " << n << ",1 title \"Monte Carlo: error envelope over the samples\"\n"
+       << "  set grid\n  set xlabel \"t [s]\"\n  set style fill transparent solid 0.35 noborder\n";
+    for (int i = 0; i < n; ++i) {
+      gp << "  set ylabel \"e_" << i + 1 << "\"\n  plot ";
+      for (std::size_t c = 0; c < names.size(); ++c) {
+        const Envelope& e = (*env)[c];
+        std::ostringstream dat;
+        for (std::size_t k = 0; k < e.t.size(); ++k)
+          if (std::isfinite(e.lo[k][i]))
+            dat << format_double(e.t[k]) << " " << format_double(e.lo[k][i]) << " " << format_double(e.hi[k][i])
+                << "\n";
+        const std::string file = "mc_envelope_" + names[c] + "_" + std::to_string(i + 1) + ".dat";
+        write_text_file(dir + "/figures/" + file, dat.str());
+        gp << (c ? ", " : "") << "\"" << file << "\" using 1:2:3 with filledcurves title \"" << names[c] << "\"";
+      }
+      gp << "\n";
+    }
+    gp << "  unset multiplot\n  unset output\n}\n";
+    write_text_file(dir + "/figures/mc_error_envelope.gp", gp.str());
+    const std::string note = render_gnuplot_script(dir + "/figures", "mc_error_envelope.gp", "mc_error_envelope", rep);
+    if (!note.empty()) notes.push_back(note);
+  }
+}
+
+/// summary.json from the column store.
+json summarize(const std::vector<std::string>& names, const std::vector<std::string>& columns, ColumnStore& store,
+               const std::vector<long>& indices, const std::string& scenario_arg, const MonteCarloOptions& o) {
+  json per = json::object();
+  const std::size_t ok_col = columns.size();
+  for (std::size_t c = 0; c < names.size(); ++c) {
+    const std::vector<double> okv = store.read(c, ok_col);
+    json m = json::object();
+    std::vector<std::vector<double>> cols;
+    for (std::size_t k = 0; k < columns.size(); ++k) {
+      cols.push_back(store.read(c, k));
+      m[columns[k]] = stats(cols.back(), okv);
+    }
+    long ok = 0;
+    for (double v : okv) ok += v > 0.5;
+    // Worst sample: a failed one first (the lowest index), else the largest
+    // steady-state max |e_i|.
+    long worst = -1;
+    double worst_v = -1.0;
+    for (std::size_t s = 0; s < okv.size(); ++s) {
+      if (okv[s] < 0.5) {
+        worst = indices[s];
+        break;
+      }
+      double v = 0.0;
+      for (std::size_t k = 0; k < columns.size(); ++k)
+        if (columns[k].rfind("max_abs_error_", 0) == 0) v = std::max(v, cols[k][s]);
+      if (v > worst_v) worst_v = v, worst = indices[s];
+    }
+    per[names[c]] = {{"samples", okv.size()},
+                     {"ok", ok},
+                     {"success_rate", okv.empty() ? json(nullptr) : json(static_cast<double>(ok) / okv.size())},
+                     {"metrics", m},
+                     {"worst_sample",
+                      {{"index", worst},
+                       {"criterion", "the first sample that did not finish, else the largest max_abs_error_i"},
+                       {"replay", worst >= 0 ? json(replay_command(scenario_arg, o, worst)) : json(nullptr)}}}};
+  }
+  return per;
+}
+
+}  // namespace
+
+Distribution parse_distribution(const std::string& name) {
+  if (name == "uniform") return Distribution::kUniform;
+  if (name == "truncated_normal") return Distribution::kTruncatedNormal;
+  throw_usage("--distribution: unknown distribution '" + name + "' (expected uniform or truncated_normal)");
+}
+
+std::string to_string(Distribution d) { return d == Distribution::kUniform ? "uniform" : "truncated_normal"; }
+
+SampleDraw draw_sample(const Scenario& s, const MonteCarloOptions& o, long index) {
+  SampleDraw d;
+  d.index = index;
+  d.state = splitmix64(o.seed ^ splitmix64(static_cast<std::uint64_t>(index)));
+  Rng rng(d.state);
+  const TruePlant& proto = *s.true_plant_prototype;
+  d.theta = proto.schedule().at(s.simulation.t0);
+  for (const UncertainParameter* u : ranged(s)) {
+    double v;
+    if (o.distribution == Distribution::kUniform) {
+      v = u->lo + (u->hi - u->lo) * rng.uniform();
+    } else {
+      const double mid = 0.5 * (u->lo + u->hi), sd = o.sigma_fraction * (u->hi - u->lo);
+      do {
+        v = mid + sd * rng.normal();
+      } while (v < u->lo || v > u->hi);  // truncation by rejection (same stream: deterministic)
+    }
+    d.theta[u->index] = v;
+  }
+  d.q0 = s.q0;
+  d.dq0 = s.dq0;
+  for (Eigen::Index i = 0; i < o.q0_spread.size(); ++i) d.q0[i] += o.q0_spread[i] * (2.0 * rng.uniform() - 1.0);
+  for (Eigen::Index i = 0; i < o.dq0_spread.size(); ++i) d.dq0[i] += o.dq0_spread[i] * (2.0 * rng.uniform() - 1.0);
+  return d;
+}
+
+Scenario sample_scenario(const Scenario& s, const SampleDraw& d) {
+  Scenario out = s;
+  const TruePlant& proto = *s.true_plant_prototype;
+  std::vector<ParameterSource> src = proto.schedule().sources();
+  for (const UncertainParameter* u : ranged(s)) {
+    src[static_cast<std::size_t>(u->index)].expr.reset();
+    src[static_cast<std::size_t>(u->index)].value = d.theta[u->index];
+  }
+  std::vector<std::unique_ptr<Disturbance>> dist;
+  for (const auto& x : proto.disturbances()) dist.push_back(x->clone());
+  out.true_plant_prototype = std::make_shared<const TruePlant>(proto.model_ptr(), proto.R(),
+                                                               ParameterSchedule(std::move(src)), std::move(dist));
+  out.q0 = d.q0;
+  out.dq0 = d.dq0;
+  return out;
+}
+
+MonteCarloReport run_montecarlo(const Scenario& s, const std::string& scenario_arg, const MonteCarloOptions& o,
+                                const std::string& out_dir) {
+  const int n = s.model->dof();
+  if (o.samples < 1) throw_usage("--samples: must be >= 1 (got " + std::to_string(o.samples) + ")");
+  if (o.threads < 1) throw_usage("--threads: must be >= 1 (got " + std::to_string(o.threads) + ")");
+  if (ranged(s).empty())
+    throw_usage(s.source +
+                ": uncertainty: a Monte Carlo study needs a declared uncertainty set with at least one "
+                "range [lo, hi] (see docs/scenario-format.md)");
+  if (o.first < 0 || o.first >= o.samples)
+    throw_usage("--first: must be in [0, " + std::to_string(o.samples - 1) + "] (got " + std::to_string(o.first) + ")");
+  const long last = o.count < 0 ? o.samples : std::min(o.samples, o.first + o.count);
+  for (const Vec* v : {&o.q0_spread, &o.dq0_spread})
+    if (v->size() != 0 && v->size() != n)
+      throw_usage("initial-state spread: expected " + std::to_string(n) + " values");
+
+  AtomicDirectory dir(out_dir);
+  const std::vector<std::string> columns = metric_columns(n);
+  std::vector<std::string> names;
+  for (const auto& c : s.controllers) names.push_back(c.name);
+  const auto rng_params = ranged(s);
+  // samples.csv header.
+  std::ofstream csv(dir.path() + "/samples.csv");
+  csv << "index,state,controller";
+  for (const auto* u : rng_params) csv << "," << u->name;
+  if (o.q0_spread.size())
+    for (int i = 1; i <= n; ++i) csv << ",q0_" << i;
+  if (o.dq0_spread.size())
+    for (int i = 1; i <= n; ++i) csv << ",dq0_" << i;
+  csv << ",status,t_end";
+  for (const auto& c : columns) csv << "," << c;
+  csv << "\n";
+  ColumnStore store(dir.path() + "/.columns", names.size(), columns.size());
+  Envelope shape;
+  shape.init(s.simulation.t0, s.simulation.horizon, n);
+
+  std::mutex mu;
+  std::map<long, SampleResult> pending;
+  long next_write = o.first, written = 0;
+  std::vector<long> indices;
+  std::atomic<long> next_index{o.first};
+  std::atomic<bool> stop{false};
+  std::vector<std::vector<Envelope>> envelopes(static_cast<std::size_t>(o.threads),
+                                               std::vector<Envelope>(names.size(), shape));
+  const auto start = std::chrono::steady_clock::now();
+  auto last_print = start;
+  const long total = last - o.first;
+  const bool tty = o.log && ::isatty(STDERR_FILENO);
+
+  auto worker = [&](int tid) {
+    for (;;) {
+      if (o.cancel && o.cancel->load()) {
+        stop = true;
+        return;
+      }
+      const long k = next_index.fetch_add(1);
+      if (k >= last) return;
+      const SampleDraw d = draw_sample(s, o, k);
+      const Scenario sk = sample_scenario(s, d);
+      SampleResult r;
+      for (std::size_t c = 0; c < sk.controllers.size(); ++c) {
+        RunOptions ro;
+        ro.record = false;
+        ro.cancel = o.cancel;
+        EnvelopeProbe probe(shape);
+        const ControllerRun run = run_controller(sk, sk.controllers[c], ro, &probe);
+        if (run.summary.result.status == RunStatus::kInterrupted) {
+          stop = true;
+          return;  // an interrupted sample is not a result: dropped
+        }
+        const bool ok = run.ok();
+        if (ok) envelopes[static_cast<std::size_t>(tid)][c].merge(probe.envelope());
+        std::ostringstream row;
+        row << k << "," << hex(d.state) << "," << names[c];
+        for (const auto* u : rng_params) row << "," << format_double(d.theta[u->index]);
+        if (o.q0_spread.size())
+          for (int i = 0; i < n; ++i) row << "," << format_double(d.q0[i]);
+        if (o.dq0_spread.size())
+          for (int i = 0; i < n; ++i) row << "," << format_double(d.dq0[i]);
+        row << "," << to_string(run.summary.result.status) << "," << format_double(run.summary.result.t_end);
+        std::vector<double> vals = metric_values(run.summary.metrics, n);
+        // A sample that did not finish keeps its status; its metrics (partial) are not results.
+        for (double v : vals) row << "," << (ok ? field(v) : std::string());
+        r.rows.push_back(row.str());
+        r.values.push_back(std::move(vals));
+        r.ok.push_back(ok);
+      }
+      std::lock_guard<std::mutex> lock(mu);
+      pending.emplace(k, std::move(r));
+      // Write every finished sample whose predecessors are all written.
+      for (auto it = pending.find(next_write); it != pending.end(); it = pending.find(next_write)) {
+        for (std::size_t c = 0; c < it->second.rows.size(); ++c) {
+          csv << it->second.rows[c] << "\n";
+          store.append(c, it->second.values[c], it->second.ok[c]);
+        }
+        indices.push_back(next_write);
+        pending.erase(it);
+        ++next_write;
+        ++written;
+      }
+      if (o.log) {
+        const auto now = std::chrono::steady_clock::now();
+        if (now - last_print > std::chrono::milliseconds(tty ? 200 : 5000) || written == total) {
+          last_print = now;
+          const double el = std::chrono::duration<double>(now - start).count();
+          const double rate = el > 0 ? written / el : 0.0;
+          const int bar = static_cast<int>(30.0 * written / std::max<long>(1, total));
+          *o.log << (tty ? "\r" : "") << "[" << std::string(static_cast<std::size_t>(bar), '=')
+                 << std::string(static_cast<std::size_t>(30 - bar), ' ') << "] " << written << "/" << total
+                 << " samples, " << std::fixed << std::setprecision(1) << rate << " samples/s, ETA "
+                 << std::setprecision(0) << (rate > 0 ? (total - written) / rate : 0.0) << " s" << std::defaultfloat
+                 << (tty ? "   " : "\n") << std::flush;
+        }
+      }
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int t = 0; t < o.threads; ++t) pool.emplace_back(worker, t);
+  for (auto& th : pool) th.join();
+  if (tty) *o.log << "\n";
+  csv.close();
+  if (!csv) throw Error(ErrorKind::kIo, "cannot write " + dir.path() + "/samples.csv");
+
+  std::vector<Envelope> env(names.size(), shape);
+  for (const auto& per_thread : envelopes)
+    for (std::size_t c = 0; c < names.size(); ++c) env[c].merge(per_thread[c]);
+  MonteCarloReport rep;
+  rep.completed = written;
+  rep.requested = total;
+  rep.partial = written < total;
+  rep.out_dir = dir.target();
+  json summary;
+  summary["scenario"] = s.name;
+  summary["status"] = rep.partial ? "partial" : "complete";
+  summary["study"] = {
+      {"samples", o.samples},
+      {"first", o.first},
+      {"last", last - 1},
+      {"completed", written},
+      {"seed", o.seed},
+      {"distribution", to_string(o.distribution)},
+      {"sigma_fraction", o.sigma_fraction},
+      {"scenario_arg", scenario_arg},
+      {"q0_spread",
+       o.q0_spread.size() ? json(std::vector<double>(o.q0_spread.data(), o.q0_spread.data() + n)) : json(nullptr)},
+      {"dq0_spread",
+       o.dq0_spread.size() ? json(std::vector<double>(o.dq0_spread.data(), o.dq0_spread.data() + n)) : json(nullptr)},
+      {"parameters", [&] {
+         json p = json::array();
+         for (const auto* u : rng_params) p.push_back({{"name", u->name}, {"lo", u->lo}, {"hi", u->hi}});
+         return p;
+       }()}};
+  summary["controllers"] = summarize(names, columns, store, indices, scenario_arg, o);
+  json notes = json::array();
+  if (o.figures) write_histograms_and_envelope(dir.path(), names, store, n, &env, notes);
+  summary["figure_notes"] = notes;
+  summary["timing"] = {{"wall_time_s", std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count()},
+                       {"threads", o.threads}};
+  write_text_file(dir.path() + "/summary.json", summary.dump(2) + "\n");
+  store.close();
+  dir.commit();
+  return rep;
+}
+
+void replay_sample(const Scenario& s, const MonteCarloOptions& o, long index, const std::string& out_dir) {
+  if (index < 0 || index >= o.samples)
+    throw_usage("--replay: sample " + std::to_string(index) + " is out of range (the study has samples 0.." +
+                std::to_string(o.samples - 1) + ")");
+  if (ranged(s).empty()) throw_usage(s.source + ": uncertainty: no declared ranges to draw from");
+  const Scenario sk = sample_scenario(s, draw_sample(s, o, index));
+  RunOptions ro;
+  run_scenario(sk, out_dir, ro);
+}
+
+void merge_montecarlo(const std::vector<std::string>& dirs, const std::string& out_dir) {
+  if (dirs.empty()) throw_usage("merge: no study folders given");
+  std::string header;
+  std::map<std::pair<long, std::string>, std::string> rows;
+  json study;
+  for (const auto& d : dirs) {
+    std::ifstream in(d + "/samples.csv");
+    if (!in) throw Error(ErrorKind::kIo, "cannot open " + d + "/samples.csv");
+    std::string h, line;
+    std::getline(in, h);
+    if (header.empty()) header = h;
+    if (h != header) throw_usage("merge: " + d + "/samples.csv has a different header (another scenario?)");
+    while (std::getline(in, line)) {
+      const auto c1 = line.find(','), c2 = line.find(',', c1 + 1), c3 = line.find(',', c2 + 1);
+      rows[{std::stol(line.substr(0, c1)), line.substr(c2 + 1, c3 - c2 - 1)}] = line;
+    }
+    std::ifstream js(d + "/summary.json");
+    if (js && study.is_null()) study = json::parse(js, nullptr, false);
+  }
+  AtomicDirectory dir(out_dir);
+  std::ofstream csv(dir.path() + "/samples.csv");
+  csv << header << "\n";
+  // Columns after status,t_end are the metrics.
+  std::vector<std::string> hcols;
+  {
+    std::stringstream ss(header);
+    std::string c;
+    while (std::getline(ss, c, ',')) hcols.push_back(c);
+  }
+  const auto st = std::find(hcols.begin(), hcols.end(), "status");
+  const std::size_t first_metric = static_cast<std::size_t>(st - hcols.begin()) + 2;
+  const std::vector<std::string> columns(hcols.begin() + static_cast<long>(first_metric), hcols.end());
+  std::vector<std::string> names;
+  for (const auto& [key, line] : rows)
+    if (std::find(names.begin(), names.end(), key.second) == names.end()) names.push_back(key.second);
+  ColumnStore store(dir.path() + "/.columns", names.size(), columns.size());
+  std::vector<long> indices;
+  for (const auto& [key, line] : rows) {
+    csv << line << "\n";
+    std::vector<std::string> f;
+    std::stringstream ss(line);
+    std::string c;
+    while (std::getline(ss, c, ',')) f.push_back(c);
+    f.resize(hcols.size());
+    std::vector<double> v;
+    for (std::size_t k = first_metric; k < hcols.size(); ++k) v.push_back(f[k].empty() ? kNaN : std::stod(f[k]));
+    const std::size_t ci = static_cast<std::size_t>(std::find(names.begin(), names.end(), key.second) - names.begin());
+    store.append(ci, v, f[first_metric - 2] == "ok");
+    if (ci == 0) indices.push_back(key.first);
+  }
+  csv.close();
+  MonteCarloOptions o;
+  if (study.is_object() && study.contains("study")) {
+    o.samples = study["study"].value("samples", 0L);
+    o.seed = study["study"].value("seed", 1ULL);
+    o.distribution = parse_distribution(study["study"].value("distribution", std::string("uniform")));
+  }
+  json summary;
+  summary["scenario"] = study.is_object() ? study.value("scenario", std::string()) : std::string();
+  summary["status"] = static_cast<long>(indices.size()) == o.samples ? "complete" : "partial";
+  summary["merged_from"] = dirs;
+  summary["study"] = study.is_object() && study.contains("study") ? study["study"] : json(nullptr);
+  summary["controllers"] =
+      summarize(names, columns, store, indices,
+                study.is_object() && study.contains("study") ? study["study"].value("scenario_arg", std::string())
+                                                             : std::string(),
+                o);
+  json notes = json::array();
+  const int n = static_cast<int>(std::count_if(columns.begin(), columns.end(),
+                                               [](const std::string& c) { return c.rfind("rms_error_", 0) == 0; }));
+  write_histograms_and_envelope(dir.path(), names, store, n, nullptr, notes);
+  notes.push_back("merged study: no error envelope (per-sample trajectories are not kept)");
+  summary["figure_notes"] = notes;
+  write_text_file(dir.path() + "/summary.json", summary.dump(2) + "\n");
+  store.close();
+  dir.commit();
+}
+
+}  // namespace contrail
