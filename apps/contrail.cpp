@@ -76,6 +76,7 @@ struct RunArgs {
   ScenarioArgs scenario;
   std::string out = "results";
   bool quiet = false;
+  bool no_figures = false;
 };
 
 int run_command(const RunArgs& args) {
@@ -84,6 +85,7 @@ int run_command(const RunArgs& args) {
   options.log = args.quiet ? nullptr : &std::cerr;
   options.progress = ::isatty(STDERR_FILENO) != 0;
   options.cancel = &g_cancel;
+  options.figures = !args.no_figures;
   const contrail::RunReport report = contrail::run_scenario(scenario, args.out, options);
   if (!args.quiet) std::cerr << "results written to " << report.out_dir << "\n";
   return report.exit_code();
@@ -98,6 +100,8 @@ void add_run_command(CLI::App& app, std::function<int()>& action) {
                   "replaced). Holds scenario.yaml and, per controller, NAME/trajectory.csv and NAME/summary.json")
       ->capture_default_str();
   cmd->add_flag("--quiet,-q", args->quiet, "No progress or per-run lines on stderr");
+  cmd->add_flag("--no-figures", args->no_figures,
+                "Skip comparison.csv and the figures (render them later with `contrail plot DIR`)");
   cmd->footer(kExitCodes);
   cmd->callback([args, &action] { action = [args] { return run_command(*args); }; });
 }
@@ -212,6 +216,7 @@ struct MonteCarloArgs {
   double sigma = 0.25;
   std::vector<double> q0_spread, dq0_spread;
   long first = 0, count = -1, replay = -1;
+  bool no_figures = false;
 };
 
 contrail::Vec to_vec(const std::vector<double>& v) {
@@ -233,6 +238,7 @@ int montecarlo_command(const MonteCarloArgs& a) {
   o.count = a.count;
   o.cancel = &g_cancel;
   o.log = &std::cerr;
+  o.figures = !a.no_figures;
   if (a.replay >= 0) {
     const std::string out = a.out + "/replay_" + std::to_string(a.replay);
     contrail::replay_sample(scenario, o, a.replay, out);
@@ -264,6 +270,7 @@ void add_montecarlo_command(CLI::App& app, std::function<int()>& action) {
       ->capture_default_str();
   cmd->add_option("--count", a->count, "Number of samples of this part (-1: to the end)")->capture_default_str();
   cmd->add_option("--replay", a->replay, "Rerun sample K alone with full trajectories into OUT/replay_K");
+  cmd->add_flag("--no-figures", a->no_figures, "Skip the histograms and the error envelope");
   cmd->add_option("--out,-o", a->out, "Output folder (samples.csv, summary.json, figures/)")->capture_default_str();
   cmd->footer(
       std::string("Writes OUT/samples.csv (one row per sample and controller: generator state, parameters, "

@@ -39,7 +39,7 @@ trap 'rm -rf "$work"' EXIT
 
 # The scenario: the built-in paper example, CBR only, no contraction-rate sampling.
 cbr_only='controllers=[{name: cbr, type: cbr_direct, J: 400, P: 400, eps: 4, geodesic: {steps: 10, rule: euler}}]'
-common=(run --quiet --set "$cbr_only" --set metrics.contraction_stride=0)
+common=(run --quiet --no-figures --set "$cbr_only" --set metrics.contraction_stride=0)
 
 now() { date +%s.%N; }
 
