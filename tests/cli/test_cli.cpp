@@ -161,6 +161,29 @@ TEST(Cli, PaperComparisonHasOneRowPerControllerAndTheFigures) {
   EXPECT_EQ(run("plot nowhere").code, 4);
 }
 
+TEST(Cli, OutputsAreByteIdenticalAcrossRunsExceptTimings) {
+  ASSERT_EQ(run("run --out det1 --set simulation.horizon=2").code, 0);
+  ASSERT_EQ(run("run --out det2 --set simulation.horizon=2").code, 0);
+  int compared = 0;
+  for (const auto& e : fs::recursive_directory_iterator(scratch() / "det1")) {
+    if (!e.is_regular_file()) continue;
+    const fs::path rel = fs::relative(e.path(), scratch() / "det1");
+    std::string a = slurp(e.path()), b = slurp(scratch() / "det2" / rel);
+    if (rel.filename() == "summary.json") {
+      // Timings live in their own field: drop that line before comparing.
+      auto strip = [](std::string s) {
+        const auto p = s.find("\"wall_time_s\"");
+        return p == std::string::npos ? s : s.substr(0, p);
+      };
+      a = strip(a);
+      b = strip(b);
+    }
+    EXPECT_EQ(a, b) << rel;
+    ++compared;
+  }
+  EXPECT_GE(compared, 7);
+}
+
 TEST(Cli, RunsTheBuiltInDefaultWithOverrides) {
   const Result r = run("run --out short --set simulation.horizon=0.5 --set controllers.cbr.geodesic.steps=20");
   ASSERT_EQ(r.code, 0) << r.err;
