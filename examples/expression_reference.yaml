@@ -14,6 +14,12 @@ plant:
     - type: expression
       F: ["0.5 * sin(2 * t)", "0.1 * dq2"]
 
+# Admissible values (for Monte Carlo and the certificate's region check).
+uncertainty:
+  M: [10, 11]
+  m: [1.0, 1.1]
+  l: [0.9, 1.0]
+
 # Expressions in t; dq must be d/dt q and ddq d/dt dq (checked at load).
 reference:
   type: expression

@@ -1,0 +1,59 @@
+// Every example scenario through every command (run, plot, certify,
+// montecarlo with a few samples, rate): each exits 0 with complete outputs.
+#include <gtest/gtest.h>
+
+#ifdef CONTRAIL_CLI
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <string>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+const fs::path kDir = fs::temp_directory_path() / ("contrail_every_" + std::to_string(::getpid()));
+
+int sh(const std::string& args) {
+  const std::string cmd = "cd '" + kDir.string() + "' && '" + std::string(CONTRAIL_CLI) + "' " + args +
+                          " >/dev/null 2>>'" + (kDir / "stderr.txt").string() + "'";
+  const int status = std::system(cmd.c_str());
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+class EveryCommand : public ::testing::TestWithParam<const char*> {
+ protected:
+  void SetUp() override { fs::create_directories(kDir); }
+};
+
+TEST_P(EveryCommand, ExitsZeroWithCompleteOutputs) {
+  const std::string name = GetParam();
+  const std::string file = "'" + std::string(CONTRAIL_SOURCE_DIR) + "/examples/" + name + ".yaml'";
+  // Short horizons keep the suite quick; the full runs are the README's main command.
+  const std::string quick = " --set simulation.horizon=1";
+  ASSERT_EQ(sh("scenario check " + file), 0);
+  ASSERT_EQ(sh("run " + file + " --out " + name + "_run"), 0);
+  for (const char* f : {"comparison.csv", "scenario.yaml", "figures/fig4.gp"})
+    EXPECT_TRUE(fs::exists(kDir / (name + "_run") / f)) << f;
+  ASSERT_EQ(sh("plot " + name + "_run"), 0);
+  ASSERT_EQ(sh("certify " + file + quick + " --samples 20 --out " + name + "_cert"), 0);
+  EXPECT_TRUE(fs::exists(kDir / (name + "_cert") / "certificate.json"));
+  ASSERT_EQ(sh("montecarlo " + file + quick + " --samples 3 --threads 2 --out " + name + "_mc"), 0);
+  for (const char* f : {"samples.csv", "summary.json"}) EXPECT_TRUE(fs::exists(kDir / (name + "_mc") / f)) << f;
+  ASSERT_EQ(sh("montecarlo " + file + quick + " --samples 3 --replay 2 --out " + name + "_mc"), 0);
+  EXPECT_TRUE(fs::exists(kDir / (name + "_mc") / "replay_2" / "comparison.csv"));
+  ASSERT_EQ(sh("rate " + file + quick + " --min-rate 500 --max-rate 5000 --rel-tol 0.3 --out " + name + "_rate"), 0);
+  EXPECT_TRUE(fs::exists(kDir / (name + "_rate") / "rate.json"));
+  for (const auto& e : fs::directory_iterator(kDir))
+    EXPECT_EQ(e.path().filename().string().find(".tmp-"), std::string::npos) << "left behind: " << e.path();
+}
+
+INSTANTIATE_TEST_SUITE_P(Examples, EveryCommand,
+                         ::testing::Values("paper_cart_pendulum", "two_link_arm", "expression_reference"));
+
+}  // namespace
+#else
+TEST(EveryCommand, NotBuilt) { GTEST_SKIP() << "contrail_cli is not part of this build"; }
+#endif
