@@ -16,16 +16,12 @@
 #include "contrail/core/error.hpp"
 #include "contrail/models/builtin.hpp"
 #include "contrail/simulation/simulate.hpp"
+#include "support/paper.hpp"
 
 namespace contrail {
 namespace {
 
-Vec vec(std::initializer_list<double> v) {
-  Vec r(static_cast<Eigen::Index>(v.size()));
-  Eigen::Index i = 0;
-  for (double x : v) r[i++] = x;
-  return r;
-}
+using testing::vec;
 
 std::shared_ptr<const Plant> paper_plant() {
   return std::make_shared<Plant>(std::make_shared<CartPendulum>(), vec({10.0, 1.0, 1.0, 9.8}));

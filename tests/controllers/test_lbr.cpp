@@ -9,31 +9,12 @@
 #include "contrail/controllers/lbr.hpp"
 #include "contrail/core/error.hpp"
 #include "contrail/models/builtin.hpp"
+#include "support/paper.hpp"
 
 namespace contrail {
 namespace {
 
-struct Paper {
-  std::shared_ptr<CartPendulum> model = std::make_shared<CartPendulum>();
-  Vec nominal = (Vec(4) << 10, 1, 1, 9.8).finished();
-  std::shared_ptr<Plant> plant = std::make_shared<Plant>(model, nominal);
-  SinusoidReference ref{(Vec(2) << 0, 1.5).finished(), (Vec(2) << 1, 0).finished(), (Vec(2) << 0, -1).finished(),
-                        (Vec(2) << 1, 1).finished()};
-  Vec q0 = (Vec(2) << 2, 1).finished(), dq0 = (Vec(2) << 0.1, 0.1).finished();
-
-  TruePlant true_plant() const {
-    std::vector<ParameterSource> src(4);
-    src[0].value = 11;
-    src[1].value = 1.1;
-    src[2].value = 0.9;
-    src[3].expr = Expression("9.8 + sin(t)", {"t"}, "g");
-    return TruePlant(model, Mat::Identity(2, 2), ParameterSchedule(src));
-  }
-  UncertaintySet set() const {
-    return UncertaintySet(*model, nominal,
-                          {{"M", 10, 12, {}}, {"l", 0.8, 1.0, {}}, {"m", 1.1, 1.1, {}}, {"g", 0, 0, "9.8 + sin(t)"}});
-  }
-};
+using Paper = testing::PaperExample;
 
 /// Records ||beta_s|| = ||ed + lambda e|| and the smallest eigenvalue of
 /// sym(N^^-1 N) along the run (the premise behind rho_E when P = I).

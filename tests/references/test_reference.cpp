@@ -8,16 +8,12 @@
 
 #include "contrail/core/error.hpp"
 #include "contrail/references/reference.hpp"
+#include "support/paper.hpp"
 
 namespace contrail {
 namespace {
 
-Vec vec(std::initializer_list<double> v) {
-  Vec r(static_cast<Eigen::Index>(v.size()));
-  Eigen::Index i = 0;
-  for (double x : v) r[i++] = x;
-  return r;
-}
+using testing::vec;
 
 /// Central differences of qr and qrd against qrd and qrdd at time t. With
 /// h = 1e-5 the truncation error is h^2/6 |q'''| ~ 1e-10 |q'''| and rounding

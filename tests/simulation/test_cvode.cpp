@@ -7,6 +7,7 @@
 #include "contrail/controllers/computed_torque.hpp"
 #include "contrail/models/builtin.hpp"
 #include "contrail/simulation/simulate.hpp"
+#include "support/paper.hpp"
 
 namespace contrail {
 namespace {
@@ -22,26 +23,14 @@ class Record final : public Observer {
   std::vector<Vec> e, u;
 };
 
-struct PaperLoop {
-  std::shared_ptr<CartPendulum> model = std::make_shared<CartPendulum>();
-  std::shared_ptr<Plant> nominal = std::make_shared<Plant>(model, (Vec(4) << 10, 1, 1, 9.8).finished());
-  SinusoidReference ref{(Vec(2) << 0, 1.5).finished(), (Vec(2) << 1, 0).finished(), (Vec(2) << 0, -1).finished(),
-                        (Vec(2) << 1, 1).finished()};
+struct PaperLoop : testing::PaperExample {
+  std::shared_ptr<Plant> nominal = plant;
   CbrDirect cbr{nominal, 400 * Mat::Identity(2, 2), 400 * Mat::Identity(2, 2), 4.0};
-  Vec q0 = (Vec(2) << 2, 1).finished(), dq0 = (Vec(2) << 0.1, 0.1).finished();
-  TruePlant plant() const {
-    std::vector<ParameterSource> src(4);
-    src[0].value = 11;
-    src[1].value = 1.1;
-    src[2].value = 0.9;
-    src[3].expr = Expression("9.8 + sin(t)", {"t"}, "g");
-    return TruePlant(model, Mat::Identity(2, 2), ParameterSchedule(src));
-  }
 };
 
 Record run(const PaperLoop& p, IntegratorKind kind, double rtol, double rate = 0.0, double horizon = 5.0,
            double output_dt = 1e-3) {
-  const TruePlant plant = p.plant();
+  const TruePlant plant = p.true_plant();
   SimulationOptions o;
   o.integrator = kind;
   o.rtol = rtol;

@@ -15,16 +15,12 @@
 #include "contrail/controllers/computed_torque.hpp"
 #include "contrail/models/builtin.hpp"
 #include "contrail/simulation/simulate.hpp"
+#include "support/paper.hpp"
 
 namespace contrail {
 namespace {
 
-Vec vec(std::initializer_list<double> v) {
-  Vec r(static_cast<Eigen::Index>(v.size()));
-  Eigen::Index i = 0;
-  for (double x : v) r[i++] = x;
-  return r;
-}
+using testing::vec;
 
 /// Stores every output sample.
 class Recorder final : public Observer {
