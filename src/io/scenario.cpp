@@ -162,6 +162,7 @@ class Loader {
     load_plant();
     load_uncertainty();
     load_reference();
+    check_disturbance_expressions();
     load_initial_state();
     load_metrics();
     load_certify();
@@ -395,6 +396,7 @@ class Loader {
       for (int i = 0; i < n_; ++i) {
         const std::string p = path + ".F[" + std::to_string(i) + "]";
         r_.wrap(d["F"][i], p, [&] { f.emplace_back(src[i], vars, p); });
+        disturbance_checks_.push_back({d["F"][i], p, f.back()});
       }
       out.push_back(std::make_unique<ExpressionDisturbance>(std::move(f)));
     } else {
@@ -499,6 +501,33 @@ class Loader {
                   ")");
     }
     s_.reference_prototype = ref;
+  }
+
+  /// An expression disturbance must be finite over the horizon: evaluated
+  /// along the reference (q = qr(t), qd = qrd(t)) at 401 times.
+  void check_disturbance_expressions() {
+    if (disturbance_checks_.empty()) return;
+    Vec qr(n_), qrd(n_), qrdd(n_);
+    std::vector<double> vals(1 + 2 * static_cast<std::size_t>(n_));
+    const double t0 = s_.simulation.t0, t1 = t0 + s_.simulation.horizon;
+    for (int k = 0; k <= 400; ++k) {
+      const double t = t0 + (t1 - t0) * k / 400.0;
+      s_.reference_prototype->eval(t, qr, qrd, qrdd);
+      vals[0] = t;
+      for (int i = 0; i < n_; ++i) {
+        vals[1 + static_cast<std::size_t>(i)] = qr[i];
+        vals[1 + static_cast<std::size_t>(n_ + i)] = qrd[i];
+      }
+      for (auto& c : disturbance_checks_) {
+        const double v = c.expr.eval(vals.data());
+        if (!std::isfinite(v)) {
+          std::ostringstream os;
+          os << "evaluates to " << v << " at t = " << t
+             << " along the reference (expected a finite force over the horizon)";
+          r_.fail(c.node, c.path, os.str());
+        }
+      }
+    }
   }
 
   void load_initial_state() {
@@ -629,6 +658,12 @@ class Loader {
   const YAML::Node root_;
   const ConfigReader& r_;
   Scenario s_;
+  struct DisturbanceCheck {
+    YAML::Node node;
+    std::string path;
+    Expression expr;
+  };
+  std::vector<DisturbanceCheck> disturbance_checks_;
   int n_ = 0;
 };
 

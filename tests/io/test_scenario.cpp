@@ -219,6 +219,8 @@ const Broken kBroken[] = {
     {"settling_tolerance", "settling_tolerance: 0.01", "settling_tolerance: -1", "metrics.settling_tolerance"},
     {"disturbance_type", "disturbance: []", "disturbance: [{type: wind}]", "plant.disturbance[0].type"},
     {"lbr_eps_h", "eps_h: 0.05", "eps_h: 0", "controllers.lbr.eps_h: must be > 0"},
+    {"disturbance_nan", "disturbance: []", "disturbance: [{type: expression, F: [\"sqrt(2 - t)\", \"0\"]}]",
+     "plant.disturbance[0].F[0]: evaluates to"},
     {"lbr_rho_E", "rho_E: -0.3", "rho_E: -1", "controllers.lbr.rho_E: must be > -1"},
     {"lbr_kappa", "kappa: 20", "kappa: -2", "controllers.lbr.kappa: must be > 0"},
     {"lbr_rho", "rho: auto", "rho: [1, -2]", "controllers.lbr.rho"},
