@@ -12,6 +12,11 @@ endfunction()
 
 foreach(area IN ITEMS models references controllers simulation analysis io contraction cli plot)
   file(GLOB _srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/*.cpp)
+  if(CONTRAIL_SANITIZE)
+    # The allocation-counting test replaces malloc/free and operator new,
+    # which AddressSanitizer owns in a sanitized build: it runs in the normal build only.
+    list(FILTER _srcs EXCLUDE REGEX "test_allocations\\.cpp$")
+  endif()
   if(_srcs)
     contrail_add_test(test_${area} ${_srcs})
   endif()

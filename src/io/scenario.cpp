@@ -100,7 +100,8 @@ std::vector<std::string> apply_overrides(YAML::Node& root, const std::vector<std
       if (cur.IsSequence()) {
         std::size_t idx = cur.size();
         if (is_index(s)) {
-          idx = std::stoul(s);
+          // Longer than any list can be: out of range (and beyond what stoul parses).
+          idx = s.size() > 9 ? cur.size() : std::stoul(s);
           if (idx >= cur.size())
             throw_usage("--set " + key + ": " + (norm.empty() ? "the file" : norm) + " has " +
                         std::to_string(cur.size()) + " entries (index " + s + " is out of range)");

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
 #include <limits>
 #include <sstream>
 
@@ -418,7 +419,9 @@ class Runner {
         }
         res.status = (flag == CV_TOO_MUCH_WORK) ? RunStatus::kMaxSteps : RunStatus::kStepUnderflow;
         std::ostringstream os;
-        os << "CVODE failed at t = " << tret << ": " << CVodeGetReturnFlagName(flag);
+        char* name = CVodeGetReturnFlagName(flag);  // malloc'd by SUNDIALS: ours to free
+        os << "CVODE failed at t = " << tret << ": " << name;
+        std::free(name);
         if (flag == CV_ERR_FAILURE || flag == CV_CONV_FAILURE || flag == CV_TOO_CLOSE)
           os << " (the tolerance cannot be met)";
         res.message = os.str();

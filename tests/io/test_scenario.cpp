@@ -114,6 +114,9 @@ TEST(Scenario, SetUnknownPathFailsWithSuggestion) {
   const std::string m = error_of([] { load_scenario_file(kPaper, {"simulation.contol_rate=5"}); });
   EXPECT_NE(m.find("--set simulation.contol_rate"), std::string::npos) << m;
   EXPECT_NE(m.find("did you mean 'control_rate'"), std::string::npos) << m;
+  // A list index too long for any list (found by the fuzzer: once an escaping std::out_of_range).
+  EXPECT_NE(error_of([] { load_scenario_file(kPaper, {"controllers.99999999999999999999=1"}); }).find("out of range"),
+            std::string::npos);
   const std::string m2 = error_of([] { load_scenario_file(kPaper, {"controllers.cbx.eps=5"}); });
   EXPECT_NE(m2.find("did you mean 'cbr'"), std::string::npos) << m2;
   const std::string m3 = error_of([] { load_scenario_file(kPaper, {"controllers.cbr.geodesic.step=5"}); });
