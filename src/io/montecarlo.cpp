@@ -164,14 +164,33 @@ class ColumnStore {
     const double okd = ok ? 1.0 : 0.0;
     files_[c][cols_].write(reinterpret_cast<const char*>(&okd), sizeof(double));
   }
-  std::vector<double> read(std::size_t c, std::size_t k) {
-    files_[c][k].flush();
-    std::ifstream in(path(c, k), std::ios::binary);
-    std::vector<double> v;
-    double x;
-    while (in.read(reinterpret_cast<char*>(&x), sizeof x)) v.push_back(x);
-    return v;
+  /// Calls f(row, values) for every row of controller c, with values[j] the
+  /// row's entry of column cols[j], reading the files in lockstep chunks:
+  /// memory does not depend on the number of samples.
+  template <class F>
+  void scan(std::size_t c, const std::vector<std::size_t>& cols, F&& f) {
+    constexpr std::size_t kChunk = 4096;
+    std::vector<std::ifstream> in;
+    for (std::size_t k : cols) {
+      files_[c][k].flush();
+      in.emplace_back(path(c, k), std::ios::binary);
+    }
+    std::vector<std::vector<double>> buf(cols.size(), std::vector<double>(kChunk));
+    std::vector<double> row(cols.size());
+    for (std::size_t base = 0;; base += kChunk) {
+      std::size_t got = kChunk;
+      for (std::size_t j = 0; j < cols.size(); ++j) {
+        in[j].read(reinterpret_cast<char*>(buf[j].data()), static_cast<std::streamsize>(kChunk * sizeof(double)));
+        got = std::min(got, static_cast<std::size_t>(in[j].gcount()) / sizeof(double));
+      }
+      for (std::size_t r = 0; r < got; ++r) {
+        for (std::size_t j = 0; j < cols.size(); ++j) row[j] = buf[j][r];
+        f(base + r, row.data());
+      }
+      if (got < kChunk) return;
+    }
   }
+  std::size_t ok_column() const { return cols_; }
 
  private:
   std::string path(std::size_t c, std::size_t k) const {
@@ -182,27 +201,68 @@ class ColumnStore {
   std::vector<std::vector<std::ofstream>> files_;
 };
 
-double quantile(std::vector<double> v, double p) {
-  if (v.empty()) return kNaN;
-  std::sort(v.begin(), v.end());
-  const double pos = p * static_cast<double>(v.size() - 1);
-  const auto i = static_cast<std::size_t>(std::floor(pos));
-  const double f = pos - static_cast<double>(i);
-  return i + 1 < v.size() ? v[i] * (1.0 - f) + v[i + 1] * f : v[i];
-}
-
-json stats(const std::vector<double>& all, const std::vector<double>& ok) {
-  std::vector<double> v;
-  for (std::size_t i = 0; i < all.size(); ++i)
-    if (ok[i] > 0.5 && std::isfinite(all[i])) v.push_back(all[i]);
-  if (v.empty()) return {{"count", 0}, {"mean", nullptr}, {"median", nullptr}, {"p95", nullptr}, {"max", nullptr}};
-  double sum = 0.0, mx = -std::numeric_limits<double>::infinity();
-  for (double x : v) sum += x, mx = std::max(mx, x);  // in index order: deterministic
-  return {{"count", v.size()},
-          {"mean", sum / static_cast<double>(v.size())},
-          {"median", quantile(v, 0.5)},
-          {"p95", quantile(v, 0.95)},
-          {"max", mx}};
+/// Mean, median, p95 and max of column k of controller c over the samples
+/// that finished, exactly, with memory independent of the number of samples:
+/// one pass for count, sum, min and max; one for a 4096-bin histogram that
+/// locates the bins holding the needed order statistics; one collecting just
+/// those bins' values. (Sums in index order: deterministic.)
+json column_stats(ColumnStore& store, std::size_t c, std::size_t k) {
+  const std::vector<std::size_t> cols{k, store.ok_column()};
+  long m = 0;
+  double sum = 0.0, lo = std::numeric_limits<double>::infinity(), hi = -lo;
+  store.scan(c, cols, [&](std::size_t, const double* v) {
+    if (v[1] < 0.5 || !std::isfinite(v[0])) return;
+    ++m;
+    sum += v[0];
+    lo = std::min(lo, v[0]);
+    hi = std::max(hi, v[0]);
+  });
+  if (m == 0) return {{"count", 0}, {"mean", nullptr}, {"median", nullptr}, {"p95", nullptr}, {"max", nullptr}};
+  constexpr int kBins = 4096;
+  const auto bin = [&](double x) {
+    return hi > lo ? std::min(kBins - 1, static_cast<int>((x - lo) / (hi - lo) * kBins)) : 0;
+  };
+  std::vector<long> counts(kBins, 0);
+  store.scan(c, cols, [&](std::size_t, const double* v) {
+    if (v[1] >= 0.5 && std::isfinite(v[0])) ++counts[static_cast<std::size_t>(bin(v[0]))];
+  });
+  // Order statistics needed by linear interpolation at p = 0.5 and 0.95.
+  std::vector<long> ranks;
+  for (double p : {0.5, 0.95}) {
+    const double pos = p * static_cast<double>(m - 1);
+    ranks.push_back(static_cast<long>(std::floor(pos)));
+    ranks.push_back(std::min(m - 1, ranks.back() + 1));
+  }
+  std::vector<int> rank_bin;
+  std::vector<long> before;  // values in bins before rank_bin
+  for (long r : ranks) {
+    long cum = 0;
+    int b = 0;
+    while (cum + counts[static_cast<std::size_t>(b)] <= r) cum += counts[static_cast<std::size_t>(b++)];
+    rank_bin.push_back(b);
+    before.push_back(cum);
+  }
+  std::map<int, std::vector<double>> in_bin;
+  for (int b : rank_bin) in_bin[b];
+  store.scan(c, cols, [&](std::size_t, const double* v) {
+    if (v[1] < 0.5 || !std::isfinite(v[0])) return;
+    auto it = in_bin.find(bin(v[0]));
+    if (it != in_bin.end()) it->second.push_back(v[0]);
+  });
+  for (auto& [b, vals] : in_bin) std::sort(vals.begin(), vals.end());
+  std::vector<double> at;
+  for (std::size_t i = 0; i < ranks.size(); ++i)
+    at.push_back(in_bin[rank_bin[i]][static_cast<std::size_t>(ranks[i] - before[i])]);
+  auto interp = [&](double p, std::size_t i) {
+    const double pos = p * static_cast<double>(m - 1);
+    const double f = pos - std::floor(pos);
+    return at[i] * (1.0 - f) + at[i + 1] * f;
+  };
+  return {{"count", m},
+          {"mean", sum / static_cast<double>(m)},
+          {"median", interp(0.5, 0)},
+          {"p95", interp(0.95, 2)},
+          {"max", hi}};
 }
 
 std::string replay_command(const std::string& scenario_arg, const MonteCarloOptions& o, long k) {
@@ -232,28 +292,23 @@ void write_histograms_and_envelope(const std::string& dir, const std::vector<std
       {"mc_hist_rms_error", "RMS of norm(e) over [t_a, T]", 0, 0},
       {"mc_hist_peak_input", "max abs(u_i) over the run", static_cast<std::size_t>(2 * n), 1},
       {"mc_hist_total_variation", "total variation of u over [t_a, T]", static_cast<std::size_t>(3 * n), 2}};
-  const std::size_t ok_col = 4 * static_cast<std::size_t>(n) + 3;
   for (const auto& h : heads) {
-    std::vector<std::vector<double>> per(names.size());
+    // Two streaming passes (range, then counts): memory independent of N.
+    std::vector<std::size_t> cols{store.ok_column()};
+    for (int i = 0; i < n; ++i) cols.push_back(h.first + static_cast<std::size_t>(i));
+    const auto combined = [&](const double* v) {
+      double x = 0.0;
+      for (int i = 1; i <= n; ++i) x = h.how == 0 ? x + v[i] * v[i] : (h.how == 1 ? std::max(x, v[i]) : x + v[i]);
+      return h.how == 0 ? std::sqrt(x) : x;
+    };
     double lo = std::numeric_limits<double>::infinity(), hi = -lo;
     for (std::size_t c = 0; c < names.size(); ++c) {
-      const std::vector<double> okv = store.read(c, ok_col);
-      std::vector<std::vector<double>> cols;
-      for (int i = 0; i < n; ++i) cols.push_back(store.read(c, h.first + static_cast<std::size_t>(i)));
-      for (std::size_t k = 0; k < okv.size(); ++k) {
-        if (okv[k] < 0.5) continue;
-        double v = 0.0;
-        for (int i = 0; i < n; ++i) {
-          const double x = cols[static_cast<std::size_t>(i)][k];
-          v = h.how == 0 ? v + x * x : (h.how == 1 ? std::max(v, x) : v + x);
-        }
-        if (h.how == 0) v = std::sqrt(v);
-        if (std::isfinite(v) && v > 0) {
-          per[c].push_back(v);
-          lo = std::min(lo, v);
-          hi = std::max(hi, v);
-        }
-      }
+      store.scan(c, cols, [&](std::size_t, const double* v) {
+        const double x = combined(v);
+        if (v[0] < 0.5 || !std::isfinite(x) || !(x > 0)) return;
+        lo = std::min(lo, x);
+        hi = std::max(hi, x);
+      });
     }
     if (!std::isfinite(lo)) continue;
     // Log-spaced bins when the values span more than a decade.
@@ -271,10 +326,12 @@ void write_histograms_and_envelope(const std::string& dir, const std::vector<std
        << (logx ? "  set logscale x\n" : "") << "  plot ";
     for (std::size_t c = 0; c < names.size(); ++c) {
       std::vector<long> counts(bins, 0);
-      for (double v : per[c]) {
-        const double f = logx ? std::log(v / lo) / std::log(hi / lo) : (hi > lo ? (v - lo) / (hi - lo) : 0.0);
+      store.scan(c, cols, [&](std::size_t, const double* v) {
+        const double x = combined(v);
+        if (v[0] < 0.5 || !std::isfinite(x) || !(x > 0)) return;
+        const double f = logx ? std::log(x / lo) / std::log(hi / lo) : (hi > lo ? (x - lo) / (hi - lo) : 0.0);
         counts[static_cast<std::size_t>(std::clamp(static_cast<int>(f * bins), 0, bins - 1))]++;
-      }
+      });
       std::ostringstream dat;
       for (int b = 0; b < bins; ++b) {
         const double a = (b + 0.5) / bins;
@@ -323,38 +380,36 @@ void write_histograms_and_envelope(const std::string& dir, const std::vector<std
   }
 }
 
-/// summary.json from the column store.
+/// summary.json from the column store (bounded memory; see column_stats).
+/// Row s of the store is sample index_of(s).
+template <class IndexOf>
 json summarize(const std::vector<std::string>& names, const std::vector<std::string>& columns, ColumnStore& store,
-               const std::vector<long>& indices, const std::string& scenario_arg, const MonteCarloOptions& o) {
+               IndexOf index_of, const std::string& scenario_arg, const MonteCarloOptions& o) {
   json per = json::object();
-  const std::size_t ok_col = columns.size();
+  std::vector<std::size_t> worst_cols{store.ok_column()};  // ok, then the max_abs_error_i columns
+  for (std::size_t k = 0; k < columns.size(); ++k)
+    if (columns[k].rfind("max_abs_error_", 0) == 0) worst_cols.push_back(k);
   for (std::size_t c = 0; c < names.size(); ++c) {
-    const std::vector<double> okv = store.read(c, ok_col);
     json m = json::object();
-    std::vector<std::vector<double>> cols;
-    for (std::size_t k = 0; k < columns.size(); ++k) {
-      cols.push_back(store.read(c, k));
-      m[columns[k]] = stats(cols.back(), okv);
-    }
-    long ok = 0;
-    for (double v : okv) ok += v > 0.5;
-    // Worst sample: a failed one first (the lowest index), else the largest
-    // steady-state max |e_i|.
-    long worst = -1;
+    for (std::size_t k = 0; k < columns.size(); ++k) m[columns[k]] = column_stats(store, c, k);
+    // Worst sample: the first that did not finish, else the largest steady-state max |e_i|.
+    long rows = 0, ok = 0, worst = -1, first_failed = -1;
     double worst_v = -1.0;
-    for (std::size_t s = 0; s < okv.size(); ++s) {
-      if (okv[s] < 0.5) {
-        worst = indices[s];
-        break;
+    store.scan(c, worst_cols, [&](std::size_t s, const double* v) {
+      ++rows;
+      if (v[0] < 0.5) {
+        if (first_failed < 0) first_failed = index_of(s);
+        return;
       }
-      double v = 0.0;
-      for (std::size_t k = 0; k < columns.size(); ++k)
-        if (columns[k].rfind("max_abs_error_", 0) == 0) v = std::max(v, cols[k][s]);
-      if (v > worst_v) worst_v = v, worst = indices[s];
-    }
-    per[names[c]] = {{"samples", okv.size()},
+      ++ok;
+      double e = 0.0;
+      for (std::size_t j = 1; j < worst_cols.size(); ++j) e = std::max(e, v[j]);
+      if (e > worst_v) worst_v = e, worst = index_of(s);
+    });
+    if (first_failed >= 0) worst = first_failed;
+    per[names[c]] = {{"samples", rows},
                      {"ok", ok},
-                     {"success_rate", okv.empty() ? json(nullptr) : json(static_cast<double>(ok) / okv.size())},
+                     {"success_rate", rows == 0 ? json(nullptr) : json(static_cast<double>(ok) / rows)},
                      {"metrics", m},
                      {"worst_sample",
                       {{"index", worst},
@@ -456,7 +511,6 @@ MonteCarloReport run_montecarlo(const Scenario& s, const std::string& scenario_a
   std::mutex mu;
   std::map<long, SampleResult> pending;
   long next_write = o.first, written = 0;
-  std::vector<long> indices;
   std::atomic<long> next_index{o.first};
   std::atomic<bool> stop{false};
   std::vector<std::vector<Envelope>> envelopes(static_cast<std::size_t>(o.threads),
@@ -512,7 +566,6 @@ MonteCarloReport run_montecarlo(const Scenario& s, const std::string& scenario_a
           csv << it->second.rows[c] << "\n";
           store.append(c, it->second.values[c], it->second.ok[c]);
         }
-        indices.push_back(next_write);
         pending.erase(it);
         ++next_write;
         ++written;
@@ -569,7 +622,9 @@ MonteCarloReport run_montecarlo(const Scenario& s, const std::string& scenario_a
          for (const auto* u : rng_params) p.push_back({{"name", u->name}, {"lo", u->lo}, {"hi", u->hi}});
          return p;
        }()}};
-  summary["controllers"] = summarize(names, columns, store, indices, scenario_arg, o);
+  // Rows are written in index order from `first`: row s is sample first + s.
+  summary["controllers"] = summarize(
+      names, columns, store, [&](std::size_t r) { return o.first + static_cast<long>(r); }, scenario_arg, o);
   json notes = json::array();
   if (o.figures) write_histograms_and_envelope(dir.path(), names, store, n, &env, notes);
   summary["figure_notes"] = notes;
@@ -653,11 +708,11 @@ void merge_montecarlo(const std::vector<std::string>& dirs, const std::string& o
   summary["status"] = static_cast<long>(indices.size()) == o.samples ? "complete" : "partial";
   summary["merged_from"] = dirs;
   summary["study"] = study.is_object() && study.contains("study") ? study["study"] : json(nullptr);
-  summary["controllers"] =
-      summarize(names, columns, store, indices,
-                study.is_object() && study.contains("study") ? study["study"].value("scenario_arg", std::string())
-                                                             : std::string(),
-                o);
+  summary["controllers"] = summarize(
+      names, columns, store, [&](std::size_t r) { return indices[r]; },
+      study.is_object() && study.contains("study") ? study["study"].value("scenario_arg", std::string())
+                                                   : std::string(),
+      o);
   json notes = json::array();
   const int n = static_cast<int>(std::count_if(columns.begin(), columns.end(),
                                                [](const std::string& c) { return c.rfind("rms_error_", 0) == 0; }));
