@@ -218,41 +218,51 @@ json column_stats(ColumnStore& store, std::size_t c, std::size_t k) {
     hi = std::max(hi, v[0]);
   });
   if (m == 0) return {{"count", 0}, {"mean", nullptr}, {"median", nullptr}, {"p95", nullptr}, {"max", nullptr}};
-  constexpr int kBins = 4096;
-  const auto bin = [&](double x) {
-    return hi > lo ? std::min(kBins - 1, static_cast<int>((x - lo) / (hi - lo) * kBins)) : 0;
+  // The j-th smallest finished value (0-based), by histogram refinement: a
+  // 4096-bin histogram over [blo, bhi] locates the bin holding rank j; when
+  // that bin holds few values (or they are all equal) they are collected and
+  // sorted, else the search narrows to the bin. Memory stays bounded even
+  // when many samples share one value.
+  const auto order_stat = [&](long j) {
+    constexpr int kBins = 4096;
+    constexpr long kCollect = 65536;
+    double blo = lo, bhi = hi;
+    long below = 0;  // finished values < blo
+    for (;;) {
+      if (!(bhi > blo)) return blo;
+      const double width = (bhi - blo) / kBins;
+      const auto bin = [&](double x) { return std::min(kBins - 1, static_cast<int>((x - blo) / width)); };
+      std::vector<long> counts(kBins, 0);
+      store.scan(c, cols, [&](std::size_t, const double* v) {
+        if (v[1] >= 0.5 && std::isfinite(v[0]) && v[0] >= blo && v[0] <= bhi)
+          ++counts[static_cast<std::size_t>(bin(v[0]))];
+      });
+      long cum = below;
+      int b = 0;
+      while (b < kBins - 1 && cum + counts[static_cast<std::size_t>(b)] <= j)
+        cum += counts[static_cast<std::size_t>(b++)];
+      const double nlo = blo + b * width, nhi = b == kBins - 1 ? bhi : blo + (b + 1) * width;
+      if (counts[static_cast<std::size_t>(b)] <= kCollect || !(nhi > nlo) || nlo == blo && nhi == bhi) {
+        std::vector<double> vals;
+        store.scan(c, cols, [&](std::size_t, const double* v) {
+          if (v[1] >= 0.5 && std::isfinite(v[0]) && v[0] >= blo && v[0] <= bhi && bin(v[0]) == b) vals.push_back(v[0]);
+        });
+        std::sort(vals.begin(), vals.end());
+        return vals[static_cast<std::size_t>(std::clamp<long>(j - cum, 0, static_cast<long>(vals.size()) - 1))];
+      }
+      below = cum;
+      blo = nlo;
+      bhi = std::nextafter(nhi, -std::numeric_limits<double>::infinity());  // the bin is [nlo, nhi)
+      if (!(bhi >= blo)) bhi = blo;
+    }
   };
-  std::vector<long> counts(kBins, 0);
-  store.scan(c, cols, [&](std::size_t, const double* v) {
-    if (v[1] >= 0.5 && std::isfinite(v[0])) ++counts[static_cast<std::size_t>(bin(v[0]))];
-  });
-  // Order statistics needed by linear interpolation at p = 0.5 and 0.95.
-  std::vector<long> ranks;
+  std::vector<double> at;
   for (double p : {0.5, 0.95}) {
     const double pos = p * static_cast<double>(m - 1);
-    ranks.push_back(static_cast<long>(std::floor(pos)));
-    ranks.push_back(std::min(m - 1, ranks.back() + 1));
+    const long r = static_cast<long>(std::floor(pos));
+    at.push_back(order_stat(r));
+    at.push_back(order_stat(std::min(m - 1, r + 1)));
   }
-  std::vector<int> rank_bin;
-  std::vector<long> before;  // values in bins before rank_bin
-  for (long r : ranks) {
-    long cum = 0;
-    int b = 0;
-    while (cum + counts[static_cast<std::size_t>(b)] <= r) cum += counts[static_cast<std::size_t>(b++)];
-    rank_bin.push_back(b);
-    before.push_back(cum);
-  }
-  std::map<int, std::vector<double>> in_bin;
-  for (int b : rank_bin) in_bin[b];
-  store.scan(c, cols, [&](std::size_t, const double* v) {
-    if (v[1] < 0.5 || !std::isfinite(v[0])) return;
-    auto it = in_bin.find(bin(v[0]));
-    if (it != in_bin.end()) it->second.push_back(v[0]);
-  });
-  for (auto& [b, vals] : in_bin) std::sort(vals.begin(), vals.end());
-  std::vector<double> at;
-  for (std::size_t i = 0; i < ranks.size(); ++i)
-    at.push_back(in_bin[rank_bin[i]][static_cast<std::size_t>(ranks[i] - before[i])]);
   auto interp = [&](double p, std::size_t i) {
     const double pos = p * static_cast<double>(m - 1);
     const double f = pos - std::floor(pos);
