@@ -636,7 +636,9 @@ MonteCarloReport run_montecarlo(const Scenario& s, const std::string& scenario_a
   summary["controllers"] = summarize(
       names, columns, store, [&](std::size_t r) { return o.first + static_cast<long>(r); }, scenario_arg, o);
   json notes = json::array();
-  if (o.figures) write_histograms_and_envelope(dir.path(), names, store, n, &env, notes);
+  // An interrupted study must stop within a second: no figure rendering then.
+  if (o.figures && !rep.partial) write_histograms_and_envelope(dir.path(), names, store, n, &env, notes);
+  if (rep.partial) notes.push_back("interrupted: figures skipped");
   summary["figure_notes"] = notes;
   summary["timing"] = {{"wall_time_s", std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count()},
                        {"threads", o.threads}};

@@ -6,6 +6,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <string>
@@ -56,4 +57,61 @@ INSTANTIATE_TEST_SUITE_P(Examples, EveryCommand,
 }  // namespace
 #else
 TEST(EveryCommand, NotBuilt) { GTEST_SKIP() << "contrail_cli is not part of this build"; }
+#endif
+
+#ifdef CONTRAIL_CLI
+#include <signal.h>
+
+#include <chrono>
+#include <fstream>
+#include <sstream>
+#include <thread>
+
+namespace {
+
+TEST(Interrupt, SigtermStopsAMonteCarloStudyWithinASecondAndWritesAPartialResult) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / ("contrail_sigterm_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const pid_t pid = ::fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    // The child: a study far too long to finish during the test.
+    const std::string out = (dir / "mc").string(), err = (dir / "stderr.txt").string();
+    if (!std::freopen(err.c_str(), "w", stderr)) std::_Exit(99);
+    ::execl(CONTRAIL_CLI, CONTRAIL_CLI, "montecarlo", "--samples", "100000", "--threads", "2", "--out", out.c_str(),
+            static_cast<char*>(nullptr));
+    std::_Exit(98);
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+  const auto sent = std::chrono::steady_clock::now();
+  ASSERT_EQ(::kill(pid, SIGTERM), 0);
+  int status = 0;
+  ASSERT_EQ(::waitpid(pid, &status, 0), pid);
+  const double waited = std::chrono::duration<double>(std::chrono::steady_clock::now() - sent).count();
+  EXPECT_LT(waited, 1.0) << "took " << waited << " s to stop";
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 3);
+  // What finished is written, marked partial; every CSV row is complete.
+  std::ifstream js(dir / "mc" / "summary.json");
+  std::stringstream ss;
+  ss << js.rdbuf();
+  EXPECT_NE(ss.str().find("\"status\": \"partial\""), std::string::npos) << ss.str().substr(0, 200);
+  std::ifstream csv(dir / "mc" / "samples.csv");
+  std::string header, line;
+  std::getline(csv, header);
+  const auto commas = std::count(header.begin(), header.end(), ',');
+  long rows = 0;
+  while (std::getline(csv, line)) {
+    ++rows;
+    EXPECT_EQ(std::count(line.begin(), line.end(), ','), commas) << "truncated row " << rows;
+  }
+  EXPECT_EQ(rows % 2, 0);  // both controllers of every sample written
+  for (const auto& e : fs::directory_iterator(dir))
+    EXPECT_EQ(e.path().filename().string().find(".tmp-"), std::string::npos) << e.path();
+  fs::remove_all(dir);
+}
+
+}  // namespace
 #endif
