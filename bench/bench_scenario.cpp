@@ -40,8 +40,8 @@ const Scenario& paper() {
 
 SimulationOptions options(int integrator, int rtol_exp) {
   SimulationOptions o = paper().simulation;
-  o.integrator = integrator == 0 ? IntegratorKind::kRk4
-                                 : (integrator == 1 ? IntegratorKind::kDopri5 : IntegratorKind::kCvodeBdf);
+  o.integrator =
+      integrator == 0 ? IntegratorKind::kRk4 : (integrator == 1 ? IntegratorKind::kDopri5 : IntegratorKind::kCvodeBdf);
   o.dt = 1e-4;
   o.rtol = std::pow(10.0, -rtol_exp);
   o.atol = o.rtol * 1e-2;

@@ -17,8 +17,13 @@ double symmetric_norm(CMatRef A) {
 }
 
 InertiaRatioRecorder::InertiaRatioRecorder(const TruePlant& plant, const Plant& nominal, int stride)
-    : plant_(plant), nominal_(nominal), stride_(std::max(1, stride)), theta_(plant.schedule().size()),
-      h_(plant.dof()), zero_(Vec::Zero(plant.dof())), N_(plant.dof(), plant.dof()) {}
+    : plant_(plant),
+      nominal_(nominal),
+      stride_(std::max(1, stride)),
+      theta_(plant.schedule().size()),
+      h_(plant.dof()),
+      zero_(Vec::Zero(plant.dof())),
+      N_(plant.dof(), plant.dof()) {}
 
 void InertiaRatioRecorder::on_sample(const Sample& s) {
   if (index_++ % stride_ != 0) return;

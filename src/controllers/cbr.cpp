@@ -2,8 +2,8 @@
 
 #include <cmath>
 #include <limits>
-#include <type_traits>
 #include <sstream>
+#include <type_traits>
 
 #include "contrail/core/error.hpp"
 
@@ -18,9 +18,12 @@ GeodesicRule parse_geodesic_rule(const std::string& name) {
 
 std::string to_string(GeodesicRule rule) {
   switch (rule) {
-    case GeodesicRule::kEuler: return "euler";
-    case GeodesicRule::kMidpoint: return "midpoint";
-    case GeodesicRule::kRk4: return "rk4";
+    case GeodesicRule::kEuler:
+      return "euler";
+    case GeodesicRule::kMidpoint:
+      return "midpoint";
+    case GeodesicRule::kRk4:
+      return "rk4";
   }
   return "?";
 }
@@ -55,15 +58,32 @@ void check_eps(double eps, const std::string& where) {
 // --- IncrementalController ----------------------------------------------------
 
 IncrementalController::Workspace::Workspace(int n)
-    : e(n), ed(n), v(n), q(n), qd(n), N(n), h(n), dN(n), dh(n), a(n), w(n), ustar(n), uj(n), k1(n), k2(n), k3(n),
-      k4(n), tmp(n), Nm(n, n), dNm(n, n), llt(n) {}
+    : e(n),
+      ed(n),
+      v(n),
+      q(n),
+      qd(n),
+      N(n),
+      h(n),
+      dN(n),
+      dh(n),
+      a(n),
+      w(n),
+      ustar(n),
+      uj(n),
+      k1(n),
+      k2(n),
+      k3(n),
+      k4(n),
+      tmp(n),
+      Nm(n, n),
+      dNm(n, n),
+      llt(n) {}
 
-IncrementalController::IncrementalController(std::shared_ptr<const Plant> nominal, double eps,
-                                             GeodesicOptions geodesic)
+IncrementalController::IncrementalController(std::shared_ptr<const Plant> nominal, double eps, GeodesicOptions geodesic)
     : plant_(std::move(nominal)), eps_(eps), geodesic_(geodesic) {
   check_eps(eps_, "eps");
-  if (geodesic_.steps < 1)
-    throw_usage("geodesic.steps: must be >= 1 (got " + std::to_string(geodesic_.steps) + ")");
+  if (geodesic_.steps < 1) throw_usage("geodesic.steps: must be >= 1 (got " + std::to_string(geodesic_.steps) + ")");
   if (plant_->dof() > kMaxDof) throw_usage("model: at most " + std::to_string(kMaxDof) + " degrees of freedom");
 }
 
@@ -149,10 +169,14 @@ template <class T>
 void IncrementalController::integrate(const double* qr, const double* qrd, const T* e, const T* ed, const T* v,
                                       const double* ustar, T* u) const {
   switch (plant_->dof()) {
-    case 1: return integrate_n<T, 1>(qr, qrd, e, ed, v, ustar, u);
-    case 2: return integrate_n<T, 2>(qr, qrd, e, ed, v, ustar, u);
-    case 3: return integrate_n<T, 3>(qr, qrd, e, ed, v, ustar, u);
-    default: return integrate_n<T, Eigen::Dynamic>(qr, qrd, e, ed, v, ustar, u);
+    case 1:
+      return integrate_n<T, 1>(qr, qrd, e, ed, v, ustar, u);
+    case 2:
+      return integrate_n<T, 2>(qr, qrd, e, ed, v, ustar, u);
+    case 3:
+      return integrate_n<T, 3>(qr, qrd, e, ed, v, ustar, u);
+    default:
+      return integrate_n<T, Eigen::Dynamic>(qr, qrd, e, ed, v, ustar, u);
   }
 }
 
@@ -173,8 +197,8 @@ void IncrementalController::target_input(const ReferenceSample& ref, Workspace& 
   }
 }
 
-void IncrementalController::compute(double, CVecRef q, CVecRef qd, const ReferenceSample& ref,
-                                    ControllerWorkspace& wsb, VecRef u) const {
+void IncrementalController::compute(double, CVecRef q, CVecRef qd, const ReferenceSample& ref, ControllerWorkspace& wsb,
+                                    VecRef u) const {
   auto& w = static_cast<Workspace&>(wsb);
   w.e = q - ref.qr;
   w.ed = qd - ref.qrd;

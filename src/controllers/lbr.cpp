@@ -9,8 +9,22 @@
 namespace contrail {
 
 LbrController::Workspace::Workspace(int n, int p, const UncertaintySet& s)
-    : e(n), ed(n), beta(n), b(n), p1(n), h(n), Pib(n), mu(n), tmp(n), theta(p), hv(n), phi(n), N(n, n), Nv(n, n),
-      llt(n), set(s) {}
+    : e(n),
+      ed(n),
+      beta(n),
+      b(n),
+      p1(n),
+      h(n),
+      Pib(n),
+      mu(n),
+      tmp(n),
+      theta(p),
+      hv(n),
+      phi(n),
+      N(n, n),
+      Nv(n, n),
+      llt(n),
+      set(s) {}
 
 LbrController::LbrController(std::shared_ptr<const Plant> nominal, LbrGains gains, LbrBound bound, UncertaintySet set)
     : plant_(std::move(nominal)), g_(std::move(gains)), bound_(std::move(bound)), set_(std::move(set)) {
@@ -38,8 +52,7 @@ LbrController::LbrController(std::shared_ptr<const Plant> nominal, LbrGains gain
       throw_usage("rho: 'auto' needs a declared uncertainty set (add an 'uncertainty' section to the scenario)");
     if (!std::isfinite(bound_.safety_factor) || !(bound_.safety_factor >= 1.0))
       throw_usage("rho.safety_factor: must be >= 1 (got " + std::to_string(bound_.safety_factor) + ")");
-    if (!std::isfinite(bound_.disturbance) || bound_.disturbance < 0.0)
-      throw_usage("rho.disturbance: must be >= 0");
+    if (!std::isfinite(bound_.disturbance) || bound_.disturbance < 0.0) throw_usage("rho.disturbance: must be >= 0");
   } else {
     if (bound_.coefficients.empty()) throw_usage("rho.coefficients: must not be empty");
     for (double c : bound_.coefficients)

@@ -349,8 +349,7 @@ std::map<std::string, Entry>& registry_locked() {
     r["cbr_dual"] = {build_cbr_dual, {"W", "beta", "T", "eps", "geodesic"}};
     r["cbr_linear"] = {build_cbr_linear, {"J", "P", "Ph", "eps"}};
     r["computed_torque"] = {build_computed_torque, {"Kp", "Kd"}};
-    r["lbr"] = {build_lbr,
-                {"lambda", "kappa", "P", "rho_E", "eps_h", "rho", "safety_factor", "rho_disturbance"}};
+    r["lbr"] = {build_lbr, {"lambda", "kappa", "P", "rho_E", "eps_h", "rho", "safety_factor", "rho_disturbance"}};
     return r;
   }();
   return reg;

@@ -90,9 +90,7 @@ const std::vector<ParameterInfo>& CartPendulum::parameters() const {
   return p;
 }
 
-double CartPendulum::potential_energy(CVecRef th, CVecRef q) const {
-  return th[km] * th[kg] * th[kl] * std::sin(q[1]);
-}
+double CartPendulum::potential_energy(CVecRef th, CVecRef q) const { return th[km] * th[kg] * th[kl] * std::sin(q[1]); }
 
 const std::vector<ParameterInfo>& TwoLinkArm::parameters() const {
   static const std::vector<ParameterInfo> p = {
@@ -118,7 +116,8 @@ LinearModel::LinearModel(int n) : n_(n) {
   if (n < 1 || n > kMaxDof)
     throw_usage("model.dof: the linear model needs 1 <= dof <= " + std::to_string(kMaxDof) + " (got " +
                 std::to_string(n) + ")");
-  for (int i = 1; i <= n; ++i) params_.push_back({"m" + std::to_string(i), "kg", true, "mass of coordinate " + std::to_string(i)});
+  for (int i = 1; i <= n; ++i)
+    params_.push_back({"m" + std::to_string(i), "kg", true, "mass of coordinate " + std::to_string(i)});
   for (int i = 1; i <= n; ++i)
     params_.push_back({"d" + std::to_string(i), "N s/m", false, "viscous damping of coordinate " + std::to_string(i)});
   for (int i = 1; i <= n; ++i)

@@ -80,7 +80,9 @@ void ExpressionDisturbance::add(double t, CVecRef q, CVecRef qd, VecRef F) const
 
 TruePlant::TruePlant(std::shared_ptr<const Model> model, Mat R, ParameterSchedule schedule,
                      std::vector<std::unique_ptr<Disturbance>> disturbances)
-    : model_(std::move(model)), R_(std::move(R)), schedule_(std::move(schedule)),
+    : model_(std::move(model)),
+      R_(std::move(R)),
+      schedule_(std::move(schedule)),
       disturbances_(std::move(disturbances)) {
   check_input_matrix(R_, model_->dof(), "plant.R");
   if (schedule_.size() != static_cast<int>(model_->parameters().size()))

@@ -79,13 +79,13 @@ void check_reference_consistency(const Reference& ref, double t0, double t1, int
       const double dq_num = (qp[i] - qm[i]) / (2.0 * h);
       const double ddq_num = (qdp[i] - qdm[i]) / (2.0 * h);
       if (std::abs(qrd[i] - dq_num) > tol * (1.0 + std::abs(qrd[i]))) {
-        os << where << ".dq[" << i << "]: is not the time derivative of q[" << i << "] at t = " << t << " (dq = "
-           << qrd[i] << ", numerical d/dt q = " << dq_num << ")";
+        os << where << ".dq[" << i << "]: is not the time derivative of q[" << i << "] at t = " << t
+           << " (dq = " << qrd[i] << ", numerical d/dt q = " << dq_num << ")";
         throw_usage(os.str());
       }
       if (std::abs(qrdd[i] - ddq_num) > tol * (1.0 + std::abs(qrdd[i]))) {
-        os << where << ".ddq[" << i << "]: is not the time derivative of dq[" << i << "] at t = " << t << " (ddq = "
-           << qrdd[i] << ", numerical d/dt dq = " << ddq_num << ")";
+        os << where << ".ddq[" << i << "]: is not the time derivative of dq[" << i << "] at t = " << t
+           << " (ddq = " << qrdd[i] << ", numerical d/dt dq = " << ddq_num << ")";
         throw_usage(os.str());
       }
     }

@@ -1,16 +1,16 @@
 #include "contrail/simulation/simulate.hpp"
 
+#include <cvode/cvode.h>
+#include <nvector/nvector_serial.h>
+#include <sunlinsol/sunlinsol_dense.h>
+#include <sunmatrix/sunmatrix_dense.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
 #include <limits>
 #include <sstream>
-
-#include <cvode/cvode.h>
-#include <nvector/nvector_serial.h>
-#include <sunlinsol/sunlinsol_dense.h>
-#include <sunmatrix/sunmatrix_dense.h>
 
 #include "contrail/core/error.hpp"
 
@@ -25,21 +25,30 @@ IntegratorKind parse_integrator(const std::string& name) {
 
 std::string to_string(IntegratorKind kind) {
   switch (kind) {
-    case IntegratorKind::kRk4: return "rk4";
-    case IntegratorKind::kDopri5: return "dopri5";
-    case IntegratorKind::kCvodeBdf: return "cvode_bdf";
+    case IntegratorKind::kRk4:
+      return "rk4";
+    case IntegratorKind::kDopri5:
+      return "dopri5";
+    case IntegratorKind::kCvodeBdf:
+      return "cvode_bdf";
   }
   return "?";
 }
 
 std::string to_string(RunStatus status) {
   switch (status) {
-    case RunStatus::kOk: return "ok";
-    case RunStatus::kDiverged: return "diverged";
-    case RunStatus::kInertiaNotSpd: return "inertia_not_spd";
-    case RunStatus::kStepUnderflow: return "step_underflow";
-    case RunStatus::kMaxSteps: return "max_steps";
-    case RunStatus::kInterrupted: return "interrupted";
+    case RunStatus::kOk:
+      return "ok";
+    case RunStatus::kDiverged:
+      return "diverged";
+    case RunStatus::kInertiaNotSpd:
+      return "inertia_not_spd";
+    case RunStatus::kStepUnderflow:
+      return "step_underflow";
+    case RunStatus::kMaxSteps:
+      return "max_steps";
+    case RunStatus::kInterrupted:
+      return "interrupted";
   }
   return "?";
 }
@@ -77,21 +86,30 @@ constexpr double a21 = 1.0 / 5;
 constexpr double a31 = 3.0 / 40, a32 = 9.0 / 40;
 constexpr double a41 = 44.0 / 45, a42 = -56.0 / 15, a43 = 32.0 / 9;
 constexpr double a51 = 19372.0 / 6561, a52 = -25360.0 / 2187, a53 = 64448.0 / 6561, a54 = -212.0 / 729;
-constexpr double a61 = 9017.0 / 3168, a62 = -355.0 / 33, a63 = 46732.0 / 5247, a64 = 49.0 / 176,
-                 a65 = -5103.0 / 18656;
+constexpr double a61 = 9017.0 / 3168, a62 = -355.0 / 33, a63 = 46732.0 / 5247, a64 = 49.0 / 176, a65 = -5103.0 / 18656;
 constexpr double a71 = 35.0 / 384, a73 = 500.0 / 1113, a74 = 125.0 / 192, a75 = -2187.0 / 6784, a76 = 11.0 / 84;
 constexpr double e1 = 71.0 / 57600, e3 = -71.0 / 16695, e4 = 71.0 / 1920, e5 = -17253.0 / 339200, e6 = 22.0 / 525,
                  e7 = -1.0 / 40;
-constexpr double d1 = -12715105075.0 / 11282082432, d3 = 87487479700.0 / 32700410799,
-                 d4 = -10690763975.0 / 1880347072, d5 = 701980252875.0 / 199316789632,
-                 d6 = -1453857185.0 / 822651844, d7 = 69997945.0 / 29380423;
+constexpr double d1 = -12715105075.0 / 11282082432, d3 = 87487479700.0 / 32700410799, d4 = -10690763975.0 / 1880347072,
+                 d5 = 701980252875.0 / 199316789632, d6 = -1453857185.0 / 822651844, d7 = 69997945.0 / 29380423;
 
 class Runner {
  public:
   Runner(const TruePlant& plant, const Reference& ref, const Controller& ctrl, const SimulationOptions& o,
          Observer& obs, SimulationStats& stats)
-      : plant_(plant), ref_(ref), ctrl_(ctrl), o_(o), obs_(obs), stats_(stats), n_(plant.dof()),
-        pws_(plant.make_workspace()), cws_(ctrl.make_workspace()), qr_(n_), qrd_(n_), qrdd_(n_), u_(n_),
+      : plant_(plant),
+        ref_(ref),
+        ctrl_(ctrl),
+        o_(o),
+        obs_(obs),
+        stats_(stats),
+        n_(plant.dof()),
+        pws_(plant.make_workspace()),
+        cws_(ctrl.make_workspace()),
+        qr_(n_),
+        qrd_(n_),
+        qrdd_(n_),
+        u_(n_),
         qdd_(n_) {
     const int m = 2 * n_;
     for (auto* v : {&k1_, &k2_, &k3_, &k4_, &k5_, &k6_, &k7_, &ytmp_, &ynew_, &yerr_, &r2_, &r3_, &r4_, &r5_, &yout_})
@@ -126,9 +144,15 @@ class Runner {
       }
       bool ok = false;
       switch (o_.integrator) {
-        case IntegratorKind::kDopri5: ok = segment_dopri(tb, y, res); break;
-        case IntegratorKind::kRk4: ok = segment_rk4(tb, y, res); break;
-        case IntegratorKind::kCvodeBdf: ok = segment_cvode(tb, y, res); break;
+        case IntegratorKind::kDopri5:
+          ok = segment_dopri(tb, y, res);
+          break;
+        case IntegratorKind::kRk4:
+          ok = segment_rk4(tb, y, res);
+          break;
+        case IntegratorKind::kCvodeBdf:
+          ok = segment_cvode(tb, y, res);
+          break;
       }
       if (!ok) return finish(res);
     }
@@ -204,7 +228,6 @@ class Runner {
   void emit_until(double t, const Vec& y, std::nullptr_t) {
     emit_range(t, t, y, [](double, Vec&) {});
   }
-
 
   bool check_state(const Vec& y, SimulationResult& res) {
     if (plant_fail_) {
@@ -463,7 +486,8 @@ class Runner {
       CVodeSStolerances(mem, o.rtol, o.atol);
       CVodeSetLinearSolver(mem, LS, A);
       CVodeSetMaxNumSteps(mem, 1000000);
-      CVodeSetErrHandlerFn(mem, [](int, const char*, const char*, char*, void*) {}, nullptr);
+      CVodeSetErrHandlerFn(
+          mem, [](int, const char*, const char*, char*, void*) {}, nullptr);
       if (o.h_max > 0.0) CVodeSetMaxStep(mem, o.h_max);
     }
     ~Cvode() {
@@ -543,4 +567,3 @@ SimulationResult simulate(const TruePlant& plant, const Reference& ref, const Co
 }
 
 }  // namespace contrail
-

@@ -64,8 +64,9 @@ TEST(ClosedLoop, ExactJacobianMatchesCentralDifferences) {
         // Central differences with h ~ 1e-6 are accurate to ~1e-8 relative
         // to the entries' scale (gains ~1e2 times inertia ratios ~1e1).
         const double scale = std::max(1.0, Afd.cwiseAbs().maxCoeff());
-        EXPECT_LT((A - Afd).cwiseAbs().maxCoeff(), 1e-6 * scale)
-            << s.model->name() << " / " << c->type() << "\nexact\n" << A << "\nfd\n" << Afd;
+        EXPECT_LT((A - Afd).cwiseAbs().maxCoeff(), 1e-6 * scale) << s.model->name() << " / " << c->type() << "\nexact\n"
+                                                                 << A << "\nfd\n"
+                                                                 << Afd;
       }
     }
   }

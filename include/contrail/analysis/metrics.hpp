@@ -26,15 +26,15 @@ struct MetricsOptions {
 /// could not be computed (no sample in the window, never settled, rate not
 /// requested) is NaN here and null in JSON.
 struct Metrics {
-  Vec rms_error;              ///< RMS of e_i over [t_a, T]
-  Vec max_abs_error;          ///< max |e_i| over [t_a, T]
+  Vec rms_error;                                                    ///< RMS of e_i over [t_a, T]
+  Vec max_abs_error;                                                ///< max |e_i| over [t_a, T]
   double settling_time = std::numeric_limits<double>::quiet_NaN();  ///< [s]
-  Vec peak_abs_input;         ///< max |u_i| over the run
-  Vec total_variation_input;  ///< sum_k |u_i(t_k+1) - u_i(t_k)| over [t_a, T]
-  double control_energy = 0;  ///< integral of ||u||^2 dt over the run (trapezoid)
+  Vec peak_abs_input;                                               ///< max |u_i| over the run
+  Vec total_variation_input;                                        ///< sum_k |u_i(t_k+1) - u_i(t_k)| over [t_a, T]
+  double control_energy = 0;                                        ///< integral of ||u||^2 dt over the run (trapezoid)
   double min_contraction_rate = std::numeric_limits<double>::quiet_NaN();
   double min_contraction_rate_time = std::numeric_limits<double>::quiet_NaN();
-  double t_a = 0.0;           ///< the window start actually used
+  double t_a = 0.0;  ///< the window start actually used
   long samples = 0;
 };
 

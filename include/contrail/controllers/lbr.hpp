@@ -48,11 +48,11 @@ struct LbrBound {
 };
 
 struct LbrGains {
-  double lambda = 5.0;   ///< servo-constraint rate [1/s], > 0
-  double kappa = 20.0;   ///< > 0
-  Mat P;                 ///< n x n SPD (empty: identity)
-  double rho_E = -0.3;   ///< > -1, inertia-mismatch bound
-  double eps_h = 0.05;   ///< > 0, switching width
+  double lambda = 5.0;  ///< servo-constraint rate [1/s], > 0
+  double kappa = 20.0;  ///< > 0
+  Mat P;                ///< n x n SPD (empty: identity)
+  double rho_E = -0.3;  ///< > -1, inertia-mismatch bound
+  double eps_h = 0.05;  ///< > 0, switching width
 };
 
 class LbrController final : public Controller {

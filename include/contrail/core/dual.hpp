@@ -50,48 +50,88 @@ struct DualT {
 using Dual = DualT<double>;
 
 template <class T>
-DualT<T> operator+(DualT<T> a, const DualT<T>& b) { return a += b; }
+DualT<T> operator+(DualT<T> a, const DualT<T>& b) {
+  return a += b;
+}
 template <class T>
-DualT<T> operator-(DualT<T> a, const DualT<T>& b) { return a -= b; }
+DualT<T> operator-(DualT<T> a, const DualT<T>& b) {
+  return a -= b;
+}
 template <class T>
-DualT<T> operator*(DualT<T> a, const DualT<T>& b) { return a *= b; }
+DualT<T> operator*(DualT<T> a, const DualT<T>& b) {
+  return a *= b;
+}
 template <class T>
-DualT<T> operator/(DualT<T> a, const DualT<T>& b) { return a /= b; }
+DualT<T> operator/(DualT<T> a, const DualT<T>& b) {
+  return a /= b;
+}
 template <class T>
-DualT<T> operator-(const DualT<T>& a) { return {-a.v, -a.d}; }
+DualT<T> operator-(const DualT<T>& a) {
+  return {-a.v, -a.d};
+}
 template <class T>
-DualT<T> operator+(const DualT<T>& a) { return a; }
+DualT<T> operator+(const DualT<T>& a) {
+  return a;
+}
 
 // Mixed arithmetic with plain doubles (model code writes `m * l * sin(q)`).
 template <class T>
-DualT<T> operator+(const DualT<T>& a, double b) { return {a.v + b, a.d}; }
+DualT<T> operator+(const DualT<T>& a, double b) {
+  return {a.v + b, a.d};
+}
 template <class T>
-DualT<T> operator+(double a, const DualT<T>& b) { return {a + b.v, b.d}; }
+DualT<T> operator+(double a, const DualT<T>& b) {
+  return {a + b.v, b.d};
+}
 template <class T>
-DualT<T> operator-(const DualT<T>& a, double b) { return {a.v - b, a.d}; }
+DualT<T> operator-(const DualT<T>& a, double b) {
+  return {a.v - b, a.d};
+}
 template <class T>
-DualT<T> operator-(double a, const DualT<T>& b) { return {a - b.v, -b.d}; }
+DualT<T> operator-(double a, const DualT<T>& b) {
+  return {a - b.v, -b.d};
+}
 template <class T>
-DualT<T> operator*(const DualT<T>& a, double b) { return {a.v * b, a.d * b}; }
+DualT<T> operator*(const DualT<T>& a, double b) {
+  return {a.v * b, a.d * b};
+}
 template <class T>
-DualT<T> operator*(double a, const DualT<T>& b) { return {a * b.v, a * b.d}; }
+DualT<T> operator*(double a, const DualT<T>& b) {
+  return {a * b.v, a * b.d};
+}
 template <class T>
-DualT<T> operator/(const DualT<T>& a, double b) { return {a.v / b, a.d / b}; }
+DualT<T> operator/(const DualT<T>& a, double b) {
+  return {a.v / b, a.d / b};
+}
 template <class T>
-DualT<T> operator/(double a, const DualT<T>& b) { return DualT<T>(a) / b; }
+DualT<T> operator/(double a, const DualT<T>& b) {
+  return DualT<T>(a) / b;
+}
 
 template <class T>
-bool operator<(const DualT<T>& a, const DualT<T>& b) { return a.v < b.v; }
+bool operator<(const DualT<T>& a, const DualT<T>& b) {
+  return a.v < b.v;
+}
 template <class T>
-bool operator>(const DualT<T>& a, const DualT<T>& b) { return a.v > b.v; }
+bool operator>(const DualT<T>& a, const DualT<T>& b) {
+  return a.v > b.v;
+}
 template <class T>
-bool operator<=(const DualT<T>& a, const DualT<T>& b) { return a.v <= b.v; }
+bool operator<=(const DualT<T>& a, const DualT<T>& b) {
+  return a.v <= b.v;
+}
 template <class T>
-bool operator>=(const DualT<T>& a, const DualT<T>& b) { return a.v >= b.v; }
+bool operator>=(const DualT<T>& a, const DualT<T>& b) {
+  return a.v >= b.v;
+}
 template <class T>
-bool operator==(const DualT<T>& a, const DualT<T>& b) { return a.v == b.v && a.d == b.d; }
+bool operator==(const DualT<T>& a, const DualT<T>& b) {
+  return a.v == b.v && a.d == b.d;
+}
 template <class T>
-bool operator!=(const DualT<T>& a, const DualT<T>& b) { return !(a == b); }
+bool operator!=(const DualT<T>& a, const DualT<T>& b) {
+  return !(a == b);
+}
 
 template <class T>
 DualT<T> sin(const DualT<T>& a) {

@@ -53,8 +53,8 @@ class LagrangianModel : public Model {
     dh = dhv;
   }
 
-  bool incremental_kernel(const double* theta, const double* q, const double* qd, const double* dq,
-                          const double* dqd, const double* Ru, const double* v, double* w) const override {
+  bool incremental_kernel(const double* theta, const double* q, const double* qd, const double* dq, const double* dqd,
+                          const double* Ru, const double* v, double* w) const override {
     return kernel<double>(theta, q, qd, dq, dqd, Ru, v, w);
   }
 

@@ -3,10 +3,9 @@
 /// Plant: a Model with fixed parameter values and input matrix R, i.e. the
 /// *nominal model* (4) that the controllers see. Immutable and thread-safe.
 
-#include <memory>
-
 #include <Eigen/Cholesky>
 #include <Eigen/LU>
+#include <memory>
 
 #include "contrail/models/model.hpp"
 

@@ -8,11 +8,10 @@
 /// The simulator integrates this; the controller never sees it. A TruePlant
 /// may hold expressions (muParser), so it is per run: copy it per thread.
 
+#include <Eigen/Cholesky>
 #include <memory>
 #include <optional>
 #include <vector>
-
-#include <Eigen/Cholesky>
 
 #include "contrail/expr/expression.hpp"
 #include "contrail/models/model.hpp"

@@ -52,10 +52,10 @@ class UncertaintySet {
   void fill_fixed(double t, VecRef theta) const;
   Vec nominal_;
   std::vector<ParameterRange> ranges_;
-  std::vector<int> box_;       // model indices of the ranged parameters
+  std::vector<int> box_;  // model indices of the ranged parameters
   std::vector<double> lo_, hi_;
-  std::vector<std::pair<int, double>> fixed_;       // declared constants
-  std::vector<std::pair<int, Expression>> exprs_;   // declared expressions (copied per thread)
+  std::vector<std::pair<int, double>> fixed_;      // declared constants
+  std::vector<std::pair<int, Expression>> exprs_;  // declared expressions (copied per thread)
 };
 
 }  // namespace contrail

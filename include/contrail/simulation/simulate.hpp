@@ -18,8 +18,8 @@
 namespace contrail {
 
 enum class IntegratorKind {
-  kRk4,     ///< classical Runge-Kutta, fixed step `dt`
-  kDopri5,  ///< Dormand-Prince 5(4), adaptive (rtol, atol), 4th-order dense output
+  kRk4,       ///< classical Runge-Kutta, fixed step `dt`
+  kDopri5,    ///< Dormand-Prince 5(4), adaptive (rtol, atol), 4th-order dense output
   kCvodeBdf,  ///< SUNDIALS CVODE, variable-order BDF (stiff), adaptive (rtol, atol)
 };
 IntegratorKind parse_integrator(const std::string& name);  ///< "rk4" | "dopri5" | "cvode_bdf"
@@ -27,12 +27,12 @@ std::string to_string(IntegratorKind kind);
 
 /// How a run ended.
 enum class RunStatus {
-  kOk,              ///< reached the horizon
-  kDiverged,        ///< NaN/Inf or a state beyond `state_bound`
-  kInertiaNotSpd,   ///< the true plant's inertia lost positive definiteness
-  kStepUnderflow,   ///< the adaptive step fell below its floor (tolerance unattainable)
-  kMaxSteps,        ///< more than `max_steps` steps
-  kInterrupted,     ///< cancelled from outside (signal)
+  kOk,             ///< reached the horizon
+  kDiverged,       ///< NaN/Inf or a state beyond `state_bound`
+  kInertiaNotSpd,  ///< the true plant's inertia lost positive definiteness
+  kStepUnderflow,  ///< the adaptive step fell below its floor (tolerance unattainable)
+  kMaxSteps,       ///< more than `max_steps` steps
+  kInterrupted,    ///< cancelled from outside (signal)
 };
 std::string to_string(RunStatus status);
 
@@ -45,10 +45,10 @@ struct SimulationOptions {
   IntegratorKind integrator = IntegratorKind::kCvodeBdf;
   double dt = 1e-4;  ///< RK4 step [s]
   double rtol = 1e-8, atol = 1e-10;
-  double h_max = 0.0;        ///< largest adaptive step [s]; 0: no limit
-  double output_dt = 1e-3;   ///< output grid spacing [s]
-  double control_rate = 0.0; ///< sampled-data rate [Hz] (zero-order hold); 0: continuous
-  double state_bound = 1e6;  ///< |q_i|, |qd_i| beyond this: diverged
+  double h_max = 0.0;         ///< largest adaptive step [s]; 0: no limit
+  double output_dt = 1e-3;    ///< output grid spacing [s]
+  double control_rate = 0.0;  ///< sampled-data rate [Hz] (zero-order hold); 0: continuous
+  double state_bound = 1e6;   ///< |q_i|, |qd_i| beyond this: diverged
   long max_steps = 100'000'000;
   /// Called now and then with the fraction of the horizon done (may be empty).
   std::function<void(double)> progress;
