@@ -1,4 +1,4 @@
-// The whole paper scenario (spec 9, the built-in default: 10 s of the
+// The whole paper scenario (docs/method.md §11, the built-in default: 10 s of the
 // uncertain cart-pendulum) per controller (CBR direct, LBR) and integrator
 // (RK4 at dt = 0.1 ms, Dormand-Prince and CVODE BDF at rtol 1e-6 and 1e-8,
 // atol = rtol / 100), with a no-op observer: the simulation alone. Counters:

@@ -2,12 +2,12 @@
 """SciPy baseline for contrail's paper scenario (issue 5).
 
 What a user without contrail would write: the cart with an inverted pendulum
-(spec section 1.1, model A), the paper's sinusoidal reference, and the direct
+(docs/method.md §3.1, model A), the paper's sinusoidal reference, and the direct
 CBR controller of Theorem 1, eq. (16), integrated along the straight-line
-geodesic with the paper's left-point Euler rule (spec section 3.1, eq. (24)),
+geodesic with the paper's left-point Euler rule (docs/method.md §5.1, eq. (24)),
 simulated with scipy.integrate.solve_ivp (RK45 = Dormand-Prince 5(4)).
 
-Written from ../shared/spec/controllers.md (sections 1.1, 2, 3, 3.1, 9), not
+Written from the method description, docs/method.md (§3.1, §4, §5, §5.1, §11), not
 from contrail's C++ sources, so that it is an independent check of the numbers
 as well as a timing baseline. Only numpy and scipy are used.
 
@@ -29,7 +29,7 @@ from scipy.integrate import solve_ivp
 
 
 # --------------------------------------------------------------------------
-# Model A (spec 1.1): q = [chi, theta], u = [F, tau], R = I.
+# Model A (docs/method.md §3.1): q = [chi, theta], u = [F, tau], R = I.
 #   N = [[M + m, -m l sin th], [-m l sin th, m l^2]]
 #   C = [[0, -m l thd cos th], [0, 0]]
 #   G = [0, m g l cos th]
@@ -99,7 +99,7 @@ def fd_jacobians(q, qd, u, p):
 
 
 # --------------------------------------------------------------------------
-# Scenario (spec section 9).
+# Scenario (docs/method.md §11).
 # --------------------------------------------------------------------------
 
 NOMINAL = (10.0, 1.0, 1.0, 9.8)          # (M, m, l, g): what the controller knows
@@ -138,7 +138,7 @@ def incremental_gain(q, qd, u, p=NOMINAL):
     """K(x, u) = (1 + eps) R^-1 N(q) [-df2/de - J, -df2/ded - P], eq. (16).
 
     df2/de = dFD/dq and df2/ded = dFD/dqd of the nominal model at (q, qd, u),
-    with q = qr + e, qd = qrd + ed (spec section 2). R = I.
+    with q = qr + e, qd = qrd + ed (docs/method.md §4). R = I.
     """
     nq, nqd = n_times_fd_jacobians(q, qd, u, p)
     Nq = inertia(q, p)

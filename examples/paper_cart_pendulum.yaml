@@ -62,7 +62,7 @@ controllers:
     eps: 4
     geodesic: {steps: 10, rule: euler}
 
-  # The paper's LBR baseline (its reference [31]), spec section 6. The paper
+  # The paper's LBR baseline (its reference [31]), docs/method.md §8. The paper
   # gives no LBR gains; these are chosen so that the comparison is like for
   # like (docs/paper-reproduction.md): lambda = 1 makes the servo constraint
   # converge at 1/s, the rate of CBR's slow closed-loop mode (~0.9/s with

@@ -6,7 +6,7 @@
 using namespace contrail;
 
 int main() {
-  auto model = std::make_shared<CartPendulum>();                        // model A (spec 1.1)
+  auto model = std::make_shared<CartPendulum>();                        // model A (docs/method.md §3.1)
   auto nominal = std::make_shared<Plant>(model, Vec{{10, 1, 1, 9.8}});  // M, m, l, g; R = I
   CbrDirect cbr(nominal, 400 * Mat::Identity(2, 2), 400 * Mat::Identity(2, 2), /*eps=*/4.0,
                 GeodesicOptions{10, GeodesicRule::kEuler});  // Theorem 1, integrated along (24)

@@ -1,4 +1,4 @@
-// The `lbr` controller type of scenario files (spec 6):
+// The `lbr` controller type of scenario files (docs/method.md §8):
 //
 //   - name: lbr
 //     type: lbr

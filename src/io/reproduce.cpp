@@ -172,7 +172,7 @@ ReproduceReport reproduce_paper(const std::string& yaml, const std::string& sour
      << "- CBR (`" << cbr_name << "`, " << cbr_spec.type << "): J = P = 400 I, eps = " << fmt(cbr->eps())
      << ", geodesic N_g = " << cbr->geodesic().steps << " (" << to_string(cbr->geodesic().rule)
      << "): the paper's values.\n"
-     << "- LBR (`" << lbr_name << "`, spec section 6): lambda = " << fmt(g.lambda) << ", kappa = " << fmt(g.kappa)
+     << "- LBR (`" << lbr_name << "`, docs/method.md §8): lambda = " << fmt(g.lambda) << ", kappa = " << fmt(g.kappa)
      << ", P = I, rho_E = " << fmt(g.rho_E) << ", eps_h = " << fmt(g.eps_h) << ", rho "
      << (lbr->bound().automatic ? "computed at every step from the 4 vertices of the declared set, safety factor " +
                                       fmt(lbr->bound().safety_factor)

@@ -809,7 +809,7 @@ FigureReport render_figures(const std::string& results_dir) {
     t1 = std::max(t1, run.t_last);
   }
   const double t_zoom = t0 + std::min(kZoomStart, kZoomFraction * (t1 - t0));
-  // Steady-state window of the metrics (spec 10): the first run's t_a, else
+  // Steady-state window of the metrics (docs/method.md §12): the first run's t_a, else
   // the middle of the horizon.
   double t_steady = runs.front().t_a;
   if (!(t_steady > t_zoom && t_steady < t1)) t_steady = std::max(t_zoom, t0 + 0.5 * (t1 - t0));

@@ -1,4 +1,4 @@
-// Tests of the spec-10 metrics on synthetic sample streams with known answers,
+// Tests of the run metrics (docs/method.md §12) on synthetic sample streams with known answers,
 // and of contraction_rate on hand-computed matrices.
 
 #include <gtest/gtest.h>

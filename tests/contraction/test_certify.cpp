@@ -1,4 +1,4 @@
-// contrail certify (spec 8): the closed loop's rate against analytic values on
+// contrail certify (docs/method.md §10): the closed loop's rate against analytic values on
 // a linear plant, the (17) matrix against a hand computation on one degree of
 // freedom, a controller too weak to contract reported as such with its
 // failing sample, and bad certify settings.

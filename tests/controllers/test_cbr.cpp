@@ -1,4 +1,4 @@
-// Tests of the CBR controllers (spec 3, 4, 5): Theorem 3's collapse of the
+// Tests of the CBR controllers (docs/method.md §5-§7): Theorem 3's collapse of the
 // geodesic integral for constant inertia, the convergence order of the
 // geodesic quadrature rules, the closed-form gains against their definitions,
 // closed-loop stability of the dual law and the validation of gains.
@@ -43,7 +43,7 @@ Vec control(const Controller& c, const Vec& q, const Vec& qd, const RefAt& r) {
   return u;
 }
 
-// --- Theorem 3 (spec 5) ----------------------------------------------------------
+// --- Theorem 3 (docs/method.md §7) -----------------------------------------------
 
 /// Linear model with k = 0 (so df2/de = 0) and damping d: df2/ded = -N^-1 D is
 /// constant, and K of (16) equals (25) with Ph = -N^-1 D.
@@ -94,7 +94,7 @@ TEST(CbrTheorem3, IntegratedDirectEqualsLinearWithNonIdentityR) {
   check_theorem3(R);
 }
 
-// --- Geodesic quadrature convergence (spec 3.1) -------------------------------------
+// --- Geodesic quadrature convergence (docs/method.md §5.1) --------------------------
 
 struct OrderCase {
   GeodesicRule rule;
@@ -286,7 +286,7 @@ TEST(CbrValidation, RejectsBadGainsNamingTheKey) {
     expect_usage_naming([&] { CbrLinear(plant, I, I, Mat::Zero(2, 2), eps); }, "eps");
   }
   EXPECT_NO_THROW(CbrDirect(plant, I, I, 1.0));  // eps = 1 is admissible
-  for (int ng : {0, -3}) {
+  for (int ng : {0, -3, kMaxGeodesicSteps + 1}) {
     expect_usage_naming([&] { CbrDirect(plant, I, I, 4.0, {ng, GeodesicRule::kEuler}); }, "geodesic.steps");
     expect_usage_naming([&] { CbrDual(plant, DualMetric{}, 1.0, I, 4.0, {ng, GeodesicRule::kRk4}); }, "geodesic.steps");
   }

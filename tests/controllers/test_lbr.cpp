@@ -1,4 +1,4 @@
-// LBR (spec 6): tracking on the nominal plant, the ultimate bound on the
+// LBR (docs/method.md §8): tracking on the nominal plant, the ultimate bound on the
 // constraint-following error under the `auto` uncertainty bound, the jitter
 // as eps_h shrinks under sampled-data control, and input validation.
 #include <gtest/gtest.h>

@@ -1,4 +1,4 @@
-// Property battery for every built-in model (spec 1): physical invariants of
+// Property battery for every built-in model (docs/method.md §2, §3): physical invariants of
 // (4) and cross-checks of the exact derivatives against finite differences.
 //
 // Tolerances. Central differences with step h have truncation error

@@ -36,7 +36,7 @@ TEST(SinusoidReference, PaperReferenceValuesAndDerivatives) {
   Vec q(2), qd(2), qdd(2);
   for (double t : {0.0, 0.4, 1.7, 3.3, 9.9}) {
     r.eval(t, q, qd, qdd);
-    // qr = [sin t, 1.5 - cos t], qrd = [cos t, sin t], qrdd = [-sin t, cos t] (spec 2).
+    // qr = [sin t, 1.5 - cos t], qrd = [cos t, sin t], qrdd = [-sin t, cos t] (docs/method.md §4).
     EXPECT_NEAR(q[0], std::sin(t), 1e-15);
     EXPECT_NEAR(q[1], 1.5 - std::cos(t), 1e-15);
     EXPECT_NEAR(qd[0], std::cos(t), 1e-15);

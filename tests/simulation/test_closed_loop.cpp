@@ -1,4 +1,4 @@
-// The closed loop's Jacobian Acl (spec 8): the exact one (forward mode through
+// The closed loop's Jacobian Acl (docs/method.md §10.2): the exact one (forward mode through
 // the geodesic integral of the CBR controllers, exact model derivatives)
 // against central differences, for every controller type and model.
 #include <gtest/gtest.h>

@@ -1,7 +1,7 @@
 // Tests of the closed-loop simulator: decay rates predicted by the gains,
 // exact computed-torque error dynamics, integrator orders and tolerances,
 // dense output, the output grid, sampled-data control, failure statuses, run
-// statistics and the paper's scenario (spec 9).
+// statistics and the paper's scenario (docs/method.md §11).
 
 #include <gtest/gtest.h>
 
@@ -502,7 +502,7 @@ TEST(Stats, CountStepsAndEvaluations) {
   }
 }
 
-// --- The paper's scenario (spec 9) -------------------------------------------------
+// --- The paper's scenario (docs/method.md §11) -------------------------------------
 
 TEST(PaperScenario, CbrDirectTracksTheUncertainPlant) {
   const auto plant = paper_plant();

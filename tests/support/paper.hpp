@@ -1,6 +1,6 @@
 #pragma once
 // Shared test fixtures: a vector literal helper and the paper's example
-// (spec section 9) built in code, so that the tests that need it do not each
+// (docs/method.md §11) built in code, so that the tests that need it do not each
 // spell it out.
 #include <initializer_list>
 #include <memory>

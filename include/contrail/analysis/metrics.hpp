@@ -1,6 +1,6 @@
 #pragma once
 /// @file
-/// Run metrics of spec section 10, accumulated while the run streams its
+/// Run metrics of docs/method.md §12, accumulated while the run streams its
 /// uniform output grid (memory does not grow with the run length).
 
 #include <limits>
@@ -22,7 +22,7 @@ struct MetricsOptions {
   Mat metric;  ///< 2n x 2n SPD, or empty for identity
 };
 
-/// Spec 10 metrics. Vector entries are per coordinate i = 1..n. A value that
+/// The run metrics (docs/method.md §12). Vector entries are per coordinate i = 1..n. A value that
 /// could not be computed (no sample in the window, never settled, rate not
 /// requested) is NaN here and null in JSON.
 struct Metrics {

@@ -1,6 +1,6 @@
 #pragma once
 /// @file
-/// Contraction certificates (spec section 8) for a scenario's controllers:
+/// Contraction certificates (docs/method.md §10) for a scenario's controllers:
 ///
 /// 1. The paper's conditions along a simulated run: the largest eigenvalue of
 ///    the matrix of (17) (Theorem 1, metric M, rate beta) or of (22)

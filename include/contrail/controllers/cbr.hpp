@@ -3,7 +3,7 @@
 /// Contraction-based robust (CBR) controllers of the paper: the direct
 /// incremental feedback of Theorem 1 (16), the dual one of Theorem 2 (21),
 /// both integrated along the straight-line geodesic (24), and the linear
-/// special case of Theorem 3 (25). Spec sections 3, 3.1, 4, 5.
+/// special case of Theorem 3 (25). See docs/method.md §5-§7.
 
 #include <Eigen/Cholesky>
 
@@ -12,7 +12,7 @@
 
 namespace contrail {
 
-/// Quadrature rule for the geodesic integral du/ds = K(s x, u(s)) x (spec 3.1).
+/// Quadrature rule for the geodesic integral du/ds = K(s x, u(s)) x (docs/method.md §5.1).
 enum class GeodesicRule {
   kEuler,     ///< the paper's left-point sum (24): first order in 1/N_g
   kMidpoint,  ///< explicit midpoint: second order
@@ -22,8 +22,12 @@ GeodesicRule parse_geodesic_rule(const std::string& name);  ///< "euler" | "midp
 std::string to_string(GeodesicRule rule);
 
 /// Settings of the geodesic integration (24).
+/// The largest N_g accepted: a control step costs about N_g x 45 ns on model A,
+/// so 10^6 nodes are 45 ms per control step (beyond any real-time use).
+inline constexpr int kMaxGeodesicSteps = 1'000'000;
+
 struct GeodesicOptions {
-  int steps = 10;  ///< N_g >= 1, the paper's number of iterations (Remark 6)
+  int steps = 10;  ///< N_g in [1, kMaxGeodesicSteps], the paper's number of iterations (Remark 6)
   GeodesicRule rule = GeodesicRule::kEuler;
 };
 
@@ -115,7 +119,7 @@ struct DualMetric {
   double w11 = 1.0, w12 = -0.5, w22 = 1.0;
 };
 
-/// Theorem 2 (21), in the reading of spec 4:
+/// Theorem 2 (21), in the reading of docs/method.md §6 (why: §13):
 ///   K1 = Ne ( -w11 df2/de - w12 df2/ded - (2 w22 + beta w12) I )
 ///   K2 = Ne ( -T - w12 df2/de - w22 df2/ded - (beta w22 / 2) I ),  K = [K1 K2] W^-1,
 /// Ne = (1 + eps) R^-1 N. Because W has scalar blocks, K x reduces to

@@ -1,6 +1,6 @@
 #pragma once
 /// @file
-/// Computed torque (spec 7), the baseline users know:
+/// Computed torque (docs/method.md §9), the baseline users know:
 ///     u = R^-1 ( N(q) (qrdd - Kd ed - Kp e) + h(q, qd) ).
 
 #include "contrail/controllers/controller.hpp"

@@ -35,7 +35,7 @@ class Controller {
                        VecRef u) const = 0;
 
   /// u and its derivatives du/dq, du/dqd (n x n each) at (t, q, qd): the
-  /// controller's part of the closed-loop Jacobian (spec 8). The default uses
+  /// controller's part of the closed-loop Jacobian (docs/method.md §10.2). The default uses
   /// central differences of compute(); controllers override it with exact
   /// derivatives where they can. Returns false if u is not finite.
   virtual bool input_jacobian(double t, CVecRef q, CVecRef qd, const ReferenceSample& ref, ControllerWorkspace& ws,

@@ -1,7 +1,7 @@
 #pragma once
 /// @file
 /// LBR: the Lyapunov-based robust baseline the paper compares against
-/// (its reference [31]), in the constraint-following form of spec section 6,
+/// (its reference [31]), in the constraint-following form of docs/method.md §8,
 /// with the servo constraint qd = qrd - lambda e:
 ///
 ///     beta_s = ed + lambda e,   b = qrdd - lambda ed
@@ -33,7 +33,7 @@
 
 namespace contrail {
 
-/// The uncertainty bound rho(t, q, qd) of spec 6.
+/// The uncertainty bound rho(t, q, qd) of docs/method.md §8.2.
 struct LbrBound {
   /// Polynomial in ||qd||: rho = c0 + c1 ||qd|| + c2 ||qd||^2 + ... (used when !automatic).
   std::vector<double> coefficients{0.0};

@@ -5,7 +5,7 @@
 /// templated on Dual gives the value and the derivative along one direction,
 /// which is all the incremental controllers of the paper need per geodesic
 /// node. Nesting (DualT<Dual>) gives the mixed second derivatives needed to
-/// differentiate a CBR controller itself (the closed-loop Jacobian, spec 8).
+/// differentiate a CBR controller itself (the closed-loop Jacobian, docs/method.md §10.2).
 
 #include <Eigen/Core>
 #include <cmath>

@@ -1,6 +1,6 @@
 #pragma once
 /// @file
-/// Built-in models (spec section 1.1, 1.2) and a linear model used to check
+/// Built-in models (docs/method.md §3) and a linear model used to check
 /// the linear special case (Theorem 3) and analytic contraction rates.
 
 #include "contrail/models/lagrangian_model.hpp"
@@ -43,7 +43,7 @@ class CartPendulum final : public LagrangianModel<CartPendulum, 2> {
   }
 };
 
-/// Model B: planar two-link arm (spec 1.2). q = [q1, q2] (q1 from the
+/// Model B: planar two-link arm (docs/method.md §3.2). q = [q1, q2] (q1 from the
 /// horizontal, q2 relative) [rad]; theta = [m1, m2, l1, l2, lc1, lc2, I1, I2, g].
 class TwoLinkArm final : public LagrangianModel<TwoLinkArm, 2> {
  public:
@@ -80,7 +80,7 @@ class TwoLinkArm final : public LagrangianModel<TwoLinkArm, 2> {
 
 /// A linear, decoupled mass-spring-damper chain: N = diag(m_i), C = 0 and
 /// G(q) = diag(k_i) q, with viscous damping d_i entering the bias as d_i qd_i:
-/// h = D qd + K q. Constant inertia: the setting of Theorem 3 (spec 5).
+/// h = D qd + K q. Constant inertia: the setting of Theorem 3 (docs/method.md §7).
 /// theta = [m_1..m_n, d_1..d_n, k_1..k_n]; d and k may be zero.
 /// (The damping is not a Coriolis term: with d != 0, C here is reported as 0
 /// and the damping appears in h only, so energy is conserved only for d = 0.)

@@ -62,7 +62,7 @@ class Model {
   virtual void inertia_bias_jvp(CVecRef theta, CVecRef q, CVecRef qd, CVecRef dq, CVecRef dqd, MatRef N, VecRef h,
                                 MatRef dN, VecRef dh) const;
 
-  /// The CBR kernel at one geodesic node (spec 3.1): with
+  /// The CBR kernel at one geodesic node (docs/method.md §5.2): with
   /// a = N(q)^-1 (Ru - h(q, qd)), sets w = dN[dq] a + dh[dq, dqd] - N(q) v,
   /// i.e. -N (dFD/dx [dq; dqd] + v) at fixed u. Returns false when N(q) is not
   /// positive definite. Raw arrays of length n (theta: p) because this is the

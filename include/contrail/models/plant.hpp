@@ -12,7 +12,7 @@
 namespace contrail {
 
 /// Checks that R is square n x n, finite and full rank (the system is fully
-/// actuated only then, spec 1). Throws a usage Error mentioning `where`.
+/// actuated only then, docs/method.md §2.1). Throws a usage Error mentioning `where`.
 void check_input_matrix(CMatRef R, int n, const std::string& where);
 
 class Plant {

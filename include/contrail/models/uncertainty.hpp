@@ -3,8 +3,8 @@
 /// The declared uncertainty set of a scenario: a range per uncertain
 /// parameter (the paper's: M in [10, 12], l in [0.8, 1.0], m = 1.1,
 /// g = 9.8 + sin t). Parameters not declared are taken as exactly known
-/// (their nominal value). Used by LBR's `auto` bound (spec 6), by the
-/// certificates (spec 8) and by Monte Carlo studies.
+/// (their nominal value). Used by LBR's `auto` bound (docs/method.md §8.2), by the
+/// certificates (docs/method.md §10.4) and by Monte Carlo studies.
 
 #include <optional>
 #include <string>

@@ -1,7 +1,7 @@
 #pragma once
 /// @file
 /// Reference trajectories qr(t), qrd(t), qrdd(t) (the paper's q*, qdot*, and
-/// the desired acceleration; spec section 2).
+/// the desired acceleration; docs/method.md §4).
 
 #include <memory>
 #include <vector>

@@ -2,7 +2,7 @@
 /// @file
 /// The closed loop as a function of the error state x = [e; ed]:
 ///     xdot = F(t, x) = [ed; FD^(t, qr + e, qrd + ed, u(t, x)) - qrdd]
-/// (the true plant's error dynamics under the controller, spec 8), its
+/// (the true plant's error dynamics under the controller, docs/method.md §10.2), its
 /// Jacobian Acl = dF/dx and the contraction rate in a flat metric M.
 
 #include <memory>
@@ -15,7 +15,7 @@ namespace contrail {
 
 /// Contraction rate of xdot = A x in the flat metric M (2n x 2n SPD; empty:
 /// identity): beta = -lambda_max(M^-1/2 (A' M + M A) M^-1/2), so that
-/// d/dt (dx' M dx) <= -beta dx' M dx (spec 8, Definition 1 of the paper).
+/// d/dt (dx' M dx) <= -beta dx' M dx (docs/method.md §10.2, Definition 1 of the paper).
 double contraction_rate(CMatRef A, CMatRef M);
 
 /// Evaluates F and its Jacobian. Holds its own workspaces: one per thread.
