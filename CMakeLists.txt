@@ -32,6 +32,18 @@ pkg_check_modules(MUPARSER REQUIRED IMPORTED_TARGET muparser)
 find_package(Threads REQUIRED)
 find_package(SUNDIALS 6 REQUIRED CONFIG)  # CVODE, the stiff (BDF) integrator
 
+# The project's warning flags, for every target it builds (library, CLI, tests,
+# benchmarks, examples, fuzz target). CONTRAIL_WERROR=ON (CI) makes them errors.
+function(contrail_warnings target)
+  if(NOT CONTRAIL_TOP_LEVEL)
+    return()
+  endif()
+  target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic)
+  if(CONTRAIL_WERROR)
+    target_compile_options(${target} PRIVATE -Werror)
+  endif()
+endfunction()
+
 if(CONTRAIL_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)

@@ -11,6 +11,7 @@ set(_contrail_fuzz_flags -fno-omit-frame-pointer -fno-sanitize-recover=undefined
 target_compile_options(contrail PRIVATE -fsanitize=fuzzer-no-link,address,undefined ${_contrail_fuzz_flags})
 
 add_executable(fuzz_scenario fuzz_scenario.cpp)
+contrail_warnings(fuzz_scenario)
 target_link_libraries(fuzz_scenario PRIVATE contrail::contrail)
 target_compile_options(fuzz_scenario PRIVATE -fsanitize=fuzzer,address,undefined ${_contrail_fuzz_flags})
 target_link_options(fuzz_scenario PRIVATE -fsanitize=fuzzer,address,undefined)

@@ -12,12 +12,7 @@ target_compile_features(contrail PUBLIC cxx_std_20)
 # sin and cos of one angle fuse into one sincos call only when they cannot set errno.
 target_compile_options(contrail PRIVATE -fno-math-errno)
 set_target_properties(contrail PROPERTIES POSITION_INDEPENDENT_CODE ON)
-if(CONTRAIL_TOP_LEVEL)
-  target_compile_options(contrail PRIVATE -Wall -Wextra -Wpedantic)
-  if(CONTRAIL_WERROR)
-    target_compile_options(contrail PRIVATE -Werror)
-  endif()
-endif()
+contrail_warnings(contrail)
 install(TARGETS contrail EXPORT contrailTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})

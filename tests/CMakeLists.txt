@@ -7,6 +7,7 @@ function(contrail_add_test name)
   add_executable(${name} ${ARGN})
   target_link_libraries(${name} PRIVATE contrail::contrail GTest::gtest GTest::gtest_main)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  contrail_warnings(${name})
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endfunction()
 
@@ -38,3 +39,8 @@ add_test(NAME Package.FindPackageDownstream
          COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
                  -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/package_test -P ${CMAKE_CURRENT_SOURCE_DIR}/package_test.cmake)
 set_tests_properties(Package.FindPackageDownstream PROPERTIES TIMEOUT 600)
+
+# scripts/packages.txt stays complete: scripts/check-deps.sh passes on it and
+# fails on a copy without libsundials-dev (configures scratch builds: ~20 s).
+add_test(NAME Deps.CheckDepsNamesMissingPackage COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/scripts/check_deps_test.sh)
+set_tests_properties(Deps.CheckDepsNamesMissingPackage PROPERTIES TIMEOUT 300)

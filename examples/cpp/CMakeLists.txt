@@ -9,3 +9,6 @@ endif()
 add_executable(track_paper track_paper.cpp)
 target_link_libraries(track_paper PRIVATE contrail::contrail)
 target_compile_features(track_paper PRIVATE cxx_std_20)
+if(COMMAND contrail_warnings)  # inside the main build: the project's warning flags
+  contrail_warnings(track_paper)
+endif()

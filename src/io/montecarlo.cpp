@@ -242,7 +242,7 @@ json column_stats(ColumnStore& store, std::size_t c, std::size_t k) {
       while (b < kBins - 1 && cum + counts[static_cast<std::size_t>(b)] <= j)
         cum += counts[static_cast<std::size_t>(b++)];
       const double nlo = blo + b * width, nhi = b == kBins - 1 ? bhi : blo + (b + 1) * width;
-      if (counts[static_cast<std::size_t>(b)] <= kCollect || !(nhi > nlo) || nlo == blo && nhi == bhi) {
+      if (counts[static_cast<std::size_t>(b)] <= kCollect || !(nhi > nlo) || (nlo == blo && nhi == bhi)) {
         std::vector<double> vals;
         store.scan(c, cols, [&](std::size_t, const double* v) {
           if (v[1] >= 0.5 && std::isfinite(v[0]) && v[0] >= blo && v[0] <= bhi && bin(v[0]) == b) vals.push_back(v[0]);

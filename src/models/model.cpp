@@ -11,7 +11,9 @@ namespace contrail {
 
 std::vector<std::string> Model::coordinate_names() const {
   std::vector<std::string> names;
-  for (int i = 0; i < dof(); ++i) names.push_back("q" + std::to_string(i + 1));
+  // Appended, not `"q" + std::to_string(...)`: GCC 12 reports a false -Wrestrict
+  // inside libstdc++ for that operator+ once inlined here (GCC bug 105329).
+  for (int i = 0; i < dof(); ++i) names.push_back(std::string("q").append(std::to_string(i + 1)));
   return names;
 }
 

@@ -62,8 +62,9 @@ void FrictionDisturbance::add(double, CVecRef, CVecRef qd, VecRef F) const {
 
 std::vector<std::string> ExpressionDisturbance::variable_names(int n) {
   std::vector<std::string> v{"t"};
-  for (int i = 1; i <= n; ++i) v.push_back("q" + std::to_string(i));
-  for (int i = 1; i <= n; ++i) v.push_back("dq" + std::to_string(i));
+  // Appended, not `"q" + std::to_string(i)`: see Model::coordinate_names (GCC bug 105329).
+  for (int i = 1; i <= n; ++i) v.push_back(std::string("q").append(std::to_string(i)));
+  for (int i = 1; i <= n; ++i) v.push_back(std::string("dq").append(std::to_string(i)));
   return v;
 }
 

@@ -42,11 +42,6 @@ inline void count_one() {
   if (g_counting) g_allocations.fetch_add(1, std::memory_order_relaxed);
 }
 
-void* aligned_or_plain(std::size_t size, std::size_t align) {
-  if (size == 0) size = 1;
-  return align > alignof(std::max_align_t) ? aligned_alloc(align, (size + align - 1) / align * align) : malloc(size);
-}
-
 }  // namespace
 
 extern "C" {
