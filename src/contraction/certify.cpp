@@ -207,9 +207,30 @@ double schur_condition(CMatRef S) {
   return lambda_max_sym(S22 + S12.transpose() * (-S11).llt().solve(S12));
 }
 
+OutputEstimate estimate_certificate_output(const Scenario& sc, const CertifyOptions& o) {
+  const double n = sc.model ? sc.model->dof() : 1;
+  const double runs = static_cast<double>(sc.controllers.size());
+  const double evaluations = std::ceil(output_rows(sc.simulation) / std::max(1, o.stride));
+  // rate_NAME.dat (2 numbers), condition_NAME.dat (3), each also drawn in an
+  // SVG; certificate.json: a few 2n x 2n matrices per controller; the PNGs.
+  OutputEstimate e;
+  e.what = "a certificate of " + std::to_string(sc.controllers.size()) + " controller" +
+           (sc.controllers.size() == 1 ? "" : "s");
+  e.rows = runs * evaluations;
+  e.bytes = runs * (2.0 * evaluations * 5.0 * kBytesPerNumber + 4.0 * 4.0 * n * n * kBytesPerNumber + 8192.0) +
+            2.0 * 1024 * 1024;
+  e.key = output_grid_key(sc.simulation);
+  e.location = sc.location(e.key);
+  e.remedy = e.key == "simulation.output_dt"
+                 ? "raise simulation.output_dt or certify.stride, shorten simulation.horizon"
+                 : "shorten simulation.horizon, raise simulation.output_dt or certify.stride";
+  return e;
+}
+
 std::string certify_scenario(const Scenario& sc, const CertifyOptions& o, const std::string& out_dir) {
   const int n = sc.model->dof();
   validate(o, n);
+  check_output_size(estimate_certificate_output(sc, o), out_dir, sc.max_output_bytes);  // before anything is written
   AtomicDirectory dir(out_dir);
   fs::create_directories(dir.path() + "/figures");
   const auto start = std::chrono::steady_clock::now();

@@ -83,7 +83,9 @@ IncrementalController::Workspace::Workspace(int n)
 IncrementalController::IncrementalController(std::shared_ptr<const Plant> nominal, double eps, GeodesicOptions geodesic)
     : plant_(std::move(nominal)), eps_(eps), geodesic_(geodesic) {
   check_eps(eps_, "eps");
-  if (geodesic_.steps < 1) throw_usage("geodesic.steps: must be >= 1 (got " + std::to_string(geodesic_.steps) + ")");
+  if (geodesic_.steps < 1 || geodesic_.steps > kMaxGeodesicSteps)
+    throw_usage("geodesic.steps: is " + std::to_string(geodesic_.steps) + " (expected an integer in [1, " +
+                std::to_string(kMaxGeodesicSteps) + "])");
   if (plant_->dof() > kMaxDof) throw_usage("model: at most " + std::to_string(kMaxDof) + " degrees of freedom");
 }
 

@@ -4,9 +4,14 @@
 
 #include "contrail/io/config_reader.hpp"
 
+#include <yaml-cpp/eventhandler.h>
+
 #include <algorithm>
 #include <cmath>
+#include <iterator>
+#include <map>
 #include <mutex>
+#include <optional>
 #include <sstream>
 
 #include "contrail/controllers/cbr.hpp"
@@ -162,16 +167,21 @@ double ConfigReader::number_or(const YAML::Node& map, const std::string& key, co
   return n.IsDefined() ? number(n, path + "." + key) : fallback;
 }
 
-long ConfigReader::integer(const YAML::Node& node, const std::string& path) const {
+long ConfigReader::integer(const YAML::Node& node, const std::string& path, long lo, long hi) const {
+  // Read through a double: exact up to kMaxInteger (< 2^53), the widest range there is.
+  lo = std::max(lo, -kMaxInteger);
+  hi = std::min(hi, kMaxInteger);
   const double v = number(node, path);
-  if (v != std::floor(v) || std::abs(v) > 1e15) fail(node, path, "got " + node.Scalar() + " (expected an integer)");
+  if (v != std::floor(v) || v < static_cast<double>(lo) || v > static_cast<double>(hi))
+    fail(node, path,
+         "is " + node.Scalar() + " (expected an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "])");
   return static_cast<long>(v);
 }
 
-long ConfigReader::integer_or(const YAML::Node& map, const std::string& key, const std::string& path,
-                              long fallback) const {
+long ConfigReader::integer_or(const YAML::Node& map, const std::string& key, const std::string& path, long fallback,
+                              long lo, long hi) const {
   const YAML::Node n = map[key];
-  return n.IsDefined() ? integer(n, path + "." + key) : fallback;
+  return n.IsDefined() ? integer(n, path + "." + key, lo, hi) : fallback;
 }
 
 std::string ConfigReader::string(const YAML::Node& node, const std::string& path) const {
@@ -246,6 +256,147 @@ Mat ConfigReader::spd_matrix_or(const YAML::Node& map, const std::string& key, c
   return A;
 }
 
+// --- Duplicate keys ----------------------------------------------------------------
+
+namespace {
+
+/// How to reach a node from its parent: entry `index` of a list, or the key
+/// or value of pair `index` of a map.
+struct Step {
+  bool map = false;
+  long index = 0;
+  bool key = false;
+};
+
+/// Follows the parser's events (an alias is one event: nothing is expanded,
+/// so the work is linear in the text) and stops at the first key that its
+/// mapping already holds.
+class DuplicateKeyFinder final : public YAML::EventHandler {
+ public:
+  bool found() const { return found_; }
+  const std::vector<Step>& steps() const { return steps_; }
+  const YAML::Mark& first() const { return first_; }
+  const YAML::Mark& second() const { return second_; }
+
+  void OnDocumentStart(const YAML::Mark&) override {}
+  void OnDocumentEnd() override {}
+  void OnNull(const YAML::Mark& mark, YAML::anchor_t anchor) override { leaf(mark, anchor, kNullKey); }
+  void OnAlias(const YAML::Mark& mark, YAML::anchor_t anchor) override {
+    const auto it = anchors_.find(anchor);
+    leaf(mark, YAML::NullAnchor, it == anchors_.end() ? std::nullopt : std::optional<std::string>(it->second));
+  }
+  void OnScalar(const YAML::Mark& mark, const std::string&, YAML::anchor_t anchor, const std::string& value) override {
+    leaf(mark, anchor, value);
+  }
+  void OnSequenceStart(const YAML::Mark&, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {
+    open(false);
+  }
+  void OnSequenceEnd() override { close(); }
+  void OnMapStart(const YAML::Mark&, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {
+    open(true);
+  }
+  void OnMapEnd() override { close(); }
+
+ private:
+  /// The text of a null key (`~:` or `: v`), distinct from any scalar's.
+  static constexpr const char* kNullKey = "\x01~";
+
+  struct Frame {
+    bool map = false;
+    long index = -1;      ///< the current child (in a map: its pair)
+    bool at_key = false;  ///< in a map: the current child is the key of its pair
+    std::map<std::string, YAML::Mark> keys;
+  };
+
+  /// Moves the innermost collection on to its next child; true when that child is a key.
+  bool advance() {
+    if (stack_.empty()) return false;
+    Frame& f = stack_.back();
+    if (!f.map) {
+      ++f.index;
+      return false;
+    }
+    f.at_key = !f.at_key;
+    if (f.at_key) ++f.index;
+    return f.at_key;
+  }
+
+  /// A scalar, null or alias node; `text` is its key text (none for an alias of a collection).
+  void leaf(const YAML::Mark& mark, YAML::anchor_t anchor, const std::optional<std::string>& text) {
+    if (found_) return;
+    const bool is_key = advance();
+    if (anchor != YAML::NullAnchor && text) anchors_[anchor] = *text;
+    if (!is_key || !text) return;
+    const auto [it, inserted] = stack_.back().keys.emplace(*text, mark);
+    if (inserted) return;
+    found_ = true;
+    first_ = it->second;
+    second_ = mark;
+    for (const Frame& f : stack_) steps_.push_back({f.map, f.index, f.at_key});
+  }
+
+  void open(bool map) {
+    if (found_) return;
+    advance();
+    stack_.push_back(Frame{map, -1, false, {}});
+  }
+  void close() {
+    if (!found_ && !stack_.empty()) stack_.pop_back();
+  }
+
+  std::vector<Frame> stack_;
+  std::map<YAML::anchor_t, std::string> anchors_;  ///< anchored scalars, for alias keys
+  bool found_ = false;
+  std::vector<Step> steps_;
+  YAML::Mark first_, second_;
+};
+
+/// The key path of `steps` in the loaded tree: map keys joined by '.', list
+/// entries by their `name` when they are maps with a scalar name, else `[i]`.
+std::string key_path(const YAML::Node& root, const std::vector<Step>& steps, std::string path) {
+  const auto add = [&](const std::string& k) { path += path.empty() ? k : "." + k; };
+  const auto text = [](const YAML::Node& k) { return k.IsScalar() ? k.Scalar() : k.IsNull() ? "~" : "?"; };
+  YAML::Node node;
+  node.reset(root);  // reset, not =: assigning a Node would write into the tree
+  for (const Step& st : steps) {
+    const YAML::Node& view = node;  // const lookups never insert keys
+    YAML::Node next;
+    if (!st.map) {
+      if (!view.IsSequence() || st.index >= static_cast<long>(view.size())) break;
+      next.reset(view[static_cast<std::size_t>(st.index)]);
+      const YAML::Node name = next.IsMap() ? static_cast<const YAML::Node&>(next)["name"] : YAML::Node();
+      if (name.IsDefined() && name.IsScalar())
+        add(name.Scalar());
+      else
+        path.append("[").append(std::to_string(st.index)).append("]");  // (not a + chain: GCC 12 -Wrestrict)
+    } else {
+      if (!view.IsMap() || st.index >= static_cast<long>(view.size())) break;
+      auto it = view.begin();
+      std::advance(it, st.index);
+      add(text(it->first));
+      next.reset(st.key ? it->first : it->second);
+    }
+    node.reset(next);
+  }
+  return path;
+}
+
+}  // namespace
+
+std::optional<DuplicateKey> find_duplicate_key(const std::string& text, const YAML::Node& root,
+                                               const std::string& prefix) {
+  DuplicateKeyFinder finder;
+  try {
+    std::istringstream in(text);
+    YAML::Parser parser(in);
+    parser.HandleNextDocument(finder);
+  } catch (const YAML::Exception&) {
+    // Not reached for text that YAML::Load accepted; what was seen so far still counts.
+  }
+  if (!finder.found()) return std::nullopt;
+  return DuplicateKey{key_path(root, finder.steps(), prefix), finder.first(), finder.second()};
+}
+
 // --- Registry --------------------------------------------------------------------
 
 namespace {
@@ -261,10 +412,7 @@ GeodesicOptions read_geodesic(const YAML::Node& node, const ControllerBuildConte
   if (!n.IsDefined()) return g;
   const std::string path = c.path + ".geodesic";
   c.reader->check_keys(n, path, {"steps", "rule"});
-  const long steps = c.reader->integer_or(n, "steps", path, g.steps);
-  if (steps < 1 || steps > 1'000'000)
-    c.reader->fail(n["steps"], path + ".steps", "is " + std::to_string(steps) + " (expected an integer >= 1)");
-  g.steps = static_cast<int>(steps);
+  g.steps = static_cast<int>(c.reader->integer_or(n, "steps", path, g.steps, 1, kMaxGeodesicSteps));
   if (n["rule"].IsDefined()) {
     const std::string rule = c.reader->string(n["rule"], path + ".rule");
     c.reader->wrap(n["rule"], path + ".rule", [&] { g.rule = parse_geodesic_rule(rule); });

@@ -482,6 +482,45 @@ Scenario sample_scenario(const Scenario& s, const SampleDraw& d) {
   return out;
 }
 
+OutputEstimate estimate_montecarlo_output(const Scenario& s, const MonteCarloOptions& o) {
+  const double n = s.model ? s.model->dof() : 1;
+  const double first = static_cast<double>(std::max(0L, o.first));
+  const double last = o.count < 0 ? static_cast<double>(o.samples)
+                                  : std::min(static_cast<double>(o.samples), first + static_cast<double>(o.count));
+  const double k = std::max(0.0, last - first), runs = static_cast<double>(s.controllers.size());
+  const double metrics = 4.0 * n + 3.0;
+  // samples.csv: index, t_end, the drawn parameters and initial state, the
+  // metrics; the generator state (18 characters), the name and the status.
+  const double numbers = 2.0 + static_cast<double>(ranged(s).size()) + (o.q0_spread.size() ? n : 0.0) +
+                         (o.dq0_spread.size() ? n : 0.0) + metrics;
+  double names = 0.0;
+  for (const auto& c : s.controllers) names += static_cast<double>(c.name.size());
+  const double csv = k * (runs * (numbers * kBytesPerNumber + 18.0 + 16.0) + names);
+  const double scratch = k * runs * (metrics + 1.0) * 8.0;  // .columns, removed before the commit
+  double figures = 0.0, envelope_rows = 0.0;
+  if (o.figures) {
+    // Histograms (30 bins), the error envelope every 10 ms (Envelope::init),
+    // its SVG drawing the same points, the PNGs.
+    envelope_rows = runs * n * (std::floor(s.simulation.horizon / 0.01 + 1e-9) + 1.0);
+    figures =
+        3.0 * runs * 30.0 * 2.0 * kBytesPerNumber + 2.0 * envelope_rows * 3.0 * kBytesPerNumber + 4.0 * 1024 * 1024;
+  }
+  OutputEstimate e;
+  e.rows = k * runs + envelope_rows;
+  e.bytes = csv + scratch + figures + runs * metrics * 256.0 + 8192.0;  // and summary.json
+  e.what = "a study of " + message_number(k) + " sample" + (k == 1.0 ? "" : "s") + " x " +
+           std::to_string(s.controllers.size()) + " controller" + (s.controllers.size() == 1 ? "" : "s");
+  if (csv + scratch >= figures) {
+    e.key = "--samples";
+    e.remedy = "lower --samples, split the study with --first/--count";
+  } else {
+    e.key = "simulation.horizon";
+    e.location = s.location(e.key);
+    e.remedy = "shorten simulation.horizon (the error envelope has a row every 10 ms of it)";
+  }
+  return e;
+}
+
 MonteCarloReport run_montecarlo(const Scenario& s, const std::string& scenario_arg, const MonteCarloOptions& o,
                                 const std::string& out_dir) {
   const int n = s.model->dof();
@@ -497,6 +536,7 @@ MonteCarloReport run_montecarlo(const Scenario& s, const std::string& scenario_a
   for (const Vec* v : {&o.q0_spread, &o.dq0_spread})
     if (v->size() != 0 && v->size() != n)
       throw_usage("initial-state spread: expected " + std::to_string(n) + " values");
+  check_output_size(estimate_montecarlo_output(s, o), out_dir, s.max_output_bytes);
 
   AtomicDirectory dir(out_dir);
   const std::vector<std::string> columns = metric_columns(n);

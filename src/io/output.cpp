@@ -149,6 +149,46 @@ std::string summary_json(const RunSummary& s) {
 
 void write_summary_json(const std::string& path, const RunSummary& s) { write_text_file(path, summary_json(s)); }
 
+std::string format_bytes(double bytes) {
+  static const char* const kUnits[] = {"KiB", "MiB", "GiB", "TiB", "PiB", "EiB"};
+  if (!(bytes >= 1024.0)) return message_number(bytes) + " bytes";
+  int u = 0;
+  bytes /= 1024.0;
+  while (bytes >= 1024.0 && u < 5) bytes /= 1024.0, ++u;
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.3g %s", bytes, kUnits[u]);
+  return buf;
+}
+
+double available_bytes(const std::string& path) {
+  constexpr double kUnknown = std::numeric_limits<double>::infinity();
+  std::error_code ec;
+  fs::path p = fs::absolute(path.empty() ? fs::path(".") : fs::path(path), ec);
+  if (ec) return kUnknown;
+  for (;;) {
+    if (fs::exists(p, ec)) {
+      const fs::space_info info = fs::space(p, ec);
+      return ec ? kUnknown : static_cast<double>(info.available);
+    }
+    const fs::path parent = p.parent_path();
+    if (parent.empty() || parent == p) return kUnknown;
+    p = parent;
+  }
+}
+
+void check_output_size(const OutputEstimate& e, const std::string& out_dir, double limit) {
+  const double free = e.bytes > limit ? 0.0 : available_bytes(out_dir);
+  if (!(e.bytes > limit) && !(e.bytes > free)) return;
+  std::string m = (e.location.empty() ? std::string() : e.location + ": ") + e.key + ": " + e.what +
+                  " would write about " + message_number(e.rows) + " rows (" + message_number(e.bytes) + " bytes) to " +
+                  out_dir;
+  if (e.bytes > limit)
+    m += ", over the limit of " + format_bytes(limit) + " (" + e.remedy + ", or raise simulation.max_output_bytes)";
+  else
+    m += ", more than the " + format_bytes(free) + " free on its file system (" + e.remedy + ", or free some space)";
+  throw_usage(m);
+}
+
 AtomicDirectory::AtomicDirectory(std::string target) : target_(std::move(target)) {
   while (target_.size() > 1 && target_.back() == '/') target_.pop_back();
   if (target_.empty()) throw Error(ErrorKind::kIo, "output folder: empty path");

@@ -59,10 +59,29 @@ const ControllerSpec* Scenario::find_controller(const std::string& name) const {
   return nullptr;
 }
 
+std::string Scenario::location(const std::string& path) const {
+  for (std::string p = path; !p.empty();) {
+    const auto it = locations.find(p);
+    if (it != locations.end()) return it->second;
+    const auto dot = p.rfind('.');
+    p = dot == std::string::npos ? std::string() : p.substr(0, dot);
+  }
+  return source;
+}
+
 namespace {
+
+/// The largest value of the integer keys stored as int.
+constexpr long kMaxInt = std::numeric_limits<int>::max();
 
 bool is_index(const std::string& s) {
   return !s.empty() && std::all_of(s.begin(), s.end(), [](char c) { return c >= '0' && c <= '9'; });
+}
+
+/// "column C" (or "line L, column C" past the first line) of a mark in a --set value.
+std::string value_position(const YAML::Mark& m) {
+  return (m.line > 0 ? "line " + std::to_string(m.line + 1) + ", " : std::string()) + "column " +
+         std::to_string(m.column + 1);
 }
 
 /// Applies "a.b.c=value" overrides to `root` in place. Returns the overridden
@@ -142,6 +161,9 @@ std::vector<std::string> apply_overrides(YAML::Node& root, const std::vector<std
         cur.reset(next);
       }
     }
+    if (const auto dup = find_duplicate_key(value, parsed, norm))
+      throw_usage("--set " + norm + ": " + dup->path + ": duplicate key at " + value_position(dup->second) +
+                  " of the value (first at " + value_position(dup->first) + ")");
     paths.push_back(norm);
   }
   return paths;
@@ -233,10 +255,7 @@ class Loader {
     long dof = 0;
     if (type == "linear") {
       if (!m["dof"].IsDefined()) r_.fail(m, "model.dof", "missing (the linear model needs dof)");
-      dof = r_.integer(m["dof"], "model.dof");
-      if (dof < 1 || dof > kMaxDof)
-        r_.fail(m["dof"], "model.dof",
-                "is " + std::to_string(dof) + " (expected 1 <= dof <= " + std::to_string(kMaxDof) + ")");
+      dof = r_.integer(m["dof"], "model.dof", 1, kMaxDof);
     } else if (m["dof"].IsDefined()) {
       r_.fail(m["dof"], "model.dof", "only the linear model takes dof (" + type + " has a fixed size)");
     }
@@ -278,9 +297,13 @@ class Loader {
     SimulationOptions& o = s_.simulation;
     if (!m.IsDefined()) return;
     const std::string P = "simulation";
-    r_.check_keys(m, P,
-                  {"t0", "horizon", "integrator", "dt", "rtol", "atol", "h_max", "output_dt", "control_rate",
-                   "state_bound", "max_steps"});
+    const std::vector<std::string> keys = {"t0",           "horizon",     "integrator", "dt",
+                                           "rtol",         "atol",        "h_max",      "output_dt",
+                                           "control_rate", "state_bound", "max_steps",  "max_output_bytes"};
+    r_.check_keys(m, P, keys);
+    s_.locations[P] = r_.location(key_node(root_, P), P);
+    for (const auto& k : keys)
+      if (m[k].IsDefined()) s_.locations[P + "." + k] = r_.location(m[k], P + "." + k);
     auto positive = [&](const char* key, double& field) {
       field = r_.number_or(m, key, P, field);
       if (!(field > 0.0)) r_.fail(m[key], P + "." + key, "must be > 0 (got " + m[key].Scalar() + ")");
@@ -304,9 +327,47 @@ class Loader {
     positive("output_dt", o.output_dt);
     nonneg("control_rate", o.control_rate, "in Hz, 0: continuous control");
     positive("state_bound", o.state_bound);
-    o.max_steps = r_.integer_or(m, "max_steps", P, o.max_steps);
-    if (o.max_steps < 1) r_.fail(m["max_steps"], P + ".max_steps", "must be >= 1");
-    r_.wrap(m, P, [&] { validate(o); });
+    o.max_steps = r_.integer_or(m, "max_steps", P, o.max_steps, 1, ConfigReader::kMaxInteger);
+    positive("max_output_bytes", s_.max_output_bytes);
+    try {
+      validate(o);
+    } catch (const Error& e) {
+      // "simulation.KEY: what": located at KEY when the file gives it, else at the section.
+      const std::string msg = e.what();
+      const auto colon = msg.find(": ");
+      const std::string head = msg.substr(0, colon);
+      if (e.kind() != ErrorKind::kUsage || colon == std::string::npos || head.rfind(P + ".", 0) != 0) throw;
+      const YAML::Node k = m[head.substr(P.size() + 1)];
+      r_.fail(k.IsDefined() ? k : key_node(root_, P), head, msg.substr(colon + 2));
+    }
+    if (o.control_rate > 0.0) {
+      // Every control period is a segment of at least one step, and must be resolvable.
+      const double t1 = o.t0 + o.horizon, period = 1.0 / o.control_rate;
+      const double res = kStepResolution * std::max({1.0, std::abs(o.t0), std::abs(t1)});
+      const double periods = std::ceil(o.horizon * o.control_rate - 1e-9);
+      const YAML::Node k = m["control_rate"].IsDefined() ? m["control_rate"] : key_node(root_, P);
+      if (!(period >= res))
+        r_.fail(k, P + ".control_rate",
+                "is " + message_number(o.control_rate) + " Hz: its period " + message_number(period) +
+                    " s is below the time resolution (expected a period >= 1e-14 x max(1, |t0|, |t0 + horizon|) = " +
+                    message_number(res) + " s)");
+      if (periods > static_cast<double>(o.max_steps))
+        r_.fail(k, P + ".control_rate",
+                "is " + message_number(o.control_rate) + " Hz: the run has " + message_number(periods) +
+                    " control periods (horizon x control_rate) of at least one step each, more than "
+                    "simulation.max_steps = " +
+                    std::to_string(o.max_steps) +
+                    " (lower simulation.control_rate, raise simulation.max_steps, or shorten simulation.horizon)");
+    }
+  }
+
+  /// The key node of `key` in map `map` (for a location at the key itself), or
+  /// the map when it lacks the key.
+  static YAML::Node key_node(const YAML::Node& map, const std::string& key) {
+    if (map.IsMap())
+      for (auto it = map.begin(); it != map.end(); ++it)
+        if (it->first.IsScalar() && it->first.Scalar() == key) return it->first;
+    return map;
   }
 
   void load_plant() {
@@ -559,10 +620,9 @@ class Loader {
     }
     o.settling_tolerance = r_.number_or(m, "settling_tolerance", P, o.settling_tolerance);
     if (!(o.settling_tolerance > 0.0)) r_.fail(m["settling_tolerance"], P + ".settling_tolerance", "must be > 0");
-    const long stride = r_.integer_or(m, "contraction_stride", P, o.contraction_stride);
-    if (stride < 0)
-      r_.fail(m["contraction_stride"], P + ".contraction_stride", "must be >= 0 (0: contraction rate not computed)");
-    o.contraction_stride = static_cast<int>(stride);
+    // 0: the contraction rate is not computed.
+    o.contraction_stride =
+        static_cast<int>(r_.integer_or(m, "contraction_stride", P, o.contraction_stride, 0, kMaxInt));
   }
 
   void load_certify() {
@@ -572,18 +632,17 @@ class Loader {
     r_.check_keys(m, P,
                   {"metric", "paper_metric", "beta", "samples", "seed", "e_box", "de_box", "period", "stride",
                    "disturbance_bound", "xi", "synthesize", "max_condition"});
+    s_.locations[P] = r_.location(key_node(root_, P), P);
+    if (m["stride"].IsDefined()) s_.locations[P + ".stride"] = r_.location(m["stride"], P + ".stride");
     const int n = s_.model->dof();
     CertifyOptions& o = s_.certify;
     if (m["metric"].IsDefined()) o.metric = r_.spd_matrix_or(m, "metric", P, 2 * n, 1.0);
     if (m["paper_metric"].IsDefined()) o.paper_metric = r_.spd_matrix_or(m, "paper_metric", P, 2 * n, 1.0);
     o.paper_beta = r_.number_or(m, "beta", P, o.paper_beta);
     if (!(o.paper_beta > 0.0)) r_.fail(m["beta"], P + ".beta", "must be > 0");
-    const long samples = r_.integer_or(m, "samples", P, o.samples);
-    if (samples < 1) r_.fail(m["samples"], P + ".samples", "must be >= 1");
-    o.samples = static_cast<int>(samples);
-    const long seed = r_.integer_or(m, "seed", P, static_cast<long>(o.seed));
-    if (seed < 0) r_.fail(m["seed"], P + ".seed", "must be >= 0");
-    o.seed = static_cast<unsigned long long>(seed);
+    o.samples = static_cast<int>(r_.integer_or(m, "samples", P, o.samples, 1, kMaxInt));
+    o.seed = static_cast<unsigned long long>(
+        r_.integer_or(m, "seed", P, static_cast<long>(o.seed), 0, ConfigReader::kMaxInteger));
     for (const char* key : {"e_box", "de_box"}) {
       if (!m[key].IsDefined()) continue;
       Vec b = r_.vector(m[key], P + "." + key, n, true);
@@ -598,9 +657,7 @@ class Loader {
       o.period = r_.number(m["period"], P + ".period");
       if (!(o.period > 0.0)) r_.fail(m["period"], P + ".period", "must be > 0");
     }
-    const long stride = r_.integer_or(m, "stride", P, o.stride);
-    if (stride < 1) r_.fail(m["stride"], P + ".stride", "must be >= 1");
-    o.stride = static_cast<int>(stride);
+    o.stride = static_cast<int>(r_.integer_or(m, "stride", P, o.stride, 1, kMaxInt));
     if (m["disturbance_bound"].IsDefined()) {
       o.disturbance_bound = r_.number(m["disturbance_bound"], P + ".disturbance_bound");
       if (!(o.disturbance_bound >= 0.0)) r_.fail(m["disturbance_bound"], P + ".disturbance_bound", "must be >= 0");
@@ -691,6 +748,16 @@ Scenario load_scenario_string(const std::string& yaml, const std::string& source
   if (!root.IsDefined() || root.IsNull()) {
     if (overrides.empty())
       throw_usage(source_name + ": the scenario is empty (expected a YAML map, see docs/scenario-format.md)");
+  }
+  // yaml-cpp keeps both entries of a repeated key and finds the first: the
+  // second would be ignored without a word.
+  if (const auto dup = find_duplicate_key(yaml, root)) {
+    const YAML::Mark& a = dup->first;
+    const YAML::Mark& b = dup->second;
+    throw Error(ErrorKind::kUsage, source_name + ":" + std::to_string(b.line + 1) + ":" + std::to_string(b.column + 1) +
+                                       ": " + dup->path + ": duplicate key (first at line " +
+                                       std::to_string(a.line + 1) +
+                                       (a.line == b.line ? ", column " + std::to_string(a.column + 1) : "") + ")");
   }
   const auto paths = apply_overrides(root, overrides);
   const ConfigReader reader(source_name, paths);

@@ -118,12 +118,13 @@ LinearModel::LinearModel(int n) : n_(n) {
   if (n < 1 || n > kMaxDof)
     throw_usage("model.dof: the linear model needs 1 <= dof <= " + std::to_string(kMaxDof) + " (got " +
                 std::to_string(n) + ")");
+  // Appended, not `"m" + std::to_string(i)`: see coordinate_names (GCC bug 105329).
+  const auto indexed = [](const char* prefix, int i) { return std::string(prefix).append(std::to_string(i)); };
+  for (int i = 1; i <= n; ++i) params_.push_back({indexed("m", i), "kg", true, indexed("mass of coordinate ", i)});
   for (int i = 1; i <= n; ++i)
-    params_.push_back({"m" + std::to_string(i), "kg", true, "mass of coordinate " + std::to_string(i)});
+    params_.push_back({indexed("d", i), "N s/m", false, indexed("viscous damping of coordinate ", i)});
   for (int i = 1; i <= n; ++i)
-    params_.push_back({"d" + std::to_string(i), "N s/m", false, "viscous damping of coordinate " + std::to_string(i)});
-  for (int i = 1; i <= n; ++i)
-    params_.push_back({"k" + std::to_string(i), "N/m", false, "stiffness of coordinate " + std::to_string(i)});
+    params_.push_back({indexed("k", i), "N/m", false, indexed("stiffness of coordinate ", i)});
 }
 
 double LinearModel::potential_energy(CVecRef th, CVecRef q) const {

@@ -75,6 +75,68 @@ void validate(const SimulationOptions& o) {
     throw_usage("simulation.control_rate: must be >= 0 (0: continuous control)");
   if (o.output_dt > o.horizon) throw_usage("simulation.output_dt: must not exceed the horizon");
   if (o.max_steps < 1) throw_usage("simulation.max_steps: must be >= 1");
+
+  // Ranges: what the integrators and the output grid can represent.
+  const double t1 = o.t0 + o.horizon;
+  if (!std::isfinite(t1))
+    throw_usage("simulation.horizon: t0 + horizon = " + message_number(o.t0) + " + " + message_number(o.horizon) +
+                " overflows (expected a finite end time: shorten simulation.horizon)");
+  const double end_tol = kEndTolerance * std::max(1.0, std::abs(t1));
+  if (!(o.horizon > end_tol))
+    throw_usage("simulation.horizon: is " + message_number(o.horizon) +
+                ", too short to resolve at t0 = " + message_number(o.t0) +
+                " (a run ends within 1e-12 x max(1, |t0 + horizon|) = " + message_number(end_tol) +
+                " of its end; expected a horizon > " + message_number(end_tol) + ", or a simulation.t0 nearer 0)");
+  const double rows = output_rows(o);
+  if (!(rows <= kMaxOutputRows)) {
+    const std::string key = output_grid_key(o);
+    const bool dt_first = key == "simulation.output_dt";
+    throw_usage(key + ": is " + message_number(dt_first ? o.output_dt : o.horizon) +
+                ": the output grid would have about " + message_number(rows) +
+                " rows (horizon / output_dt + 1), more than the " + message_number(kMaxOutputRows) +
+                " a run can index (" +
+                (dt_first ? "raise simulation.output_dt, or shorten simulation.horizon"
+                          : "shorten simulation.horizon, or raise simulation.output_dt") +
+                ")");
+  }
+  const double res = kStepResolution * std::max({1.0, std::abs(o.t0), std::abs(t1)});
+  const auto resolvable = [&](double step, const std::string& key, const char* what) {
+    if (step >= res) return;
+    throw_usage("simulation." + key + ": is " + message_number(step) +
+                ", below the time resolution near t = " + message_number(std::abs(o.t0) > std::abs(t1) ? o.t0 : t1) +
+                " (" + what + " must be >= 1e-14 x max(1, |t0|, |t0 + horizon|) = " + message_number(res) + ")");
+  };
+  resolvable(o.output_dt, "output_dt", "the output spacing");
+  if (o.integrator == IntegratorKind::kRk4) {
+    resolvable(o.dt, "dt", "the RK4 step");
+    const double steps = std::ceil(o.horizon / o.dt - 1e-9);
+    if (steps > static_cast<double>(o.max_steps))
+      throw_usage("simulation.dt: rk4 needs about " + message_number(steps) +
+                  " steps (horizon / dt) to cover the horizon, more than simulation.max_steps = " +
+                  std::to_string(o.max_steps) +
+                  " (raise simulation.dt or simulation.max_steps, or shorten simulation.horizon)");
+  } else if (o.h_max > 0.0) {
+    resolvable(o.h_max, "h_max", "the largest step");
+    const double steps = std::ceil(o.horizon / o.h_max - 1e-9);
+    if (steps > static_cast<double>(o.max_steps))
+      throw_usage("simulation.h_max: steps of at most h_max need at least " + message_number(steps) +
+                  " steps (horizon / h_max) to cover the horizon, more than simulation.max_steps = " +
+                  std::to_string(o.max_steps) +
+                  " (raise simulation.h_max or simulation.max_steps, or shorten simulation.horizon)");
+  }
+}
+
+double output_rows(const SimulationOptions& o) {
+  // As the runner counts them: grid points k = 0 .. floor(ratio), then the horizon when off the grid.
+  const double ratio = o.horizon / o.output_dt;
+  const double n_out = std::floor(ratio + 1e-9);
+  return n_out + 1.0 + (std::abs(ratio - n_out) > 1e-9 ? 1.0 : 0.0);
+}
+
+std::string output_grid_key(const SimulationOptions& o) {
+  const SimulationOptions defaults;
+  const double finer = defaults.output_dt / o.output_dt, longer = o.horizon / defaults.horizon;
+  return finer > longer ? "simulation.output_dt" : "simulation.horizon";
 }
 
 namespace {

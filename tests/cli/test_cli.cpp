@@ -4,6 +4,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -157,7 +158,9 @@ TEST(Cli, PaperComparisonHasOneRowPerControllerAndTheFigures) {
   ASSERT_EQ(p.code, 0) << p.err;
   EXPECT_TRUE(fs::exists(dir / "comparison.csv"));
   EXPECT_TRUE(fs::exists(dir / "figures" / "fig4.gp"));
-  if (contrail::gnuplot_available()) EXPECT_TRUE(fs::exists(dir / "figures" / "fig5_inputs.png"));
+  if (contrail::gnuplot_available()) {
+    EXPECT_TRUE(fs::exists(dir / "figures" / "fig5_inputs.png"));
+  }
   EXPECT_EQ(run("plot nowhere").code, 4);
 }
 
@@ -227,6 +230,71 @@ TEST(Cli, BadScenarioExitsTwoWithOneLine) {
   const Result u = run("run --bogus-option");
   EXPECT_EQ(u.code, 2);
   EXPECT_EQ(lines(u.err), 1) << u.err;
+}
+
+/// "LINE:COL" (1-based) of the character `offset` past the first `find` in `text`.
+std::string line_col(const std::string& text, const std::string& find, std::size_t offset = 0) {
+  const std::size_t at = text.find(find) + offset;
+  const std::size_t bol = text.rfind('\n', at == 0 ? 0 : at - 1);
+  const std::size_t start = bol == std::string::npos || at == 0 ? 0 : bol + 1;
+  return std::to_string(1 + std::count(text.begin(), text.begin() + static_cast<long>(at), '\n')) + ":" +
+         std::to_string(at - start + 1);
+}
+
+/// Expects `contrail ARGS` to exit 2 with one line starting "contrail: error: " + `start`, leaving
+/// neither `out` (a path under the scratch folder) nor its first component nor a staging folder.
+void expect_refused(const std::string& args, const std::string& start, const std::string& out) {
+  const Result r = run(args);
+  EXPECT_EQ(r.code, 2) << args << ": " << r.err;
+  EXPECT_EQ(lines(r.err), 1) << r.err;
+  EXPECT_EQ(r.err.rfind("contrail: error: " + start, 0), 0u) << r.err;
+  EXPECT_FALSE(fs::exists(scratch() / fs::path(out).begin()->string())) << out;
+  for (const auto& e : fs::directory_iterator(scratch()))
+    EXPECT_EQ(e.path().filename().string().find(".tmp-"), std::string::npos) << e.path();
+}
+
+TEST(Cli, InputOnceAcceptedSilentlyIsRefusedWithExitTwo) {
+  // A duplicate key (once: the run used the first, horizon 10).
+  std::string text = slurp(kSrc + "/examples/paper_cart_pendulum.yaml");
+  const auto pos = text.find("  horizon: 10 ");
+  ASSERT_NE(pos, std::string::npos);
+  const int line = 1 + static_cast<int>(std::count(text.begin(), text.begin() + static_cast<long>(pos), '\n'));
+  text.insert(text.find('\n', pos) + 1, "  horizon: 5\n");
+  std::ofstream(scratch() / "dup.yaml") << text;
+  const std::string dup = "dup.yaml:" + std::to_string(line + 1) +
+                          ":3: simulation.horizon: duplicate key (first at line " + std::to_string(line) + ")";
+  expect_refused("run dup.yaml --out dup_out/results", dup, "dup_out");
+  EXPECT_EQ(run("scenario check dup.yaml").err, "contrail: error: " + dup + "\n");
+  expect_refused("run --out dup_set --set 'simulation={horizon: 1, horizon: 2}'",
+                 "--set simulation: simulation.horizon: duplicate key at column 14 of the value (first at column 2)",
+                 "dup_set");
+  // An output that cannot fit (once 6.9 GB written before it was stopped), for each command.
+  expect_refused("run --out big_run/results --set simulation.output_dt=1e-12",
+                 "--set simulation.output_dt: simulation.output_dt: a run of 2 controllers would write about 2e13 rows "
+                 "(8.03e15 bytes) to big_run/results, over the limit of 2 GiB (raise simulation.output_dt, shorten "
+                 "simulation.horizon, or raise simulation.max_output_bytes)",
+                 "big_run");
+  expect_refused("montecarlo --samples 1000000000 --out big_mc/study",
+                 "--samples: a study of 1e9 samples x 2 controllers would write about 2e9 rows (", "big_mc");
+  expect_refused("certify --out big_cert/c --set simulation.output_dt=1e-9",
+                 "--set simulation.output_dt: simulation.output_dt: a certificate of 2 controllers would write about "
+                 "2e9 rows (",
+                 "big_cert");
+  expect_refused("run --out small_limit --set simulation.max_output_bytes=1000",
+                 "<built-in>:" + line_col(slurp(kSrc + "/examples/paper_cart_pendulum.yaml"), "  horizon: 10", 11) +
+                     ": simulation.horizon: a run of 2 controllers would write about 20002 rows (",
+                 "small_limit");
+  // A horizon beyond what the output grid can index (once step_underflow at t = 0).
+  expect_refused("run --out huge_horizon --set simulation.horizon=1e300",
+                 "--set simulation.horizon: simulation.horizon: is 1e300: the output grid would have about 1e303 rows "
+                 "(horizon / output_dt + 1), more than the 9.01e15 a run can index (shorten simulation.horizon, or "
+                 "raise simulation.output_dt)",
+                 "huge_horizon");
+  // The real range of an integer.
+  expect_refused("run --out many_steps --set controllers.cbr.geodesic.steps=100000000000",
+                 "--set controllers.cbr.geodesic.steps: controllers.cbr.geodesic.steps: is 100000000000 (expected an "
+                 "integer in [1, 1000000])",
+                 "many_steps");
 }
 
 TEST(Cli, MissingFileExitsFour) {

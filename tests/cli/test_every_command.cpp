@@ -31,7 +31,8 @@ class EveryCommand : public ::testing::TestWithParam<const char*> {
 
 TEST_P(EveryCommand, ExitsZeroWithCompleteOutputs) {
   const std::string name = GetParam();
-  const std::string file = "'" + std::string(CONTRAIL_SOURCE_DIR) + "/examples/" + name + ".yaml'";
+  // std::string first: GCC 12 reports a false -Wrestrict for `"'" + std::string(...)` (GCC bug 105329).
+  const std::string file = std::string("'") + CONTRAIL_SOURCE_DIR + "/examples/" + name + ".yaml'";
   // Short horizons keep the suite quick; the full runs are the README's main command.
   const std::string quick = " --set simulation.horizon=1";
   ASSERT_EQ(sh("scenario check " + file), 0);

@@ -13,6 +13,7 @@
 
 #include "contrail/contraction/certify.hpp"
 #include "contrail/core/error.hpp"
+#include "contrail/io/output.hpp"
 #include "contrail/io/scenario.hpp"
 
 namespace contrail {
@@ -123,6 +124,33 @@ TEST(Certify, TooWeakGainsAreReportedAsNotContractingWithTheFailingSample) {
   EXPECT_GT(strong["controllers"][0]["synthesis"]["beta"].get<double>(), 0.0);
 }
 
+TEST(Certify, ACertificateThatCannotFitIsRefusedBeforeAnythingIsWritten) {
+  const Scenario s = load_scenario_string(linear_scenario(4, 5, 0, ""), "big.yaml", {"simulation.output_dt=1e-9"});
+  const fs::path dir = fs::temp_directory_path() / ("contrail_certify_big_" + std::to_string(::getpid()));
+  try {
+    certify_scenario(s, s.certify, (dir / "certificate").string());
+    ADD_FAILURE() << "no error";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.kind(), ErrorKind::kUsage);
+    const std::string m = e.what();
+    // 2 s / 1e-9 s output samples, every 10th evaluated (certify.stride).
+    EXPECT_EQ(m.rfind("--set simulation.output_dt: simulation.output_dt: a certificate of 1 controller would write "
+                      "about 2e8 rows (",
+                      0),
+              0u)
+        << m;
+    EXPECT_NE(m.find("over the limit of 2 GiB (raise simulation.output_dt or certify.stride, shorten "
+                     "simulation.horizon, or raise simulation.max_output_bytes)"),
+              std::string::npos)
+        << m;
+  }
+  EXPECT_FALSE(fs::exists(dir));
+  // A coarser stride makes it fit the estimate.
+  CertifyOptions coarse = s.certify;
+  coarse.stride = 1'000'000;
+  EXPECT_LT(estimate_certificate_output(s, coarse).bytes, kDefaultMaxOutputBytes);
+}
+
 TEST(Certify, BadSettingsAreOneLineErrorsNamingTheKey) {
   const auto error_of = [](const std::string& certify_section) {
     try {
@@ -137,7 +165,11 @@ TEST(Certify, BadSettingsAreOneLineErrorsNamingTheKey) {
       error_of("certify: {metric: [[1, 2, 0, 0], [2, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]]}\n").find("certify.metric"),
       std::string::npos);
   EXPECT_NE(error_of("certify: {beta: 0}\n").find("certify.beta: must be > 0"), std::string::npos);
-  EXPECT_NE(error_of("certify: {samples: 0}\n").find("certify.samples: must be >= 1"), std::string::npos);
+  EXPECT_NE(error_of("certify: {samples: 0}\n").find("certify.samples: is 0 (expected an integer in [1, 2147483647])"),
+            std::string::npos);
+  EXPECT_NE(
+      error_of("certify: {stride: 1e10}\n").find("certify.stride: is 1e10 (expected an integer in [1, 2147483647])"),
+      std::string::npos);
   EXPECT_NE(error_of("certify: {e_box: [0.5, -0.1]}\n").find("certify.e_box"), std::string::npos);
   EXPECT_NE(error_of("certify: {sample: 10}\n").find("did you mean 'samples'"), std::string::npos);
   const std::string m = error_of("certify: {beta: -1}\n");

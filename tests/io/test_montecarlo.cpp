@@ -135,7 +135,9 @@ TEST(MonteCarlo, ADivergingSampleIsRecordedAndTheStudyGoesOn) {
     ok += line.find(",ok,") != std::string::npos;
     diverged += line.find(",diverged,") != std::string::npos;
     // A failed row keeps its parameters and status and has no metric numbers.
-    if (line.find(",diverged,") != std::string::npos) EXPECT_NE(line.find(",,"), std::string::npos) << line;
+    if (line.find(",diverged,") != std::string::npos) {
+      EXPECT_NE(line.find(",,"), std::string::npos) << line;
+    }
   }
   EXPECT_GT(ok, 0);
   EXPECT_GT(diverged, 0);
@@ -176,6 +178,46 @@ TEST(MonteCarlo, BadInputIsRefused) {
     EXPECT_NE(std::string(e.what()).find("uncertainty"), std::string::npos) << e.what();
   }
   EXPECT_FALSE(fs::exists(scratch("bad")));
+}
+
+TEST(MonteCarlo, AStudyThatCannotFitIsRefusedBeforeAnythingIsWritten) {
+  const Scenario s = load_scenario_string(unstable_mix(), "mix.yaml");
+  const auto message = [&](const Scenario& sc, const MonteCarloOptions& o, const fs::path& out) {
+    try {
+      run_montecarlo(sc, "mix.yaml", o, out.string());
+    } catch (const Error& e) {
+      EXPECT_EQ(e.kind(), ErrorKind::kUsage);
+      return std::string(e.what());
+    }
+    ADD_FAILURE() << "no error";
+    return std::string();
+  };
+  MonteCarloOptions o;
+  o.samples = 1'000'000'000;
+  const fs::path out = scratch("huge") / "study";
+  const std::string m = message(s, o, out);
+  EXPECT_EQ(m.rfind("--samples: a study of 1e9 samples x 1 controller would write about 1e9 rows (", 0), 0u) << m;
+  EXPECT_NE(m.find(" bytes) to " + out.string() +
+                   ", over the limit of 2 GiB (lower --samples, split the study with "
+                   "--first/--count, or raise simulation.max_output_bytes)"),
+            std::string::npos)
+      << m;
+  EXPECT_FALSE(fs::exists(scratch("huge")));
+  // A part of the same study fits: samples.csv rows, plus the envelope (every 10 ms of 3 s).
+  o.first = 5;
+  o.count = 3;
+  EXPECT_EQ(estimate_montecarlo_output(s, o).rows, 3.0 + 301.0);
+  // The error envelope grows with the horizon, whatever the number of samples.
+  const Scenario longer = load_scenario_string(unstable_mix(), "mix.yaml", {"simulation.horizon=1e8"});
+  o = {};
+  o.samples = 3;
+  const std::string h = message(longer, o, out);
+  EXPECT_EQ(h.rfind("--set simulation.horizon: simulation.horizon: a study of 3 samples x 1 controller would write "
+                    "about 1e10 rows (",
+                    0),
+            0u)
+      << h;
+  EXPECT_FALSE(fs::exists(scratch("huge")));
 }
 
 TEST(Rate, FindsTheDiscreteStabilityBoundaryOfALinearLoop) {

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -159,6 +160,108 @@ TEST(Output, RunScenarioWritesEveryControllerAtomically) {
   opt.after_runs = [](const std::string&, const RunReport&) { throw Error(ErrorKind::kIo, "disk full"); };
   EXPECT_THROW(run_scenario(s, (root / "failed").string(), opt), Error);
   EXPECT_FALSE(fs::exists(root / "failed"));
+  EXPECT_EQ(count_with(root, ".tmp-"), 0);
+}
+
+/// "LINE:COL" (1-based) of the character `offset` past the first `find` in `text`.
+std::string line_col(const std::string& text, const std::string& find, std::size_t offset = 0) {
+  const std::size_t at = text.find(find) + offset;
+  const std::size_t bol = text.rfind('\n', at == 0 ? 0 : at - 1);
+  const std::size_t start = bol == std::string::npos || at == 0 ? 0 : bol + 1;
+  return std::to_string(1 + std::count(text.begin(), text.begin() + static_cast<long>(at), '\n')) + ":" +
+         std::to_string(at - start + 1);
+}
+
+TEST(Output, BytesForMessagesAndFreeSpace) {
+  EXPECT_EQ(format_bytes(2147483648.0), "2 GiB");
+  EXPECT_EQ(format_bytes(1536.0), "1.5 KiB");
+  EXPECT_EQ(format_bytes(100.0), "100 bytes");
+  EXPECT_EQ(message_number(9.1e12), "9.1e12");
+  EXPECT_EQ(message_number(20002.0), "20002");
+  EXPECT_EQ(message_number(1e-12), "1e-12");
+  const fs::path root = scratch("space");
+  const double here = available_bytes(root.string());
+  EXPECT_GT(here, 0.0);
+  EXPECT_TRUE(std::isfinite(here));
+  // A folder not created yet: the file system of its nearest existing parent.
+  EXPECT_GT(available_bytes((root / "not" / "yet").string()), 0.0);
+  EXPECT_FALSE(fs::exists(root / "not"));
+}
+
+/// Bytes in all files under `dir`.
+double bytes_under(const fs::path& dir) {
+  double b = 0.0;
+  for (const auto& e : fs::recursive_directory_iterator(dir))
+    if (e.is_regular_file()) b += static_cast<double>(e.file_size());
+  return b;
+}
+
+TEST(Output, RunEstimateBoundsWhatARunWrites) {
+  const fs::path root = scratch("estimate");
+  const Scenario s = load_scenario_file(kSrc + "/examples/paper_cart_pendulum.yaml", {"simulation.horizon=2"});
+  for (const bool figures : {false, true}) {
+    RunOptions opt;
+    opt.figures = figures;
+    const OutputEstimate e = estimate_run_output(s, opt);
+    EXPECT_EQ(e.rows, 2.0 * 2001.0);  // trajectory rows of the two controllers
+    const fs::path out = root / (figures ? "with" : "without");
+    run_scenario(s, out.string(), opt);
+    const double actual = bytes_under(out);
+    EXPECT_GE(e.bytes, actual) << figures;
+    if (!figures) {
+      EXPECT_LE(e.bytes, 3.0 * actual);
+    }
+  }
+}
+
+TEST(Output, RunOverTheLimitIsRefusedBeforeAnythingIsWritten) {
+  const fs::path root = scratch("limit");
+  const std::string out = (root / "nested" / "results").string();
+  const auto message = [&](const Scenario& s) {
+    try {
+      run_scenario(s, out, RunOptions{});
+    } catch (const Error& e) {
+      EXPECT_EQ(e.kind(), ErrorKind::kUsage);
+      return std::string(e.what());
+    }
+    ADD_FAILURE() << "no error";
+    return std::string();
+  };
+  // The paper run (about 8 MB) against a limit of 1e6 bytes: located at the file's horizon.
+  std::string m =
+      message(load_scenario_string(default_scenario_yaml(), "<built-in>", {"simulation.max_output_bytes=1e6"}));
+  const std::string at = line_col(default_scenario_yaml(), "  horizon: 10", 11);
+  EXPECT_EQ(
+      m.rfind("<built-in>:" + at + ": simulation.horizon: a run of 2 controllers would write about 20002 rows (", 0),
+      0u)
+      << m;
+  EXPECT_NE(m.find(" bytes) to " + out +
+                   ", over the limit of 977 KiB (shorten simulation.horizon, raise simulation.output_dt, or raise "
+                   "simulation.max_output_bytes)"),
+            std::string::npos)
+      << m;
+  // Once 6.9 GB written before it was stopped.
+  m = message(load_scenario_file(kSrc + "/examples/paper_cart_pendulum.yaml", {"simulation.output_dt=1e-12"}));
+  EXPECT_EQ(m.rfind("--set simulation.output_dt: simulation.output_dt: a run of 2 controllers would write about 2e13 "
+                    "rows (8.03e15 bytes) to " +
+                        out +
+                        ", over the limit of 2 GiB (raise simulation.output_dt, shorten simulation.horizon, or "
+                        "raise simulation.max_output_bytes)",
+                    0),
+            0u)
+      << m;
+  // Under a raised limit, the free space of the file system still bounds it.
+  const Scenario vast =
+      load_scenario_file(kSrc + "/examples/paper_cart_pendulum.yaml",
+                         {"simulation.horizon=1000", "simulation.output_dt=1e-8", "simulation.max_output_bytes=1e300"});
+  if (estimate_run_output(vast, RunOptions{}).bytes > available_bytes(out)) {
+    m = message(vast);
+    EXPECT_NE(m.find("free on its file system (raise simulation.output_dt, shorten simulation.horizon, or free some "
+                     "space)"),
+              std::string::npos)
+        << m;
+  }
+  EXPECT_FALSE(fs::exists(root / "nested"));
   EXPECT_EQ(count_with(root, ".tmp-"), 0);
 }
 

@@ -202,6 +202,14 @@ const Broken kBroken[] = {
     {"gain_not_symmetric", "J: 400 ", "J: [[400, 1], [0, 400]] ", "controllers.cbr.J: is not symmetric"},
     {"gain_wrong_size", "J: 400 ", "J: [1, 2, 3] ", "controllers.cbr.J: has 3 entries"},
     {"geodesic_steps", "steps: 10", "steps: 0", "controllers.cbr.geodesic.steps"},
+    {"geodesic_steps_huge", "steps: 10", "steps: 100000000000",
+     "controllers.cbr.geodesic.steps: is 100000000000 (expected an integer in [1, 1000000])"},
+    {"geodesic_steps_fraction", "steps: 10", "steps: 2.5",
+     "controllers.cbr.geodesic.steps: is 2.5 (expected an integer in [1, 1000000])"},
+    {"contraction_stride", "contraction_stride: 10", "contraction_stride: -1",
+     "metrics.contraction_stride: is -1 (expected an integer in [0, 2147483647])"},
+    {"horizon_huge", "horizon: 10 ", "horizon: 1e300 ", "simulation.horizon: is 1e300: the output grid would have"},
+    {"output_dt_tiny", "output_dt: 1.0e-3", "output_dt: 1.0e-17", "simulation.output_dt: is 1e-17: the output grid"},
     {"geodesic_rule", "rule: euler", "rule: eulr", "controllers.cbr.geodesic.rule"},
     {"eps_below_one", "eps: 4", "eps: 0.5", "controllers.cbr.eps: must be >= 1"},
     {"horizon", "horizon: 10 ", "horizon: -1 ", "simulation.horizon: must be > 0"},
@@ -231,6 +239,199 @@ const Broken kBroken[] = {
     {"lbr_safety", "safety_factor: 1.2", "safety_factor: 0.5", "controllers.lbr.safety_factor: must be >= 1"},
     {"lbr_P", "P: 1\n", "P: [[1, 2], [2, 1]]\n", "controllers.lbr.P: is not positive definite"},
 };
+
+// --- Duplicate keys ------------------------------------------------------------
+
+/// "LINE:COL" (1-based) of the character `offset` past the first `find` in `text`.
+std::string line_col(const std::string& text, const std::string& find, std::size_t offset = 0) {
+  const std::size_t at = text.find(find) + offset;
+  const std::size_t bol = text.rfind('\n', at == 0 ? 0 : at - 1);
+  const std::size_t start = bol == std::string::npos || at == 0 ? 0 : bol + 1;
+  return std::to_string(1 + std::count(text.begin(), text.begin() + static_cast<long>(at), '\n')) + ":" +
+         std::to_string(at - start + 1);
+}
+
+/// The paper file with `insert` added after the line holding `after`;
+/// returns the text and sets `line` to the inserted line's number (1-based).
+std::string paper_with_line_after(const std::string& after, const std::string& insert, int& line) {
+  std::string text = read_text_file(kPaper);
+  const auto pos = text.find(after);
+  EXPECT_NE(pos, std::string::npos) << after;
+  const auto eol = text.find('\n', pos);
+  line = 2 + static_cast<int>(std::count(text.begin(), text.begin() + static_cast<long>(pos), '\n'));
+  text.insert(eol + 1, insert + "\n");
+  return text;
+}
+
+TEST(Scenario, DuplicateKeyIsLocatedAtItsSecondOccurrence) {
+  int line = 0;
+  // Without the check, yaml-cpp's lookup finds the first and the run silently uses horizon 10.
+  const std::string text = paper_with_line_after("  horizon: 10 ", "  horizon: 5", line);
+  const std::string m = error_of([&] { load_scenario_string(text, "dup.yaml"); });
+  EXPECT_EQ(m, "dup.yaml:" + std::to_string(line) + ":3: simulation.horizon: duplicate key (first at line " +
+                   std::to_string(line - 1) + ")");
+  // Overriding the key does not hide the file's duplicate.
+  const std::string o = error_of([&] { load_scenario_string(text, "dup.yaml", {"simulation.horizon=3"}); });
+  EXPECT_EQ(o.rfind("dup.yaml:" + std::to_string(line) + ":3: simulation.horizon: duplicate key", 0), 0u) << o;
+}
+
+TEST(Scenario, DuplicateKeysAreFoundAtAnyDepthAndInLists) {
+  int line = 0;
+  // In a list entry named by its name; a quoted key is the same key.
+  std::string text = paper_with_line_after("    eps: 4", "    \"eps\": 5", line);
+  EXPECT_EQ(error_of([&] { load_scenario_string(text, "dup.yaml"); }),
+            "dup.yaml:" + std::to_string(line) + ":5: controllers.cbr.eps: duplicate key (first at line " +
+                std::to_string(line - 1) + ")");
+  // In a flow map, same line: the column of the first too.
+  text = read_text_file(kPaper);
+  const auto at = text.find("geodesic: {steps: 10, rule: euler}");
+  ASSERT_NE(at, std::string::npos);
+  const int gl = 1 + static_cast<int>(std::count(text.begin(), text.begin() + static_cast<long>(at), '\n'));
+  text.replace(at, std::strlen("geodesic: {steps: 10, rule: euler}"), "geodesic: {steps: 10, rule: euler, steps: 20}");
+  EXPECT_EQ(error_of([&] { load_scenario_string(text, "dup.yaml"); }),
+            "dup.yaml:" + std::to_string(gl) + ":40: controllers.cbr.geodesic.steps: duplicate key (first at line " +
+                std::to_string(gl) + ", column 16)");
+  // A top-level section given twice.
+  text = read_text_file(kPaper) + "\nmetrics: {settling_tolerance: 0.02}\n";
+  const std::string m = error_of([&] { load_scenario_string(text, "dup.yaml"); });
+  EXPECT_NE(m.find(":1: metrics: duplicate key (first at line "), std::string::npos) << m;
+  // In a list entry without a name: by index.
+  text = read_text_file(kPaper);
+  const auto d = text.find("disturbance: []");
+  ASSERT_NE(d, std::string::npos);
+  text.replace(d, std::strlen("disturbance: []"), "disturbance: [{type: constant, value: 1, value: 2}]");
+  const std::string dm = error_of([&] { load_scenario_string(text, "dup.yaml"); });
+  EXPECT_NE(dm.find(": plant.disturbance[0].value: duplicate key (first at line "), std::string::npos) << dm;
+}
+
+TEST(Scenario, DuplicateKeyFinderCornerCases) {
+  const auto find = [](const std::string& text) { return find_duplicate_key(text, YAML::Load(text)); };
+  EXPECT_FALSE(find("a: 1\nb: {a: 1, b: 2}\nc: [{a: 1}, {a: 2}]\n"));  // the same key in different maps
+  EXPECT_FALSE(find(""));
+  EXPECT_FALSE(find("[1, 2, 1]"));
+  // An alias key is the scalar it names.
+  auto dup = find("x: &k horizon\nsimulation: {horizon: 1, *k : 2}\n");
+  ASSERT_TRUE(dup);
+  EXPECT_EQ(dup->path, "simulation.horizon");
+  // Null keys are equal to each other, not to the text "~".
+  EXPECT_TRUE(find("a: {~: 1, null: 2}\n"));
+  EXPECT_FALSE(find("a: {~: 1, \"~\": 2}\n"));
+  // Anchored collections are not expanded: a document of 10^9 nodes once
+  // aliases are followed is checked in linear time, and a node that contains
+  // itself does not loop.
+  std::string laughs = "a: &a [1, 1, 1, 1, 1, 1, 1, 1, 1, 1]\n";
+  for (char c = 'b'; c <= 'j'; ++c) {
+    laughs += std::string(1, c) + ": &" + c + " [";
+    for (int i = 0; i < 10; ++i) laughs += std::string(i ? ", *" : "*") + static_cast<char>(c - 1);
+    laughs += "]\n";
+  }
+  EXPECT_FALSE(find(laughs));
+  EXPECT_FALSE(find("a: &a [*a, {b: 1}]\n"));
+  dup = find("a: &a {b: 1}\nc: [*a, {d: 1, d: 2}]\n");
+  ASSERT_TRUE(dup);
+  EXPECT_EQ(dup->path, "c[1].d");
+  EXPECT_EQ(dup->second.line, 1);
+}
+
+TEST(Scenario, DuplicateKeyInASetValueIsAnError) {
+  EXPECT_EQ(error_of([] { load_scenario_file(kPaper, {"simulation={horizon: 1, horizon: 2}"}); }),
+            "--set simulation: simulation.horizon: duplicate key at column 14 of the value (first at column 2)");
+  const std::string m =
+      error_of([] { load_scenario_file(kPaper, {"controllers.lbr={name: lbr, type: lbr, name: x}"}); });
+  EXPECT_EQ(m.rfind("--set controllers.lbr: controllers.lbr.name: duplicate key", 0), 0u) << m;
+  // Setting a key twice on the command line is not a duplicate: the last one wins.
+  EXPECT_EQ(load_scenario_file(kPaper, {"simulation.horizon=2", "simulation.horizon=3"}).simulation.horizon, 3.0);
+}
+
+// --- Integer ranges and the simulation's limits -----------------------------------
+
+TEST(Scenario, IntegerKeysStateTheirRange) {
+  EXPECT_EQ(error_of([] { load_scenario_file(kPaper, {"controllers.cbr.geodesic.steps=100000000000"}); }),
+            "--set controllers.cbr.geodesic.steps: controllers.cbr.geodesic.steps: is 100000000000 (expected an "
+            "integer in [1, 1000000])");
+  EXPECT_NO_THROW(load_scenario_file(kPaper, {"controllers.cbr.geodesic.steps=1000000"}));
+  EXPECT_NE(error_of([] {
+              load_scenario_file(kPaper, {"simulation.max_steps=0"});
+            }).find("simulation.max_steps: is 0 (expected an integer in [1, 1000000000000000])"),
+            std::string::npos);
+  EXPECT_NE(error_of([] {
+              load_scenario_file(kPaper, {"simulation.max_steps=1e16"});
+            }).find("simulation.max_steps: is 1e16 (expected an integer in [1, 1000000000000000])"),
+            std::string::npos);
+  EXPECT_NE(error_of([] {
+              load_scenario_file(kPaper, {"metrics.contraction_stride=2.5"});
+            }).find("metrics.contraction_stride: is 2.5 (expected an integer in [0, 2147483647])"),
+            std::string::npos);
+  const std::string lin =
+      "model: {type: linear, dof: 13, parameters: {}}\nreference: {type: sinusoid}\ncontrollers: [{type: "
+      "computed_torque}]\n";
+  EXPECT_EQ(error_of([&] { load_scenario_string(lin, "lin.yaml"); }),
+            "lin.yaml:1:28: model.dof: is 13 (expected an integer in [1, 12])");
+}
+
+TEST(Scenario, HorizonsOutOfRangeAreRefusedAtLoad) {
+  // Once step_underflow at t = 0 with a CVODE error name.
+  EXPECT_EQ(error_of([] { load_scenario_file(kPaper, {"simulation.horizon=1e300"}); }),
+            "--set simulation.horizon: simulation.horizon: is 1e300: the output grid would have about 1e303 rows "
+            "(horizon / output_dt + 1), more than the 9.01e15 a run can index (shorten simulation.horizon, or raise "
+            "simulation.output_dt)");
+  EXPECT_NE(error_of([] {
+              load_scenario_file(kPaper, {"simulation.output_dt=1e-16"});
+            }).find("simulation.output_dt: is 1e-16: the output grid would have about 1e17 rows"),
+            std::string::npos);
+  EXPECT_NE(error_of([] { load_scenario_file(kPaper, {"simulation.t0=1e300"}); })
+                .find(":" + line_col(read_text_file(kPaper), "  horizon: 10", 11) +
+                      ": simulation.horizon: is 10, too short to resolve at t0 = 1e300"),
+            std::string::npos);
+  EXPECT_NE(error_of([] {
+              load_scenario_file(kPaper, {"simulation.t0=1e308", "simulation.horizon=1e308"});
+            }).find("simulation.horizon: t0 + horizon = 1e308 + 1e308 overflows"),
+            std::string::npos);
+  EXPECT_NE(error_of([] {
+              load_scenario_file(kPaper, {"simulation.t0=1e6", "simulation.output_dt=1e-9"});
+            }).find("simulation.output_dt: is 1e-9, below the time resolution near t = 1e6"),
+            std::string::npos);
+  EXPECT_EQ(error_of([] {
+              load_scenario_file(kPaper, {"simulation.integrator=rk4", "simulation.dt=1e-9"});
+            }),
+            "--set simulation.dt: simulation.dt: rk4 needs about 1e10 steps (horizon / dt) to cover the horizon, more "
+            "than simulation.max_steps = 100000000 (raise simulation.dt or simulation.max_steps, or shorten "
+            "simulation.horizon)");
+  EXPECT_NO_THROW(
+      load_scenario_file(kPaper, {"simulation.integrator=rk4", "simulation.dt=1e-9", "simulation.max_steps=1e10"}));
+  EXPECT_NE(error_of([] {
+              load_scenario_file(kPaper, {"simulation.h_max=1e-10"});
+            }).find("simulation.h_max: steps of at most h_max need at least 1e11 steps (horizon / h_max)"),
+            std::string::npos);
+  EXPECT_NE(error_of([] {
+              load_scenario_file(kPaper, {"simulation.control_rate=1e8"});
+            }).find("simulation.control_rate: is 1e8 Hz: the run has 1e9 control periods"),
+            std::string::npos);
+  // Located at the key in the file.
+  std::string text = read_text_file(kPaper);
+  text.replace(text.find("horizon: 10 "), 12, "horizon: 1e300 ");
+  EXPECT_EQ(error_of([&] {
+              load_scenario_string(text, "h.yaml");
+            }).rfind("h.yaml:" + line_col(text, "  horizon: 1e300", 11) + ": simulation.horizon: is 1e300", 0),
+            0u);
+}
+
+TEST(Scenario, MaxOutputBytesIsAPositiveNumber) {
+  EXPECT_EQ(load_scenario_string(default_scenario_yaml(), "<built-in>").max_output_bytes, kDefaultMaxOutputBytes);
+  EXPECT_EQ(load_scenario_file(kPaper, {"simulation.max_output_bytes=1e12"}).max_output_bytes, 1e12);
+  EXPECT_NE(error_of([] {
+              load_scenario_file(kPaper, {"simulation.max_output_bytes=0"});
+            }).find("simulation.max_output_bytes: must be > 0"),
+            std::string::npos);
+  // Locations kept for messages after loading.
+  const Scenario s = load_scenario_file(kPaper, {"simulation.max_output_bytes=1e12"});
+  const std::string text = read_text_file(kPaper);
+  EXPECT_EQ(s.location("simulation.output_dt"), kPaper + ":" + line_col(text, "  output_dt: 1.0e-3", 13));
+  EXPECT_EQ(s.location("simulation.max_output_bytes"), "--set simulation.max_output_bytes");
+  EXPECT_EQ(s.location("simulation.dt"),
+            kPaper + ":" + line_col(text, "\nsimulation:", 1));  // absent: the section's key
+  EXPECT_EQ(s.location("certify.stride"), kPaper);               // no certify section
+}
 
 TEST(Scenario, LbrAutoBoundNeedsAnUncertaintySet) {
   std::string text = read_text_file(kPaper);

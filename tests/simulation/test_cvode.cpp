@@ -71,7 +71,9 @@ TEST(Cvode, SampledDataHoldsTheInputBetweenSamples) {
   const Record dp = run(p, IntegratorKind::kDopri5, 1e-10, 2500.0, 0.5, 1e-4);
   ASSERT_EQ(bdf.t.size(), dp.t.size());
   for (std::size_t k = 1; k < bdf.t.size(); ++k) {
-    if (k % 4 != 0) EXPECT_EQ((bdf.u[k] - bdf.u[k - 1]).norm(), 0.0) << "t = " << bdf.t[k];
+    if (k % 4 != 0) {
+      EXPECT_EQ((bdf.u[k] - bdf.u[k - 1]).norm(), 0.0) << "t = " << bdf.t[k];
+    }
     // Both restart at every sample instant, and each restart can leave a
     // local error of about rtol (error scale ~1): over the 1250 segments of
     // this run that accumulates to at most 1250 * 1e-8 = 1.25e-5.

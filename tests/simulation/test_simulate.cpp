@@ -13,6 +13,7 @@
 
 #include "contrail/controllers/cbr.hpp"
 #include "contrail/controllers/computed_torque.hpp"
+#include "contrail/core/error.hpp"
 #include "contrail/models/builtin.hpp"
 #include "contrail/simulation/simulate.hpp"
 #include "support/paper.hpp"
@@ -339,6 +340,68 @@ TEST(OutputGrid, UniformAndEndsAtTheHorizon) {
   ASSERT_TRUE(simulate(s.tp, s.ref, s.ctrl, s.q0, s.qd0, o, r).ok());
   EXPECT_EQ(r.t.back(), 1.0);
   for (std::size_t k = 1; k + 1 < r.t.size(); ++k) EXPECT_NEAR(r.t[k] - r.t[k - 1], 0.3, 1e-12);
+}
+
+TEST(OutputGrid, RowCountIsWhatTheRunEmits) {
+  const SmoothRun s;
+  for (double output_dt : {0.01, 0.3, 1.0}) {
+    auto o = SmoothRun::rk4(1e-3, output_dt);
+    o.horizon = 1.0;
+    Recorder r;
+    ASSERT_TRUE(simulate(s.tp, s.ref, s.ctrl, s.q0, s.qd0, o, r).ok());
+    EXPECT_EQ(output_rows(o), static_cast<double>(r.t.size())) << output_dt;
+  }
+  SimulationOptions o;
+  EXPECT_EQ(output_rows(o), 10001.0);
+  EXPECT_EQ(output_grid_key(o), "simulation.horizon");
+  o.output_dt = 1e-6;
+  EXPECT_EQ(output_grid_key(o), "simulation.output_dt");
+}
+
+/// The message of the usage Error validate(o) throws ("" if none).
+std::string validate_message(const SimulationOptions& o) {
+  try {
+    validate(o);
+  } catch (const Error& e) {
+    EXPECT_EQ(e.kind(), ErrorKind::kUsage);
+    return e.what();
+  }
+  return "";
+}
+
+TEST(OutputGrid, ValidateRefusesWhatTheIntegratorsCannotRepresent) {
+  EXPECT_EQ(validate_message(SimulationOptions{}), "");
+  SimulationOptions o;
+  o.horizon = 1e300;  // once step_underflow at t = 0
+  EXPECT_EQ(validate_message(o).rfind("simulation.horizon: is 1e300: the output grid would have about 1e303 rows", 0),
+            0u);
+  o = {};
+  o.t0 = 1e300;
+  EXPECT_EQ(validate_message(o).rfind("simulation.horizon: is 10, too short to resolve at t0 = 1e300", 0), 0u);
+  o = {};
+  o.t0 = -1e300;
+  o.horizon = 1e300;  // t0 + horizon = 0, representable; the grid is not
+  EXPECT_EQ(validate_message(o).rfind("simulation.horizon: is 1e300: the output grid", 0), 0u);
+  o = {};
+  o.output_dt = 1e-16;
+  EXPECT_EQ(validate_message(o).rfind("simulation.output_dt: is 1e-16: the output grid would have about 1e17 rows", 0),
+            0u);
+  o = {};
+  o.integrator = IntegratorKind::kRk4;
+  o.dt = 1e-8;
+  EXPECT_EQ(validate_message(o),
+            "simulation.dt: rk4 needs about 1e9 steps (horizon / dt) to cover the horizon, more than "
+            "simulation.max_steps = 100000000 (raise simulation.dt or simulation.max_steps, or shorten "
+            "simulation.horizon)");
+  o.dt = 1e-7;
+  EXPECT_EQ(validate_message(o), "");  // 10^8 steps: exactly max_steps
+  o.max_steps = 1000;
+  EXPECT_NE(validate_message(o).find("more than simulation.max_steps = 1000"), std::string::npos);
+  o = {};
+  o.h_max = 1e-9;
+  EXPECT_EQ(validate_message(o).rfind("simulation.h_max: steps of at most h_max need at least 1e10 steps", 0), 0u);
+  o.integrator = IntegratorKind::kRk4;  // h_max is not RK4's
+  EXPECT_EQ(validate_message(o), "");
 }
 
 // --- Sampled-data control ---------------------------------------------------------

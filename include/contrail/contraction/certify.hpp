@@ -27,6 +27,7 @@
 namespace contrail {
 
 struct Scenario;
+struct OutputEstimate;  // io/output.hpp
 
 struct CertifyOptions {
   /// Flat metric of the closed-loop rate and the region check (2n x 2n SPD);
@@ -59,8 +60,16 @@ struct CertifyOptions {
 /// (metric not SPD or of the wrong size, beta <= 0, samples < 1, negative box).
 void validate(const CertifyOptions& o, int n);
 
+/// What certify_scenario(scenario, options, DIR) would write: per controller
+/// the along-run data (every options.stride-th of the output_rows() samples:
+/// t and beta(t); t, lambda_max and the Schur form) and its figures, and
+/// certificate.json (no file per region sample). See io/output.hpp.
+OutputEstimate estimate_certificate_output(const Scenario& scenario, const CertifyOptions& options);
+
 /// Writes DIR/certificate.json and DIR/figures (certificate_condition, certificate_rate)
-/// for every controller of the scenario; returns the JSON text.
+/// for every controller of the scenario; returns the JSON text. Refuses (usage
+/// Error, before anything is written) an estimate_certificate_output() over
+/// scenario.max_output_bytes or the free space.
 std::string certify_scenario(const Scenario& scenario, const CertifyOptions& options, const std::string& out_dir);
 
 /// The matrix of (17) at one point: S = Abar' M + K' Bbar' M + M Abar + M Bbar K + beta M with

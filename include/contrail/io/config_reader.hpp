@@ -16,6 +16,7 @@
 #include <functional>
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -56,9 +57,14 @@ class ConfigReader {
   double number(const YAML::Node& node, const std::string& path) const;
   /// map[key] as a finite number, or `fallback` when the key is absent.
   double number_or(const YAML::Node& map, const std::string& key, const std::string& path, double fallback) const;
-  /// An integer.
-  long integer(const YAML::Node& node, const std::string& path) const;
-  long integer_or(const YAML::Node& map, const std::string& key, const std::string& path, long fallback) const;
+  /// The integers that integer() reads exactly (through a double): [-kMaxInteger, kMaxInteger].
+  static constexpr long kMaxInteger = 1'000'000'000'000'000;
+  /// An integer in [lo, hi]; anything else (a fraction, a number out of range)
+  /// fails with "is X (expected an integer in [lo, hi])".
+  long integer(const YAML::Node& node, const std::string& path, long lo = -kMaxInteger, long hi = kMaxInteger) const;
+  /// map[key] as an integer in [lo, hi], or `fallback` when the key is absent.
+  long integer_or(const YAML::Node& map, const std::string& key, const std::string& path, long fallback,
+                  long lo = -kMaxInteger, long hi = kMaxInteger) const;
   /// A scalar as a string.
   std::string string(const YAML::Node& node, const std::string& path) const;
   std::string string_or(const YAML::Node& map, const std::string& key, const std::string& path,
@@ -83,6 +89,23 @@ class ConfigReader {
   std::string source_;
   std::vector<std::string> overrides_;
 };
+
+/// A key that occurs twice in one YAML mapping (yaml-cpp keeps both and
+/// looks up the first, so the second would be silently ignored).
+struct DuplicateKey {
+  std::string path;   ///< key path of the second occurrence, e.g. "simulation.horizon"
+  YAML::Mark first;   ///< where the key first occurs
+  YAML::Mark second;  ///< where it occurs again
+};
+/// The first duplicate key (in document order) of the first YAML document in
+/// `text`, which must already have been parsed into `root` (YAML::Load(text)):
+/// every mapping is checked, at any depth, inside lists too. Keys compare as
+/// their scalar text (`a` and `"a"` are the same key); an alias key compares as
+/// the scalar it names; keys that are lists or maps are not compared. The path
+/// starts with `prefix` and names list entries by their `name` (a map with a
+/// scalar `name`) or as `[i]`. Linear in the text: aliases are not expanded.
+std::optional<DuplicateKey> find_duplicate_key(const std::string& text, const YAML::Node& root,
+                                               const std::string& prefix = "");
 
 /// Levenshtein distance (for "did you mean" suggestions).
 int edit_distance(const std::string& a, const std::string& b);

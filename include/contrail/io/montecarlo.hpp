@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "contrail/io/output.hpp"
 #include "contrail/io/scenario.hpp"
 
 namespace contrail {
@@ -62,11 +63,19 @@ struct MonteCarloReport {
   std::string out_dir;
 };
 
+/// What run_montecarlo(scenario, ..., options, DIR) would write: samples.csv
+/// (one row per sample and controller), its binary scratch columns, summary.json
+/// and, with options.figures, the histograms and the error envelope (a row
+/// every 10 ms of the horizon per controller and coordinate); numbers at
+/// kBytesPerNumber bytes each. No trajectory is written per sample.
+OutputEstimate estimate_montecarlo_output(const Scenario& scenario, const MonteCarloOptions& options);
+
 /// Runs the study and writes DIR/samples.csv, DIR/summary.json (per
 /// controller: mean, median, p95, max of each metric, success rate, worst
 /// sample and its replay command) and DIR/figures (histograms, error
 /// envelope), atomically. Throws a usage Error for N < 1, threads < 1, an
-/// empty uncertainty set, or a bad index range.
+/// empty uncertainty set, a bad index range, or (before anything is written)
+/// an estimate_montecarlo_output() over scenario.max_output_bytes or the free space.
 MonteCarloReport run_montecarlo(const Scenario& scenario, const std::string& scenario_arg,
                                 const MonteCarloOptions& options, const std::string& out_dir);
 

@@ -68,6 +68,33 @@ void write_summary_json(const std::string& path, const RunSummary& s);
 /// Writes `text` to `path`; throws Error(kIo, "cannot write PATH: reason").
 void write_text_file(const std::string& path, const std::string& text);
 
+/// Bytes counted per number written as text in an output estimate: the
+/// longest shortest-round-trip double ("-2.2250738585072014e-308", 24
+/// characters) and its separator.
+inline constexpr double kBytesPerNumber = 25.0;
+
+/// What a command is about to write, estimated from the horizon, the output
+/// grid and the number of runs before anything is written.
+struct OutputEstimate {
+  std::string what;      ///< who writes, for the message: "a run of 2 controllers"
+  double rows = 0.0;     ///< data rows (trajectory, samples, plot data) in all
+  double bytes = 0.0;    ///< bytes in all, scratch files included (an upper estimate)
+  std::string key;       ///< the key path to change: "simulation.output_dt", "--samples"
+  std::string location;  ///< where that key was given ("FILE:LINE:COL", "--set K"); empty for an option
+  std::string remedy;    ///< "raise simulation.output_dt, shorten simulation.horizon" (", or ..." follows)
+};
+
+/// Refuses an output larger than `limit` bytes, or than the free space of the
+/// file system that would hold `out_dir`, with a usage Error (nothing is
+/// written): "LOCATION: KEY: WHAT would write about R rows (B bytes) to
+/// OUT_DIR, over the limit of 2 GiB (REMEDY, or raise simulation.max_output_bytes)".
+void check_output_size(const OutputEstimate& e, const std::string& out_dir, double limit);
+/// Bytes this process may still write on the file system of `path`, or of its
+/// nearest existing parent; +infinity when that cannot be found out.
+double available_bytes(const std::string& path);
+/// A byte count for a message: "100 bytes", "1.5 KiB", "2 GiB".
+std::string format_bytes(double bytes);
+
 /// An output folder that appears complete or not at all. Everything is
 /// written into the staging folder `TARGET.tmp-<pid>`; commit() renames it to
 /// TARGET (an existing TARGET is renamed away first, then removed). Without

@@ -68,12 +68,20 @@ ControllerRun run_controller(const Scenario& scenario, const ControllerSpec& spe
 /// header t,true_inertia_norm,nominal_inertia_norm,ratio.
 void write_assumptions_csv(const std::string& path, const std::vector<InertiaRatioSample>& samples);
 
+/// What run_scenario(scenario, DIR, options) would write: per controller
+/// output_rows() trajectory rows of 1 + 7n numbers, the assumptions.csv rows
+/// (every 10th sample), summary.json, and with options.figures the decimated
+/// plot data and the figures; numbers at kBytesPerNumber bytes each.
+OutputEstimate estimate_run_output(const Scenario& scenario, const RunOptions& options);
+
 /// Runs every controller in order and writes the output folder atomically
 /// (see AtomicDirectory): per run DIR/<name>/{trajectory.csv, summary.json,
 /// assumptions.csv}, then DIR/scenario.yaml, DIR/comparison.csv and the
 /// figures in DIR/figures/ (options.figures). A run that does not reach the horizon is recorded
 /// (status in summary.json) and does not stop the others. Throws Error(kIo)
-/// if the output cannot be written (nothing is left behind then).
+/// if the output cannot be written (nothing is left behind then), and a usage
+/// Error before anything is written when estimate_run_output() exceeds
+/// scenario.max_output_bytes or the free space (check_output_size).
 RunReport run_scenario(const Scenario& scenario, const std::string& out_dir, const RunOptions& options);
 
 }  // namespace contrail

@@ -6,6 +6,7 @@
 /// docs/scenario-format.md; the built-in default is the paper's example
 /// (examples/paper_cart_pendulum.yaml, embedded at build time).
 
+#include <map>
 #include <memory>
 #include <optional>
 #include <string>
@@ -45,6 +46,10 @@ struct ControllerSpec {
   std::shared_ptr<const Controller> controller;  ///< built and validated; shareable across threads
 };
 
+/// Default of `simulation.max_output_bytes`: the most one command (run,
+/// montecarlo, certify) may write, 2 GiB.
+inline constexpr double kDefaultMaxOutputBytes = 2147483648.0;
+
 /// A loaded, validated scenario. Copyable; the true plant and reference are
 /// kept as prototypes and handed out as fresh copies per run (they may hold
 /// muParser expressions, which are not thread-safe).
@@ -66,6 +71,12 @@ struct Scenario {
   MetricsOptions metrics;
   CertifyOptions certify;  ///< the `certify` section (contrail certify)
   std::vector<ControllerSpec> controllers;
+  /// `simulation.max_output_bytes`: a command refuses to start when it would write more.
+  double max_output_bytes = kDefaultMaxOutputBytes;
+  /// Where some keys were given ("FILE:LINE:COL", or "--set PATH"), by key path:
+  /// the simulation and certify sections and their keys, for messages that
+  /// come after loading (see location()).
+  std::map<std::string, std::string> locations;
 
   /// A fresh true plant (5) for one run (deep copy of the prototype).
   TruePlant make_true_plant() const;
@@ -76,6 +87,9 @@ struct Scenario {
   std::vector<UncertainParameter> complete_uncertainty() const;
   /// The controller named `name`, or nullptr.
   const ControllerSpec* find_controller(const std::string& name) const;
+  /// The location of key `path` for a message: its own when it was given, else
+  /// that of its nearest given parent section, else `source`.
+  std::string location(const std::string& path) const;
 
   std::shared_ptr<const TruePlant> true_plant_prototype;
   std::shared_ptr<const Reference> reference_prototype;

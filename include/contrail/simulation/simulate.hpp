@@ -56,8 +56,31 @@ struct SimulationOptions {
   const std::atomic<bool>* cancel = nullptr;
 };
 
-/// Throws a usage Error naming the offending option.
+/// The most output rows one run may have: 2^53, up to which a row's index is
+/// exact as a double (grid times are t0 + k output_dt).
+inline constexpr double kMaxOutputRows = 9007199254740992.0;
+/// A run ends once it is within kEndTolerance x max(1, |t0 + horizon|) of its end.
+inline constexpr double kEndTolerance = 1e-12;
+/// Time steps (output_dt, the RK4 step, h_max, the control period) must be at
+/// least kStepResolution x max(1, |t0|, |t0 + horizon|): well above the spacing of
+/// doubles there, so that t + step > t along the whole run.
+inline constexpr double kStepResolution = 1e-14;
+
+/// Throws a usage Error naming the offending option ("simulation.KEY: ..."):
+/// a value out of its range, a horizon too short to resolve at t0, an output
+/// grid with more than kMaxOutputRows rows or a spacing below the resolution,
+/// more RK4 steps (horizon / dt) or adaptive steps of at most h_max than
+/// max_steps. Each message says which key to change.
 void validate(const SimulationOptions& o);
+
+/// Rows of the uniform output grid: t0, t0 + output_dt, ... up to the horizon,
+/// plus the horizon itself when it is not on the grid. A double: for options
+/// not yet validated it may exceed any integer type.
+double output_rows(const SimulationOptions& o);
+/// The key a message about the size of the output grid names:
+/// "simulation.output_dt" or "simulation.horizon", whichever is further (as a
+/// ratio) from its default.
+std::string output_grid_key(const SimulationOptions& o);
 
 /// One output sample on the uniform grid.
 struct Sample {
