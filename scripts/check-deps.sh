@@ -26,6 +26,7 @@
 # Exit status: 0 complete, 1 a package is missing from the list, 2 usage or
 # configure error.
 set -euo pipefail
+trap 'echo "check-deps: internal error at line $LINENO (exit $?)" >&2' ERR
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 packages="$root/scripts/packages.txt"
 build_dir=""
@@ -121,7 +122,8 @@ sort -u "$found" | while IFS= read -r f; do
   case "$f" in "$root"/* | "$scratch"/* | /tmp/* | /proc/* | /dev/*) continue ;; esac
   [ -e "$f" ] || continue
   printf '%s\n' "$f"
-  r="$(readlink -f "$f")" && [ "$r" != "$f" ] && printf '%s\n' "$r"
+  r="$(readlink -f "$f")"
+  if [ "$r" != "$f" ]; then printf '%s\n' "$r"; fi
 done | sort -u >"$resolved"
 
 # --- map files to packages ---------------------------------------------------
@@ -133,7 +135,7 @@ if [ -s "$resolved" ]; then
   xargs -d '\n' dpkg-query -S <"$resolved" 2>/dev/null | while IFS= read -r line; do
     path="${line#*: }"
     pkgs="${line%%: *}"
-    [ "$path" = "$line" ] && continue
+    if [ "$path" = "$line" ]; then continue; fi
     if [ -d "$path" ] && [[ "$pkgs" == *,* ]]; then continue; fi
     echo "$pkgs" | tr ',' '\n' | sed 's/^ *//; s/:.*$//' | while read -r p; do printf '%s\t%s\n' "$p" "$path"; done
   done | sort -u >"$owners" || true
