@@ -67,9 +67,13 @@ if(CONTRAIL_BUILD_EXAMPLES)
   add_subdirectory(examples/cpp)
 endif()
 
-# Package export: find_package(contrail) gives contrail::contrail.
+# Package export: find_package(contrail [COMPONENTS core synthesis app contrail])
+# gives contrail::core, contrail::synthesis, contrail::app and contrail::contrail
+# (all of them without COMPONENTS). Internal headers live under src/ and are not installed.
 install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-install(EXPORT contrailTargets NAMESPACE contrail:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/contrail)
+foreach(_set IN ITEMS contrailCoreTargets contrailSynthesisTargets contrailAppTargets contrailTargets)
+  install(EXPORT ${_set} NAMESPACE contrail:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/contrail)
+endforeach()
 configure_package_config_file(cmake/contrailConfig.cmake.in
   ${CMAKE_CURRENT_BINARY_DIR}/contrailConfig.cmake
   INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/contrail)

@@ -8,7 +8,9 @@ if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
 endif()
 
 set(_contrail_fuzz_flags -fno-omit-frame-pointer -fno-sanitize-recover=undefined -g)
-target_compile_options(contrail PRIVATE -fsanitize=fuzzer-no-link,address,undefined ${_contrail_fuzz_flags})
+foreach(_lib IN LISTS CONTRAIL_LIBRARY_TARGETS)  # the three layers (src/CMakeLists.txt)
+  target_compile_options(${_lib} PRIVATE -fsanitize=fuzzer-no-link,address,undefined ${_contrail_fuzz_flags})
+endforeach()
 
 add_executable(fuzz_scenario fuzz_scenario.cpp)
 contrail_warnings(fuzz_scenario)

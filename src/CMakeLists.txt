@@ -1,25 +1,69 @@
+# The library in three layers, linked one way only (cmake/layers.txt says which
+# folder belongs to which; tests/scripts/check_layers.sh keeps the includes so):
+#
+#   contrail_core       (contrail::core)       models, references, controllers, simulation, analysis
+#   contrail_synthesis  (contrail::synthesis)  contraction metrics and conditions (DSDP)
+#   contrail_app        (contrail::app)        scenarios, writers, studies, figures, expressions
+#
+# contrail::contrail links all three (the whole library, as before the split).
+file(STRINGS ${PROJECT_SOURCE_DIR}/cmake/layers.txt _contrail_layer_lines)
+set(_contrail_layer_paths "")
+foreach(line IN LISTS _contrail_layer_lines)
+  if(line MATCHES "^([^ \t#]+)[ \t]+(core|synthesis|app)([ \t]|$)")
+    list(APPEND _contrail_layer_paths ${CMAKE_MATCH_1})
+    set(_contrail_layer_of_${CMAKE_MATCH_1} ${CMAKE_MATCH_2})
+  elseif(NOT line MATCHES "^[ \t]*(#.*)?$")
+    message(FATAL_ERROR "cmake/layers.txt: cannot read the line '${line}' (expected PATH LAYER)")
+  endif()
+endforeach()
 # Sources are grouped by concept (one folder per include/contrail/<concept>).
-file(GLOB_RECURSE CONTRAIL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
-add_library(contrail ${CONTRAIL_SOURCES})
-add_library(contrail::contrail ALIAS contrail)
-target_include_directories(contrail PUBLIC
-  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
-  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(contrail
+file(GLOB_RECURSE _contrail_sources RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} CONFIGURE_DEPENDS
+     ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+set(CONTRAIL_CORE_SOURCES "")
+set(CONTRAIL_SYNTHESIS_SOURCES "")
+set(CONTRAIL_APP_SOURCES "")
+foreach(src IN LISTS _contrail_sources)
+  string(REGEX REPLACE "\\.[^./]*$" "" _stem ${src})
+  set(_layer "")
+  set(_best 0)
+  foreach(path IN LISTS _contrail_layer_paths)
+    string(LENGTH "${path}" _len)
+    if((src STREQUAL path OR _stem STREQUAL path OR src MATCHES "^${path}/") AND _len GREATER _best)
+      set(_layer ${_contrail_layer_of_${path}})
+      set(_best ${_len})
+    endif()
+  endforeach()
+  if(NOT _layer)
+    message(FATAL_ERROR "src/${src}: in no layer (add its folder to cmake/layers.txt)")
+  endif()
+  string(TOUPPER ${_layer} _layer)
+  list(APPEND CONTRAIL_${_layer}_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/${src})
+endforeach()
+
+# The settings every layer shares.
+function(contrail_layer target export_name)
+  add_library(${target} ${ARGN})
+  add_library(contrail::${export_name} ALIAS ${target})
+  target_include_directories(${target} PUBLIC
+    $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+    $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+  target_compile_features(${target} PUBLIC cxx_std_20)
+  # sin and cos of one angle fuse into one sincos call only when they cannot set errno.
+  target_compile_options(${target} PRIVATE -fno-math-errno)
+  set_target_properties(${target} PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME ${export_name})
+  contrail_warnings(${target})
+endfunction()
+
+# core: Eigen and SUNDIALS CVODE (simulation/simulate.cpp, the cvode_bdf integrator).
+contrail_layer(contrail_core core ${CONTRAIL_CORE_SOURCES})
+target_link_libraries(contrail_core
   PUBLIC Eigen3::Eigen Threads::Threads
-  PRIVATE yaml-cpp nlohmann_json::nlohmann_json PkgConfig::MUPARSER)
-target_compile_features(contrail PUBLIC cxx_std_20)
-# sin and cos of one angle fuse into one sincos call only when they cannot set errno.
-target_compile_options(contrail PRIVATE -fno-math-errno)
-set_target_properties(contrail PROPERTIES POSITION_INDEPENDENT_CODE ON)
-contrail_warnings(contrail)
-install(TARGETS contrail EXPORT contrailTargets
-  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
-  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+  PRIVATE SUNDIALS::cvode_shared SUNDIALS::nvecserial_shared SUNDIALS::sunmatrixdense_shared
+          SUNDIALS::sunlinsoldense_shared)
 
 # DSDP (semidefinite programming, used by contraction/synthesis.cpp). An
-# imported target so that the exported contrail (a static library) carries
-# $<LINK_ONLY:contrail::dsdp>; contrailConfig.cmake recreates the target.
+# imported target so that the exported contrail_synthesis (a static library)
+# carries $<LINK_ONLY:contrail::dsdp>; contrailConfig.cmake recreates the target.
 find_library(DSDP_LIBRARY NAMES dsdp REQUIRED)
 find_path(DSDP_INCLUDE_DIR dsdp5.h PATH_SUFFIXES dsdp REQUIRED)
 if(NOT TARGET contrail::dsdp)
@@ -32,7 +76,19 @@ if(NOT TARGET contrail::dsdp)
     set_property(TARGET contrail::dsdp PROPERTY INTERFACE_LINK_LIBRARIES ${LAPACK_LIBRARIES})
   endif()
 endif()
-target_link_libraries(contrail PRIVATE contrail::dsdp)
+
+# synthesis: the core plus DSDP.
+contrail_layer(contrail_synthesis synthesis ${CONTRAIL_SYNTHESIS_SOURCES})
+target_link_libraries(contrail_synthesis PUBLIC contrail_core PRIVATE contrail::dsdp)
+
+# app: everything else (for now: scenarios, writers, the studies, figures,
+# expressions), with its parsers and formats private. src/ holds its internal
+# headers (io/config_reader.hpp: yaml-cpp), which are not installed.
+contrail_layer(contrail_app app ${CONTRAIL_APP_SOURCES})
+target_include_directories(contrail_app PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(contrail_app
+  PUBLIC contrail_synthesis contrail_core
+  PRIVATE yaml-cpp nlohmann_json::nlohmann_json PkgConfig::MUPARSER)
 
 # The built-in default scenario (contrail scenario print/run without a file) is
 # examples/paper_cart_pendulum.yaml, embedded at build time so the two never drift.
@@ -41,8 +97,22 @@ set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${_contrail_defau
 file(READ ${_contrail_default_scenario} CONTRAIL_DEFAULT_SCENARIO_YAML)
 configure_file(${CMAKE_CURRENT_SOURCE_DIR}/io/default_scenario.cpp.in
   ${CMAKE_CURRENT_BINARY_DIR}/generated/default_scenario.cpp @ONLY)
-target_sources(contrail PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated/default_scenario.cpp)
+target_sources(contrail_app PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated/default_scenario.cpp)
 
-# SUNDIALS CVODE (simulation/simulate.cpp, the cvode_bdf integrator).
-target_link_libraries(contrail PRIVATE SUNDIALS::cvode_shared SUNDIALS::nvecserial_shared
-  SUNDIALS::sunmatrixdense_shared SUNDIALS::sunlinsoldense_shared)
+# contrail::contrail: the whole library (all three layers), for compatibility.
+add_library(contrail INTERFACE)
+add_library(contrail::contrail ALIAS contrail)
+target_link_libraries(contrail INTERFACE contrail_core contrail_synthesis contrail_app)
+
+set(CONTRAIL_LIBRARY_TARGETS contrail_core contrail_synthesis contrail_app PARENT_SCOPE)
+# One export set per layer, so that find_package(contrail COMPONENTS core) loads
+# (and finds the dependencies of) the core only: cmake/contrailConfig.cmake.in.
+foreach(_t IN ITEMS core synthesis app)
+  string(SUBSTRING ${_t} 0 1 _first)
+  string(TOUPPER ${_first} _first)
+  string(SUBSTRING ${_t} 1 -1 _rest)
+  install(TARGETS contrail_${_t} EXPORT contrail${_first}${_rest}Targets
+    ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+    LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+endforeach()
+install(TARGETS contrail EXPORT contrailTargets)

@@ -26,7 +26,9 @@ endforeach()
 # io and cli tests: the source tree (example scenarios) and the built CLI.
 if(TARGET test_io)
   target_compile_definitions(test_io PRIVATE CONTRAIL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-  target_link_libraries(test_io PRIVATE yaml-cpp)  # the controller-registry test uses config_reader.hpp
+  # The controller-registry test uses src/io/config_reader.hpp (internal: yaml-cpp).
+  target_include_directories(test_io PRIVATE ${PROJECT_SOURCE_DIR}/src)
+  target_link_libraries(test_io PRIVATE yaml-cpp)
 endif()
 if(TARGET contrail_cli AND TARGET test_cli)
   target_compile_definitions(test_cli PRIVATE CONTRAIL_CLI="$<TARGET_FILE:contrail_cli>"
@@ -39,6 +41,13 @@ add_test(NAME Package.FindPackageDownstream
          COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
                  -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/package_test -P ${CMAKE_CURRENT_SOURCE_DIR}/package_test.cmake)
 set_tests_properties(Package.FindPackageDownstream PROPERTIES TIMEOUT 600)
+
+# The layers (cmake/layers.txt) are linked one way only: no header or source of a
+# lower layer includes a higher one, nor (core, synthesis) an app-layer dependency,
+# nor (core) <filesystem>/<fstream>. The second test proves the check fails.
+add_test(NAME Layers.NoLowerLayerIncludesAHigherOne COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/scripts/check_layers.sh)
+add_test(NAME Layers.CheckFailsOnABadInclude COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/scripts/check_layers_test.sh)
+set_tests_properties(Layers.NoLowerLayerIncludesAHigherOne Layers.CheckFailsOnABadInclude PROPERTIES TIMEOUT 120)
 
 # scripts/packages.txt stays complete: scripts/check-deps.sh passes on it and
 # fails on a copy without libsundials-dev (configures scratch builds: ~20 s).

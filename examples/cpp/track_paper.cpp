@@ -1,6 +1,14 @@
 // One idea: track the paper's reference with the direct CBR controller, from
 // code instead of a scenario file, and print the error every second.
-#include <contrail/contrail.hpp>
+// Uses the core layer only (contrail::core: models, references, controllers,
+// simulation): no scenario file, no YAML, no expressions.
+#include <cmath>
+#include <contrail/controllers/cbr.hpp>
+#include <contrail/models/builtin.hpp>
+#include <contrail/models/plant.hpp>
+#include <contrail/models/true_plant.hpp>
+#include <contrail/references/reference.hpp>
+#include <contrail/simulation/simulate.hpp>
 #include <cstdio>
 
 using namespace contrail;
@@ -16,7 +24,7 @@ int main() {
   truth[0].value = 11.0;
   truth[1].value = 1.1;
   truth[2].value = 0.9;
-  truth[3].expr = Expression("9.8 + sin(t)", {"t"}, "g");
+  truth[3].fn = [](double t) { return 9.8 + std::sin(t); };  // any callable of t
   const TruePlant plant(model, Mat::Identity(2, 2), ParameterSchedule(truth));
 
   // qr = [sin t, 1.5 - cos t].

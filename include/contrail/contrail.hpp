@@ -1,9 +1,11 @@
 #pragma once
 /// @file
-/// Umbrella header: the whole public API of contrail.
+/// Umbrella header: the whole public API of contrail (all three layers: link
+/// contrail::contrail). Code that needs one layer includes its headers only.
 
 #include "contrail/analysis/assumptions.hpp"
 #include "contrail/analysis/metrics.hpp"
+#include "contrail/contraction/conditions.hpp"
 #include "contrail/contraction/synthesis.hpp"
 #include "contrail/controllers/cbr.hpp"
 #include "contrail/controllers/computed_torque.hpp"
@@ -11,8 +13,11 @@
 #include "contrail/controllers/lbr.hpp"
 #include "contrail/core/dual.hpp"
 #include "contrail/core/error.hpp"
+#include "contrail/core/time_function.hpp"
 #include "contrail/core/types.hpp"
 #include "contrail/expr/expression.hpp"
+#include "contrail/expr/expression_disturbance.hpp"
+#include "contrail/expr/expression_reference.hpp"
 #include "contrail/io/output.hpp"
 #include "contrail/io/reproduce.hpp"
 #include "contrail/io/run.hpp"

@@ -41,21 +41,6 @@ double lambda_max_sym(CMatRef S) {
   return es.eigenvalues().maxCoeff();
 }
 
-Mat abar(CMatRef dfn, CMatRef dft) {
-  const Eigen::Index n = dfn.rows();
-  Mat A = Mat::Zero(2 * n, 2 * n);
-  A.topRightCorner(n, n) = 2.0 * Mat::Identity(n, n);
-  A.bottomRows(n) = dfn + dft;
-  return A;
-}
-
-Mat bbar(CMatRef Ninv, CMatRef Ntinv, CMatRef R) {
-  const Eigen::Index n = Ninv.rows();
-  Mat B = Mat::Zero(2 * n, n);
-  B.bottomRows(n) = (Ninv + Ntinv) * R;
-  return B;
-}
-
 /// One sampled point of the region check.
 struct RegionPoint {
   double t = 0.0;
@@ -69,8 +54,10 @@ class AlongRun final : public Observer {
   AlongRun(const Scenario& sc, const TruePlant& plant, const Reference& ref, const Controller& ctrl,
            const CertifyOptions& o)
       : sc_(sc), plant_(plant), ctrl_(ctrl), o_(o), loop_(plant, ref, ctrl), inertia_(plant, *sc.nominal, 1) {
-    direct_ = dynamic_cast<const CbrDirect*>(&ctrl);
-    dual_ = dynamic_cast<const CbrDual*>(&ctrl);
+    const ControllerTraits traits = ctrl.traits();
+    condition_ = traits.condition;
+    dual_metric_ = traits.dual_metric;
+    dual_beta_ = traits.dual_beta;
   }
 
   void on_sample(const Sample& s) override {
@@ -84,7 +71,7 @@ class AlongRun final : public Observer {
     acl.push_back(A);
     rate.push_back(contraction_rate(A, o_.metric));
     inertia_.on_sample(s);
-    if (direct_ || dual_) {
+    if (has_condition()) {
       // (17)/(22) at the applied input u.
       Mat dfn_q(n, n), dfn_qd(n, n), dft_q(n, n), dft_qd(n, n), B(n, n);
       sc_.nominal->forward_dynamics_derivatives(s.q, s.qd, s.u, dfn_q, dfn_qd);
@@ -94,21 +81,24 @@ class AlongRun final : public Observer {
       dft << dft_q, dft_qd;
       const Mat Ninv = sc_.nominal->N(s.q).inverse();
       const Mat Ntinv = B * sc_.nominal->R_inv();  // B = N^^-1 R (same R in plant and model)
-      Mat S;
-      if (direct_) {
+      Mat S, K;
+      ctrl_.incremental_gain(s.q, s.qd, s.u, K);
+      if (condition_ == PaperCondition::kDirect) {
         const Mat M = o_.paper_metric.size() ? o_.paper_metric : Mat::Identity(2 * n, 2 * n);
-        S = paper_condition_matrix(dfn, dft, Ninv, Ntinv, sc_.R, direct_->gain(s.q, s.qd, s.u), M, o_.paper_beta);
+        S = paper_condition_matrix(dfn, dft, Ninv, Ntinv, sc_.R, K, M, o_.paper_beta);
       } else {
-        S = paper_dual_condition_matrix(dfn, dft, Ninv, Ntinv, sc_.R, dual_->gain(s.q, s.qd, s.u), dual_->W_matrix(),
-                                        dual_->beta());
+        S = paper_dual_condition_matrix(dfn, dft, Ninv, Ntinv, sc_.R, K, dual_metric_, dual_beta_);
       }
       condition.push_back(lambda_max_sym(S));
       schur.push_back(schur_condition(S));
     }
   }
 
-  bool has_condition() const { return direct_ || dual_; }
-  int theorem() const { return direct_ ? 1 : 2; }
+  /// (17) for Theorem 1's gain, (22) for Theorem 2's (traits().condition).
+  bool has_condition() const { return condition_ == PaperCondition::kDirect || condition_ == PaperCondition::kDual; }
+  int theorem() const { return condition_ == PaperCondition::kDirect ? 1 : 2; }
+  const Mat& dual_metric() const { return dual_metric_; }
+  double dual_beta() const { return dual_beta_; }
   const InertiaRatioRecorder& inertia() const { return inertia_; }
 
   std::vector<double> t, rate, condition, schur;
@@ -121,8 +111,9 @@ class AlongRun final : public Observer {
   const CertifyOptions& o_;
   ClosedLoop loop_;
   InertiaRatioRecorder inertia_;
-  const CbrDirect* direct_ = nullptr;
-  const CbrDual* dual_ = nullptr;
+  PaperCondition condition_ = PaperCondition::kNone;
+  Mat dual_metric_;
+  double dual_beta_ = kNaN;
   long index_ = 0;
 };
 
@@ -181,30 +172,6 @@ void validate(const CertifyOptions& o, int n) {
   if (!std::isnan(o.disturbance_bound) && !(o.disturbance_bound >= 0.0))
     throw_usage("certify.disturbance_bound: must be >= 0");
   if (!(o.synthesis.max_condition >= 1.0)) throw_usage("certify.max_condition: must be >= 1");
-}
-
-Mat paper_condition_matrix(CMatRef dfn, CMatRef dft, CMatRef Ninv, CMatRef Ntinv, CMatRef R, CMatRef K, CMatRef M,
-                           double beta) {
-  const Mat A = abar(dfn, dft), B = bbar(Ninv, Ntinv, R);
-  const Mat MBK = M * B * K;
-  return A.transpose() * M + MBK.transpose() + M * A + MBK + beta * M;
-}
-
-Mat paper_dual_condition_matrix(CMatRef dfn, CMatRef dft, CMatRef Ninv, CMatRef Ntinv, CMatRef R, CMatRef K, CMatRef W,
-                                double beta) {
-  const Mat A = abar(dfn, dft), B = bbar(Ninv, Ntinv, R);
-  const Mat BKW = B * K * W;
-  return W * A.transpose() + A * W + BKW.transpose() + BKW + beta * W;
-}
-
-double schur_condition(CMatRef S) {
-  const Eigen::Index n = S.rows() / 2;
-  const Mat S11 = 0.5 * (S.topLeftCorner(n, n) + S.topLeftCorner(n, n).transpose());
-  if (!(lambda_max_sym(S11) < 0.0)) return kNaN;
-  const Mat S12 = S.topRightCorner(n, n);
-  const Mat S22 = S.bottomRightCorner(n, n);
-  // S22 - S12' S11^-1 S12 = S22 + S12' (-S11)^-1 S12, with -S11 positive definite.
-  return lambda_max_sym(S22 + S12.transpose() * (-S11).llt().solve(S12));
 }
 
 OutputEstimate estimate_certificate_output(const Scenario& sc, const CertifyOptions& o) {
@@ -333,13 +300,12 @@ std::string certify_scenario(const Scenario& sc, const CertifyOptions& o, const 
         if (!std::isnan(along.schur[k]))
           schur_max = std::isnan(schur_max) ? along.schur[k] : std::max(schur_max, along.schur[k]);
       }
-      const auto* dual = dynamic_cast<const CbrDual*>(spec.controller.get());
       cj["paper_condition"] = {
           {"theorem", along.theorem()},
           {"equation", along.theorem() == 1 ? "(17)" : "(22)"},
           {"metric", along.theorem() == 1 ? mat(o.paper_metric.size() ? o.paper_metric : Mat::Identity(2 * n, 2 * n))
-                                          : mat(dual->W_matrix())},
-          {"beta", along.theorem() == 1 ? o.paper_beta : dual->beta()},
+                                          : mat(along.dual_metric())},
+          {"beta", along.theorem() == 1 ? o.paper_beta : along.dual_beta()},
           {"max_lambda", num(lmax)},
           {"negative_definite_along_run", lmax < 0.0},
           {"first_nonnegative_time", num(first_nonneg)},
@@ -390,8 +356,7 @@ std::string certify_scenario(const Scenario& sc, const CertifyOptions& o, const 
         {"lipschitz_margin", nullptr},
         {"lipschitz_note", "no margin added: no Lipschitz bound of the rate is derived for general models"}};
     if (!(worst > 0.0)) all_contracting = false;
-    double eps = kNaN;
-    if (const auto* ic = dynamic_cast<const IncrementalController*>(spec.controller.get())) eps = ic->eps();
+    const double eps = spec.controller->traits().eps;
     const auto& inr = along.inertia();
     cj["assumptions"] = {
         {"eps", num(eps)},

@@ -199,9 +199,28 @@ void IncrementalController::target_input(const ReferenceSample& ref, Workspace& 
   }
 }
 
+ControllerTraits IncrementalController::incremental_traits(PaperCondition condition) const {
+  ControllerTraits t;
+  t.type = type();
+  t.eps = eps_;
+  t.condition = condition;
+  t.geodesic = true;
+  t.geodesic_steps = geodesic_.steps;
+  t.geodesic_rule = to_string(geodesic_.rule);
+  t.parameters = {{"eps", Mat::Constant(1, 1, eps_), {}},
+                  {"geodesic.steps", Mat::Constant(1, 1, geodesic_.steps), {}},
+                  {"geodesic.rule", Mat(), t.geodesic_rule}};
+  return t;
+}
+
+bool IncrementalController::incremental_gain(CVecRef q, CVecRef qd, CVecRef u, Mat& K) const {
+  K = gain(q, qd, u);
+  return true;
+}
+
 void IncrementalController::compute(double, CVecRef q, CVecRef qd, const ReferenceSample& ref, ControllerWorkspace& wsb,
                                     VecRef u) const {
-  auto& w = static_cast<Workspace&>(wsb);
+  auto& w = workspace_cast<Workspace>(wsb, "cbr_direct/cbr_dual");
   w.e = q - ref.qr;
   w.ed = qd - ref.qrd;
   gain_term(w.e, w.ed, w.v);
@@ -213,7 +232,7 @@ void IncrementalController::compute(double, CVecRef q, CVecRef qd, const Referen
 bool IncrementalController::input_jacobian(double t, CVecRef q, CVecRef qd, const ReferenceSample& ref,
                                            ControllerWorkspace& wsb, VecRef u, MatRef du_dq, MatRef du_dqd) const {
   if (!plant_->model().has_dual_kernel()) return Controller::input_jacobian(t, q, qd, ref, wsb, u, du_dq, du_dqd);
-  auto& w = static_cast<Workspace&>(wsb);
+  auto& w = workspace_cast<Workspace>(wsb, "cbr_direct/cbr_dual");
   const int n = dof();
   w.e = q - ref.qr;
   w.ed = qd - ref.qrd;
@@ -271,6 +290,12 @@ void CbrDirect::gain_term(CVecRef e, CVecRef ed, VecRef v) const {
 
 Mat CbrDirect::gain(CVecRef q, CVecRef qd, CVecRef u) const { return gain_from_blocks(q, qd, u, J_, P_); }
 
+ControllerTraits CbrDirect::traits() const {
+  ControllerTraits t = incremental_traits(PaperCondition::kDirect);
+  t.parameters.insert(t.parameters.begin(), {{"J", J_, {}}, {"P", P_, {}}});
+  return t;
+}
+
 // --- CbrDual --------------------------------------------------------------------
 
 CbrDual::CbrDual(std::shared_ptr<const Plant> nominal, DualMetric W, double beta, Mat T, double eps,
@@ -314,6 +339,16 @@ Mat CbrDual::W_matrix() const {
   return W;
 }
 
+ControllerTraits CbrDual::traits() const {
+  ControllerTraits t = incremental_traits(PaperCondition::kDual);
+  t.dual_metric = W_matrix();
+  t.dual_beta = beta_;
+  t.parameters.insert(
+      t.parameters.begin(),
+      {{"W", Mat{{W_.w11, W_.w12}, {W_.w12, W_.w22}}, {}}, {"beta", Mat::Constant(1, 1, beta_), {}}, {"T", T_, {}}});
+  return t;
+}
+
 Mat CbrDual::gain(CVecRef q, CVecRef qd, CVecRef u) const {
   const int n = dof();
   Mat Ae(n, n), Aed(n, n);
@@ -344,7 +379,7 @@ std::unique_ptr<ControllerWorkspace> CbrLinear::make_workspace() const { return 
 
 void CbrLinear::compute(double, CVecRef q, CVecRef qd, const ReferenceSample& ref, ControllerWorkspace& wsb,
                         VecRef u) const {
-  auto& w = static_cast<Workspace&>(wsb);
+  auto& w = workspace_cast<Workspace>(wsb, "cbr_linear");
   const Plant& p = *plant_;
   w.e = q - ref.qr;
   w.ed = qd - ref.qrd;
@@ -361,6 +396,20 @@ void CbrLinear::compute(double, CVecRef q, CVecRef qd, const ReferenceSample& re
   } else {
     u.noalias() = p.R_inv() * w.ustar;
   }
+}
+
+ControllerTraits CbrLinear::traits() const {
+  ControllerTraits t;
+  t.type = type();
+  t.eps = eps_;
+  t.condition = PaperCondition::kLinear;
+  t.parameters = {{"J", J_, {}}, {"P", P_, {}}, {"Ph", Ph_, {}}, {"eps", Mat::Constant(1, 1, eps_), {}}};
+  return t;
+}
+
+bool CbrLinear::incremental_gain(CVecRef q, CVecRef, CVecRef, Mat& K) const {
+  K = gain(q);
+  return true;
 }
 
 Mat CbrLinear::gain(CVecRef qr) const {

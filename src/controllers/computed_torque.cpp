@@ -10,9 +10,16 @@ ComputedTorque::ComputedTorque(std::shared_ptr<const Plant> nominal, Mat Kp, Mat
   check_spd(Kd_, dof(), "Kd");
 }
 
+ControllerTraits ComputedTorque::traits() const {
+  ControllerTraits t;
+  t.type = type();
+  t.parameters = {{"Kp", Kp_, {}}, {"Kd", Kd_, {}}};
+  return t;
+}
+
 void ComputedTorque::compute(double, CVecRef q, CVecRef qd, const ReferenceSample& ref, ControllerWorkspace& wsb,
                              VecRef u) const {
-  auto& w = static_cast<Workspace&>(wsb);
+  auto& w = workspace_cast<Workspace>(wsb, "computed_torque");
   const Plant& p = *plant_;
   w.e = q - ref.qr;
   w.ed = qd - ref.qrd;

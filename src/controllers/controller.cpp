@@ -5,6 +5,33 @@
 
 namespace contrail {
 
+const char* to_string(PaperCondition c) {
+  switch (c) {
+    case PaperCondition::kDirect:
+      return "theorem1_17";
+    case PaperCondition::kDual:
+      return "theorem2_22";
+    case PaperCondition::kLinear:
+      return "theorem3_25";
+    case PaperCondition::kNone:
+      break;
+  }
+  return "none";
+}
+
+const ControllerParameter* ControllerTraits::parameter(const std::string& name) const {
+  for (const auto& p : parameters)
+    if (p.name == name) return &p;
+  return nullptr;
+}
+
+double ControllerTraits::scalar(const std::string& name) const {
+  const ControllerParameter* p = parameter(name);
+  return p && p->value.size() == 1 ? p->value(0, 0) : std::numeric_limits<double>::quiet_NaN();
+}
+
+bool Controller::incremental_gain(CVecRef, CVecRef, CVecRef, Mat&) const { return false; }
+
 bool Controller::input_jacobian(double t, CVecRef q, CVecRef qd, const ReferenceSample& ref, ControllerWorkspace& ws,
                                 VecRef u, MatRef du_dq, MatRef du_dqd) const {
   const int n = dof();

@@ -64,6 +64,27 @@ std::unique_ptr<ControllerWorkspace> LbrController::make_workspace() const {
   return std::make_unique<Workspace>(dof(), static_cast<int>(plant_->theta().size()), set_);
 }
 
+ControllerTraits LbrController::traits() const {
+  ControllerTraits t;
+  t.type = type();
+  t.ultimate_bound = ultimate_bound();
+  const auto scalar = [](double v) { return Mat::Constant(1, 1, v); };
+  t.parameters = {{"lambda", scalar(g_.lambda), {}},
+                  {"kappa", scalar(g_.kappa), {}},
+                  {"P", g_.P, {}},
+                  {"rho_E", scalar(g_.rho_E), {}},
+                  {"eps_h", scalar(g_.eps_h), {}}};
+  if (bound_.automatic) {
+    t.parameters.push_back({"rho", Mat(), "auto"});
+    t.parameters.push_back({"rho_safety_factor", scalar(bound_.safety_factor), {}});
+    t.parameters.push_back({"rho_disturbance", scalar(bound_.disturbance), {}});
+  } else {
+    t.parameters.push_back(
+        {"rho", Eigen::Map<const Mat>(bound_.coefficients.data(), 1, Eigen::Index(bound_.coefficients.size())), {}});
+  }
+  return t;
+}
+
 double LbrController::ultimate_bound() const {
   Eigen::SelfAdjointEigenSolver<Mat> es(g_.P, Eigen::EigenvaluesOnly);
   const double r2 = g_.eps_h / (4.0 * g_.kappa * (1.0 + g_.rho_E));
@@ -111,7 +132,7 @@ double LbrController::rho(double t, CVecRef q, CVecRef qd, const ReferenceSample
 
 void LbrController::compute(double t, CVecRef q, CVecRef qd, const ReferenceSample& ref, ControllerWorkspace& wsb,
                             VecRef u) const {
-  auto& w = static_cast<Workspace&>(wsb);
+  auto& w = workspace_cast<Workspace>(wsb, "lbr");
   const double r = rho(t, q, qd, ref, w);  // sets e, ed, b, N, h, p1
   w.beta = w.ed + g_.lambda * w.e;
   w.mu = r * w.beta;

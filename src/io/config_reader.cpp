@@ -2,7 +2,7 @@
 /// ConfigReader (located YAML reading) and the controller-type registry with
 /// the built-in types cbr_direct, cbr_dual, cbr_linear and computed_torque.
 
-#include "contrail/io/config_reader.hpp"
+#include "io/config_reader.hpp"
 
 #include <yaml-cpp/eventhandler.h>
 

@@ -11,8 +11,8 @@
 //     safety_factor: 1.2 # auto only, >= 1
 //     rho_disturbance: 0 # auto only, added bound for the disturbance term
 #include "contrail/controllers/lbr.hpp"
-#include "contrail/io/config_reader.hpp"
 #include "contrail/io/scenario.hpp"
+#include "io/config_reader.hpp"
 
 namespace contrail {
 

@@ -470,7 +470,7 @@ Scenario sample_scenario(const Scenario& s, const SampleDraw& d) {
   const TruePlant& proto = *s.true_plant_prototype;
   std::vector<ParameterSource> src = proto.schedule().sources();
   for (const UncertainParameter* u : ranged(s)) {
-    src[static_cast<std::size_t>(u->index)].expr.reset();
+    src[static_cast<std::size_t>(u->index)].fn = nullptr;
     src[static_cast<std::size_t>(u->index)].value = d.theta[u->index];
   }
   std::vector<std::unique_ptr<Disturbance>> dist;

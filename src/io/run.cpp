@@ -101,11 +101,7 @@ ControllerRun run_controller(const Scenario& scenario, const ControllerSpec& spe
     run.summary.min_inertia_ratio = inertia.min_ratio();
     run.summary.max_inertia_ratio = inertia.max_ratio();
   }
-  if (const auto* ic = dynamic_cast<const IncrementalController*>(spec.controller.get())) {
-    run.summary.eps = ic->eps();
-  } else if (const auto* lin = dynamic_cast<const CbrLinear*>(spec.controller.get())) {
-    run.summary.eps = lin->eps();
-  }
+  run.summary.eps = spec.controller->traits().eps;  // NaN (null) for controllers without one
 
   if (options.log) {
     std::ostringstream line;

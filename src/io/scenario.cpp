@@ -14,7 +14,10 @@
 #include <sstream>
 
 #include "contrail/core/error.hpp"
-#include "contrail/io/config_reader.hpp"
+#include "contrail/expr/expression.hpp"
+#include "contrail/expr/expression_disturbance.hpp"
+#include "contrail/expr/expression_reference.hpp"
+#include "io/config_reader.hpp"
 
 namespace contrail {
 
@@ -415,8 +418,10 @@ class Loader {
       check_parameter_value(v, path, i, src.value, 0.0, false);
       return src;
     }
-    r_.wrap(v, path, [&] { src.expr.emplace(v.Scalar(), std::vector<std::string>{"t"}, path); });
-    sample_expression(*src.expr, v, path, i);
+    std::optional<Expression> e;
+    r_.wrap(v, path, [&] { e.emplace(v.Scalar(), std::vector<std::string>{"t"}, path); });
+    sample_expression(*e, v, path, i);
+    src.fn = std::move(*e);
     return src;
   }
 
@@ -730,7 +735,11 @@ class Loader {
 UncertaintySet make_uncertainty_set(const Model& model, CVecRef fill, const std::vector<UncertainParameter>& declared,
                                     const std::string& where) {
   std::vector<ParameterRange> ranges;
-  for (const auto& u : declared) ranges.push_back({u.name, u.lo, u.hi, u.expr});
+  for (const auto& u : declared) {
+    TimeFunction fn;
+    if (u.expr) fn = Expression(*u.expr, {"t"}, where + "." + u.name);
+    ranges.push_back({u.name, u.lo, u.hi, std::move(fn)});
+  }
   return UncertaintySet(model, fill, ranges, where);
 }
 

@@ -26,7 +26,7 @@ Vec ParameterSchedule::at(double t) const {
 
 bool ParameterSchedule::is_constant() const {
   for (const auto& s : sources_)
-    if (s.expr) return false;
+    if (s.fn) return false;
   return true;
 }
 
@@ -34,7 +34,7 @@ void ParameterSchedule::check_over(const Model& model, double t0, double t1, int
                                    const std::string& where) const {
   const auto& info = model.parameters();
   for (std::size_t i = 0; i < sources_.size(); ++i) {
-    const int k = sources_[i].expr ? samples : 1;
+    const int k = sources_[i].fn ? samples : 1;
     for (int j = 0; j < k; ++j) {
       const double t = k > 1 ? t0 + (t1 - t0) * j / (k - 1) : t0;
       const double v = sources_[i].at(t);
@@ -45,7 +45,7 @@ void ParameterSchedule::check_over(const Model& model, double t0, double t1, int
       }
       if (info[i].positive && !(v > 0.0)) {
         os << where << "." << info[i].name << ": must be > 0, got " << v;
-        if (sources_[i].expr) os << " at t = " << t;
+        if (sources_[i].fn) os << " at t = " << t;
         throw_usage(os.str());
       }
     }
@@ -58,25 +58,6 @@ void SinusoidDisturbance::add(double t, CVecRef, CVecRef, VecRef F) const {
 
 void FrictionDisturbance::add(double, CVecRef, CVecRef qd, VecRef F) const {
   for (Eigen::Index i = 0; i < F.size(); ++i) F[i] += b_[i] * qd[i] + fc_[i] * std::tanh(qd[i] / vs_);
-}
-
-std::vector<std::string> ExpressionDisturbance::variable_names(int n) {
-  std::vector<std::string> v{"t"};
-  // Appended, not `"q" + std::to_string(i)`: see Model::coordinate_names (GCC bug 105329).
-  for (int i = 1; i <= n; ++i) v.push_back(std::string("q").append(std::to_string(i)));
-  for (int i = 1; i <= n; ++i) v.push_back(std::string("dq").append(std::to_string(i)));
-  return v;
-}
-
-void ExpressionDisturbance::add(double t, CVecRef q, CVecRef qd, VecRef F) const {
-  const Eigen::Index n = F.size();
-  double vals[1 + 2 * kMaxDof];
-  vals[0] = t;
-  for (Eigen::Index i = 0; i < n; ++i) {
-    vals[1 + i] = q[i];
-    vals[1 + n + i] = qd[i];
-  }
-  for (Eigen::Index i = 0; i < n; ++i) F[i] += f_[static_cast<std::size_t>(i)].eval(vals);
 }
 
 TruePlant::TruePlant(std::shared_ptr<const Model> model, Mat R, ParameterSchedule schedule,

@@ -27,8 +27,8 @@ UncertaintySet::UncertaintySet(const Model& model, CVecRef nominal, std::vector<
     if (seen[static_cast<std::size_t>(idx)]) throw_usage(where + "." + r.name + ": declared twice");
     seen[static_cast<std::size_t>(idx)] = true;
     const bool positive = info[static_cast<std::size_t>(idx)].positive;
-    if (r.expr) {
-      exprs_.emplace_back(idx, Expression(*r.expr, {"t"}, where + "." + r.name));
+    if (r.fn) {
+      functions_.emplace_back(idx, r.fn);
       continue;
     }
     if (!std::isfinite(r.lo) || !std::isfinite(r.hi)) {
@@ -58,7 +58,7 @@ UncertaintySet::UncertaintySet(const Model& model, CVecRef nominal, std::vector<
 void UncertaintySet::fill_fixed(double t, VecRef theta) const {
   theta = nominal_;
   for (const auto& [i, v] : fixed_) theta[i] = v;
-  for (const auto& [i, e] : exprs_) theta[i] = e(t);
+  for (const auto& [i, f] : functions_) theta[i] = f(t);
 }
 
 void UncertaintySet::vertex(long k, double t, VecRef theta) const {

@@ -44,22 +44,6 @@ void PointToPointReference::eval(double t, VecRef qr, VecRef qrd, VecRef qrdd) c
   qrdd = dds * d;
 }
 
-ExpressionReference::ExpressionReference(std::vector<Expression> qr, std::vector<Expression> qrd,
-                                         std::vector<Expression> qrdd)
-    : qr_(std::move(qr)), qrd_(std::move(qrd)), qrdd_(std::move(qrdd)) {
-  if (qrd_.size() != qr_.size() || qrdd_.size() != qr_.size())
-    throw_usage("reference: q, dq and ddq must have the same number of components");
-}
-
-void ExpressionReference::eval(double t, VecRef qr, VecRef qrd, VecRef qrdd) const {
-  for (std::size_t i = 0; i < qr_.size(); ++i) {
-    const auto k = static_cast<Eigen::Index>(i);
-    qr[k] = qr_[i](t);
-    qrd[k] = qrd_[i](t);
-    qrdd[k] = qrdd_[i](t);
-  }
-}
-
 void check_reference_consistency(const Reference& ref, double t0, double t1, int samples, double tol,
                                  const std::string& where) {
   const int n = ref.dof();

@@ -12,6 +12,7 @@
 #include <sstream>
 
 #include "contrail/contraction/certify.hpp"
+#include "contrail/contraction/conditions.hpp"
 #include "contrail/core/error.hpp"
 #include "contrail/io/output.hpp"
 #include "contrail/io/scenario.hpp"

@@ -15,6 +15,7 @@
 #include "contrail/controllers/cbr.hpp"
 #include "contrail/controllers/computed_torque.hpp"
 #include "contrail/controllers/lbr.hpp"
+#include "contrail/expr/expression.hpp"
 #include "contrail/models/builtin.hpp"
 
 // Eigen allocates its dynamic-size storage with std::malloc, not with operator
@@ -161,7 +162,9 @@ std::vector<std::pair<std::string, std::unique_ptr<Controller>>> controllers(con
   for (std::size_t i = 0; i < info.size(); ++i) {
     const double v = p->theta()[static_cast<Eigen::Index>(i)];
     if (i == 0) {
-      ranges.push_back({info[i].name, 0, 0, std::to_string(v) + " * (1 + 0.05 * sin(t))"});
+      ranges.push_back(
+          {info[i].name, 0, 0,
+           Expression(std::to_string(v) + " * (1 + 0.05 * sin(t))", {"t"}, "uncertainty." + info[i].name)});
     } else if (i < 3) {
       ranges.push_back({info[i].name, 0.9 * v, 1.1 * v, {}});
     }

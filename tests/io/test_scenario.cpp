@@ -10,8 +10,8 @@
 #include "contrail/controllers/cbr.hpp"
 #include "contrail/controllers/lbr.hpp"
 #include "contrail/core/error.hpp"
-#include "contrail/io/config_reader.hpp"
 #include "contrail/io/scenario.hpp"
+#include "io/config_reader.hpp"
 
 namespace contrail {
 namespace {

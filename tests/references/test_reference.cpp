@@ -7,6 +7,7 @@
 #include <string>
 
 #include "contrail/core/error.hpp"
+#include "contrail/expr/expression_reference.hpp"
 #include "contrail/references/reference.hpp"
 #include "support/paper.hpp"
 

@@ -85,7 +85,7 @@ TEST(Cvode, ReportsAnInertiaThatLosesPositiveDefiniteness) {
   auto model = std::make_shared<LinearModel>(1);
   auto nominal = std::make_shared<Plant>(model, (Vec(3) << 1, 0, 1).finished());
   std::vector<ParameterSource> src(3);
-  src[0].expr = Expression("1 - t", {"t"}, "m1");  // mass reaches zero at t = 1
+  src[0].fn = Expression("1 - t", {"t"}, "m1");  // mass reaches zero at t = 1
   src[1].value = 0.0;
   src[2].value = 1.0;
   TruePlant plant(model, Mat::Identity(1, 1), ParameterSchedule(src));

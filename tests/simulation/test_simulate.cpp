@@ -70,6 +70,11 @@ class ZeroController final : public Controller {
  public:
   explicit ZeroController(int n) : n_(n) {}
   std::string type() const override { return "zero"; }
+  ControllerTraits traits() const override {
+    ControllerTraits t;
+    t.type = type();
+    return t;
+  }
   int dof() const override { return n_; }
   std::unique_ptr<ControllerWorkspace> make_workspace() const override {
     return std::make_unique<ControllerWorkspace>();
@@ -87,6 +92,12 @@ class SignErrorController final : public Controller {
  public:
   SignErrorController(int n, double kp) : n_(n), kp_(kp) {}
   std::string type() const override { return "sign_error"; }
+  ControllerTraits traits() const override {
+    ControllerTraits t;
+    t.type = type();
+    t.parameters = {{"kp", Mat::Constant(1, 1, kp_), {}}};
+    return t;
+  }
   int dof() const override { return n_; }
   std::unique_ptr<ControllerWorkspace> make_workspace() const override {
     return std::make_unique<ControllerWorkspace>();
@@ -507,7 +518,7 @@ TEST(Failures, InertiaLosingPositiveDefinitenessIsReported) {
   // True mass m1(t) = 1 - t: N^ stops being positive definite at t = 1.
   const auto model = std::make_shared<LinearModel>(2);
   std::vector<ParameterSource> src(6);
-  src[0].expr = Expression("1 - t", {"t"}, "true_plant.m1");
+  src[0].fn = Expression("1 - t", {"t"}, "true_plant.m1");
   src[1].value = 1.0;
   const TruePlant tp(model, Mat::Identity(2, 2), ParameterSchedule(src));
   const auto nominal = std::make_shared<Plant>(model, vec({1.0, 1.0, 0.0, 0.0, 0.0, 0.0}));
@@ -573,7 +584,7 @@ TEST(PaperScenario, CbrDirectTracksTheUncertainPlant) {
   src[0].value = 11.0;
   src[1].value = 1.1;
   src[2].value = 0.9;
-  src[3].expr = Expression("9.8 + sin(t)", {"t"}, "true_plant.g");
+  src[3].fn = Expression("9.8 + sin(t)", {"t"}, "true_plant.g");
   const TruePlant tp(cart(), Mat::Identity(2, 2), ParameterSchedule(src));
   const CbrDirect c(plant, 400.0 * Mat::Identity(2, 2), 400.0 * Mat::Identity(2, 2), 4.0,
                     GeodesicOptions{10, GeodesicRule::kEuler});

@@ -5,6 +5,7 @@
 #include <initializer_list>
 #include <memory>
 
+#include "contrail/expr/expression.hpp"
 #include "contrail/models/builtin.hpp"
 #include "contrail/models/plant.hpp"
 #include "contrail/models/true_plant.hpp"
@@ -35,13 +36,16 @@ struct PaperExample {
     src[0].value = 11;
     src[1].value = 1.1;
     src[2].value = 0.9;
-    src[3].expr = Expression("9.8 + sin(t)", {"t"}, "g");
+    src[3].fn = Expression("9.8 + sin(t)", {"t"}, "g");
     return TruePlant(model, Mat::Identity(2, 2), ParameterSchedule(src));
   }
   /// M in [10, 12], l in [0.8, 1.0], m = 1.1, g = 9.8 + sin t.
   UncertaintySet set() const {
     return UncertaintySet(*model, nominal,
-                          {{"M", 10, 12, {}}, {"l", 0.8, 1.0, {}}, {"m", 1.1, 1.1, {}}, {"g", 0, 0, "9.8 + sin(t)"}});
+                          {{"M", 10, 12, {}},
+                           {"l", 0.8, 1.0, {}},
+                           {"m", 1.1, 1.1, {}},
+                           {"g", 0, 0, Expression("9.8 + sin(t)", {"t"}, "uncertainty.g")}});
   }
 };
 

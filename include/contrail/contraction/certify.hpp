@@ -16,11 +16,15 @@
 ///    the worst rate, where, and the sample count. Sampled, not proven.
 /// 5. Metric synthesis over those samples (synthesize_metric, DSDP) and the
 ///    error tube it implies for a bounded disturbance.
+///
+/// The study (app layer: it reads scenarios and writes files); the conditions'
+/// mathematics is contraction/conditions.hpp (synthesis layer).
 
 #include <limits>
 #include <string>
 #include <vector>
 
+#include "contrail/contraction/conditions.hpp"
 #include "contrail/contraction/synthesis.hpp"
 #include "contrail/core/types.hpp"
 
@@ -71,17 +75,5 @@ OutputEstimate estimate_certificate_output(const Scenario& scenario, const Certi
 /// Error, before anything is written) an estimate_certificate_output() over
 /// scenario.max_output_bytes or the free space.
 std::string certify_scenario(const Scenario& scenario, const CertifyOptions& options, const std::string& out_dir);
-
-/// The matrix of (17) at one point: S = Abar' M + K' Bbar' M + M Abar + M Bbar K + beta M with
-/// Abar = [[0, 2I], [df2/de + df^2/de, df2/ded + df^2/ded]], Bbar = [0; (N^-1 + N^^-1) R] (13).
-/// dfn_dx, dft_dx: n x 2n derivatives of the nominal and true f2 at (x, u); Ninv, Ntinv: n x n.
-Mat paper_condition_matrix(CMatRef dfn_dx, CMatRef dft_dx, CMatRef Ninv, CMatRef Ntinv, CMatRef R, CMatRef K, CMatRef M,
-                           double beta);
-/// The dual form (22): W Abar' + Abar W + W K' Bbar' + Bbar K W + beta W.
-Mat paper_dual_condition_matrix(CMatRef dfn_dx, CMatRef dft_dx, CMatRef Ninv, CMatRef Ntinv, CMatRef R, CMatRef K,
-                                CMatRef W, double beta);
-/// lambda_max(S22 - S12' S11^-1 S12) for S = [[S11, S12], [S12', S22]] (n x n
-/// blocks), the paper's Schur form; NaN when S11 is not negative definite.
-double schur_condition(CMatRef S);
 
 }  // namespace contrail

@@ -71,8 +71,11 @@ class IncrementalController : public Controller {
   /// for the error direction x = [e; ed] (v depends on x for the dual law,
   /// through W^-1 x, but K itself does not). Allocates; for analysis and tests.
   virtual Mat gain(CVecRef q, CVecRef qd, CVecRef u) const = 0;
+  bool incremental_gain(CVecRef q, CVecRef qd, CVecRef u, Mat& K) const override;
 
  protected:
+  /// The traits shared by (16) and (21): eps, the geodesic, `condition`.
+  ControllerTraits incremental_traits(PaperCondition condition) const;
   /// v(e, ed): the gain term, constant along the geodesic.
   virtual void gain_term(CVecRef e, CVecRef ed, VecRef v) const = 0;
   /// K = (1 + eps) R^-1 N [ -df2/de - Ge, -df2/ded - Ged ]: shared by gain().
@@ -103,6 +106,7 @@ class CbrDirect final : public IncrementalController {
  public:
   CbrDirect(std::shared_ptr<const Plant> nominal, Mat J, Mat P, double eps, GeodesicOptions geodesic = {});
   std::string type() const override { return "cbr_direct"; }
+  ControllerTraits traits() const override;
   Mat gain(CVecRef q, CVecRef qd, CVecRef u) const override;
   const Mat& J() const { return J_; }
   const Mat& P() const { return P_; }
@@ -129,6 +133,7 @@ class CbrDual final : public IncrementalController {
   CbrDual(std::shared_ptr<const Plant> nominal, DualMetric W, double beta, Mat T, double eps,
           GeodesicOptions geodesic = {});
   std::string type() const override { return "cbr_dual"; }
+  ControllerTraits traits() const override;
   Mat gain(CVecRef q, CVecRef qd, CVecRef u) const override;
   const DualMetric& W() const { return W_; }
   double beta() const { return beta_; }
@@ -158,6 +163,9 @@ class CbrLinear final : public Controller {
   };
   CbrLinear(std::shared_ptr<const Plant> nominal, Mat J, Mat P, Mat Ph, double eps);
   std::string type() const override { return "cbr_linear"; }
+  ControllerTraits traits() const override;
+  /// K of (25) with N evaluated at q.
+  bool incremental_gain(CVecRef q, CVecRef qd, CVecRef u, Mat& K) const override;
   int dof() const override { return plant_->dof(); }
   std::unique_ptr<ControllerWorkspace> make_workspace() const override;
   void compute(double t, CVecRef q, CVecRef qd, const ReferenceSample& ref, ControllerWorkspace& ws,

@@ -22,6 +22,7 @@ class ComputedTorque final : public Controller {
   std::unique_ptr<ControllerWorkspace> make_workspace() const override { return std::make_unique<Workspace>(dof()); }
   void compute(double t, CVecRef q, CVecRef qd, const ReferenceSample& ref, ControllerWorkspace& ws,
                VecRef u) const override;
+  ControllerTraits traits() const override;
   const Mat& Kp() const { return Kp_; }
   const Mat& Kd() const { return Kd_; }
 

@@ -68,6 +68,7 @@ class LbrController final : public Controller {
   /// `set` is required when bound.automatic (usage Error otherwise).
   LbrController(std::shared_ptr<const Plant> nominal, LbrGains gains, LbrBound bound, UncertaintySet set = {});
   std::string type() const override { return "lbr"; }
+  ControllerTraits traits() const override;
   int dof() const override { return plant_->dof(); }
   std::unique_ptr<ControllerWorkspace> make_workspace() const override;
   void compute(double t, CVecRef q, CVecRef qd, const ReferenceSample& ref, ControllerWorkspace& ws,

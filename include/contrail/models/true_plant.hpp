@@ -6,23 +6,24 @@
 ///     R u = N^(q) qdd + C^(q, qd) qd + G^(q) + F^(t, q, qd).               (5)
 ///
 /// The simulator integrates this; the controller never sees it. A TruePlant
-/// may hold expressions (muParser), so it is per run: copy it per thread.
+/// may hold callables that are not thread-safe (time functions, disturbances:
+/// e.g. the scenario's muParser expressions), so it is per run: copy it per thread.
 
 #include <Eigen/Cholesky>
 #include <memory>
-#include <optional>
+#include <string>
 #include <vector>
 
-#include "contrail/expr/expression.hpp"
+#include "contrail/core/time_function.hpp"
 #include "contrail/models/model.hpp"
 
 namespace contrail {
 
-/// One parameter of the true plant: a constant or an expression in t.
+/// One parameter of the true plant: a constant or a function of t.
 struct ParameterSource {
   double value = 0.0;
-  std::optional<Expression> expr;  ///< when set, the value is expr(t)
-  double at(double t) const { return expr ? (*expr)(t) : value; }
+  TimeFunction fn;  ///< when set, the value is fn(t) (see core/time_function.hpp)
+  double at(double t) const { return fn ? fn(t) : value; }
 };
 
 /// Parameter values theta(t) of the true plant, one source per model parameter.
@@ -46,7 +47,8 @@ class ParameterSchedule {
   std::vector<ParameterSource> sources_;
 };
 
-/// External disturbance F^(t, q, qd) of (5) (a generalised force, n-vector).
+/// External disturbance F^(t, q, qd) of (5) (a generalised force, n-vector). User
+/// expressions: ExpressionDisturbance (contrail/expr/expression_disturbance.hpp).
 class Disturbance {
  public:
   virtual ~Disturbance() = default;
@@ -94,20 +96,6 @@ class FrictionDisturbance final : public Disturbance {
  private:
   Vec b_, fc_;
   double vs_;
-};
-
-/// F_i = expr_i(t, q1..qn, dq1..dqn) (user expressions).
-class ExpressionDisturbance final : public Disturbance {
- public:
-  /// Variable order of each expression: t, q1..qn, dq1..dqn.
-  explicit ExpressionDisturbance(std::vector<Expression> components) : f_(std::move(components)) {}
-  static std::vector<std::string> variable_names(int n);
-  void add(double t, CVecRef q, CVecRef qd, VecRef F) const override;
-  std::unique_ptr<Disturbance> clone() const override { return std::make_unique<ExpressionDisturbance>(*this); }
-  std::string kind() const override { return "expression"; }
-
- private:
-  std::vector<Expression> f_;
 };
 
 /// Scratch for TruePlant::acceleration (preallocated, reused every call).

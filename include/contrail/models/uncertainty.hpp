@@ -6,21 +6,22 @@
 /// (their nominal value). Used by LBR's `auto` bound (docs/method.md §8.2), by the
 /// certificates (docs/method.md §10.4) and by Monte Carlo studies.
 
-#include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
-#include "contrail/expr/expression.hpp"
+#include "contrail/core/time_function.hpp"
 #include "contrail/models/model.hpp"
 
 namespace contrail {
 
-/// One declared parameter: [lo, hi] (lo == hi: a known value), or an
-/// expression in t (a known, time-varying value).
+/// One declared parameter: [lo, hi] (lo == hi: a known value), or a function
+/// of t (a known, time-varying value; the scenario's expressions, see
+/// io/scenario.hpp make_uncertainty_set).
 struct ParameterRange {
   std::string name;
   double lo = 0.0, hi = 0.0;
-  std::optional<std::string> expr;
+  TimeFunction fn;  ///< when set, the value is fn(t) and lo, hi are ignored
 };
 
 class UncertaintySet {
@@ -39,7 +40,7 @@ class UncertaintySet {
   int uncertain_count() const { return static_cast<int>(box_.size()); }
   /// 2^uncertain_count() vertices of the box.
   long vertex_count() const { return 1L << box_.size(); }
-  /// Parameter vector of vertex k at time t (expressions evaluated at t).
+  /// Parameter vector of vertex k at time t (functions of t evaluated at t).
   void vertex(long k, double t, VecRef theta) const;
   /// Parameter vector at the unit-box point s in [0, 1]^uncertain_count().
   void point(const double* s, double t, VecRef theta) const;
@@ -54,8 +55,8 @@ class UncertaintySet {
   std::vector<ParameterRange> ranges_;
   std::vector<int> box_;  // model indices of the ranged parameters
   std::vector<double> lo_, hi_;
-  std::vector<std::pair<int, double>> fixed_;      // declared constants
-  std::vector<std::pair<int, Expression>> exprs_;  // declared expressions (copied per thread)
+  std::vector<std::pair<int, double>> fixed_;            // declared constants
+  std::vector<std::pair<int, TimeFunction>> functions_;  // declared functions of t (copied per thread)
 };
 
 }  // namespace contrail

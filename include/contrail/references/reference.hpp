@@ -4,10 +4,10 @@
 /// the desired acceleration; docs/method.md §4).
 
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "contrail/core/types.hpp"
-#include "contrail/expr/expression.hpp"
 
 namespace contrail {
 
@@ -17,7 +17,8 @@ class Reference {
   virtual int dof() const = 0;
   /// qr, qrd, qrdd at time t (n-vectors, preallocated by the caller).
   virtual void eval(double t, VecRef qr, VecRef qrd, VecRef qrdd) const = 0;
-  /// Deep copy (expression references re-compile: one copy per thread).
+  /// Deep copy, one per thread (an implementation need not be thread-safe:
+  /// ExpressionReference, contrail/expr/expression_reference.hpp, re-compiles).
   virtual std::unique_ptr<Reference> clone() const = 0;
   virtual std::string kind() const = 0;
 };
@@ -51,19 +52,6 @@ class PointToPointReference final : public Reference {
  private:
   Vec q0_, q1_;
   double t0_, t1_;
-};
-
-/// User expressions in t for each component of qr, qrd and qrdd.
-class ExpressionReference final : public Reference {
- public:
-  ExpressionReference(std::vector<Expression> qr, std::vector<Expression> qrd, std::vector<Expression> qrdd);
-  int dof() const override { return static_cast<int>(qr_.size()); }
-  void eval(double t, VecRef qr, VecRef qrd, VecRef qrdd) const override;
-  std::unique_ptr<Reference> clone() const override { return std::make_unique<ExpressionReference>(*this); }
-  std::string kind() const override { return "expression"; }
-
- private:
-  std::vector<Expression> qr_, qrd_, qrdd_;
 };
 
 /// Checks on [t0, t1] that qrd is the time derivative of qr and qrdd that of

@@ -3,8 +3,9 @@
 /// Location-aware reading of scenario YAML nodes, and the registry of
 /// controller types that the scenario loader builds from a `controllers` entry.
 ///
-/// This header includes yaml-cpp and is meant for library sources (src/...)
-/// that add controller types; applications use scenario.hpp, which is YAML-free.
+/// This header includes yaml-cpp and is internal to the app layer (src/io/, not
+/// installed): it is meant for library sources (src/...) that add controller
+/// types; applications use scenario.hpp, which is YAML-free.
 ///
 /// Every error thrown here is a one-line usage Error
 ///     FILE:LINE:COL: key.path: what is wrong (what was expected)
