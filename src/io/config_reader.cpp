@@ -522,6 +522,13 @@ std::vector<std::string> registered_controller_types() {
   return out;
 }
 
+std::vector<std::string> registered_controller_keys(const std::string& type) {
+  std::lock_guard<std::mutex> lock(registry_mutex());
+  const auto& reg = registry_locked();
+  const auto it = reg.find(type);
+  return it == reg.end() ? std::vector<std::string>{} : it->second.keys;
+}
+
 std::shared_ptr<const Controller> build_controller(const std::string& type, const YAML::Node& node,
                                                    const ControllerBuildContext& ctx) {
   Entry entry;

@@ -137,6 +137,9 @@ using ControllerBuilder =
 void register_controller_type(std::string type, ControllerBuilder builder, std::vector<std::string> allowed_keys);
 /// Registered type names, sorted.
 std::vector<std::string> registered_controller_types();
+/// The keys an entry of controller type `type` may have besides `name` and
+/// `type` (empty for an unknown type).
+std::vector<std::string> registered_controller_keys(const std::string& type);
 /// Builds the controller of one `controllers` entry: checks the keys against
 /// the type's list and calls its builder. Throws a located usage Error for an
 /// unknown type.

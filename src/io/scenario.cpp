@@ -246,18 +246,20 @@ class Loader {
   void load_model() {
     const YAML::Node& m = section("model", true);
     r_.check_keys(m, "model", {"type", "dof", "parameters", "R"});
-    if (!m["type"].IsDefined()) r_.fail(m, "model.type", "missing (expected cart_pendulum, two_link_arm or linear)");
+    const auto names = builtin_model_names();  // the model registry (models/model.hpp)
+    const std::string expected = " (expected " + join_or(names) + ")";
+    if (!m["type"].IsDefined()) r_.fail(m, "model.type", "missing" + expected);
     const std::string type = r_.string(m["type"], "model.type");
-    const auto names = builtin_model_names();
-    if (std::find(names.begin(), names.end(), type) == names.end()) {
+    ModelType model_type;
+    if (!find_model_type(type, &model_type)) {
       std::string what = "unknown model '" + type + "'";
       const std::string near = closest_match(type, names);
-      what += near.empty() ? " (expected cart_pendulum, two_link_arm or linear)" : " (did you mean '" + near + "'?)";
+      what += near.empty() ? expected : " (did you mean '" + near + "'?)";
       r_.fail(m["type"], "model.type", what);
     }
     long dof = 0;
-    if (type == "linear") {
-      if (!m["dof"].IsDefined()) r_.fail(m, "model.dof", "missing (the linear model needs dof)");
+    if (model_type.takes_dof) {
+      if (!m["dof"].IsDefined()) r_.fail(m, "model.dof", "missing (the " + type + " model needs dof)");
       dof = r_.integer(m["dof"], "model.dof", 1, kMaxDof);
     } else if (m["dof"].IsDefined()) {
       r_.fail(m["dof"], "model.dof", "only the linear model takes dof (" + type + " has a fixed size)");
@@ -715,6 +717,12 @@ class Loader {
   static std::string join(const std::vector<std::string>& v) {
     std::string out;
     for (const auto& s : v) out += (out.empty() ? "" : ", ") + s;
+    return out;
+  }
+  /// "a, b or c".
+  static std::string join_or(const std::vector<std::string>& v) {
+    std::string out;
+    for (std::size_t i = 0; i < v.size(); ++i) out += (i == 0 ? "" : i + 1 == v.size() ? " or " : ", ") + v[i];
     return out;
   }
 

@@ -2,6 +2,7 @@
 
 #include <Eigen/Cholesky>
 #include <cmath>
+#include <mutex>
 #include <sstream>
 
 #include "contrail/core/error.hpp"
@@ -133,13 +134,74 @@ double LinearModel::potential_energy(CVecRef th, CVecRef q) const {
   return v;
 }
 
-std::shared_ptr<const Model> make_model(const std::string& name, int dof) {
-  if (name == "cart_pendulum") return std::make_shared<CartPendulum>();
-  if (name == "two_link_arm") return std::make_shared<TwoLinkArm>();
-  if (name == "linear") return std::make_shared<LinearModel>(dof > 0 ? dof : 1);
-  throw_usage("model.type: unknown model '" + name + "' (expected one of: cart_pendulum, two_link_arm, linear)");
+namespace {
+
+struct ModelRegistry {
+  std::mutex mutex;
+  std::vector<ModelType> types;
+  ModelRegistry() {
+    // The built-in models: one line each (a new model: its files plus one line here).
+    types.push_back({"cart_pendulum", "vehicle with an inverted pendulum (the paper's Section V), docs/method.md §3.1",
+                     false, [](int) { return std::make_shared<CartPendulum>(); }});
+    types.push_back({"two_link_arm", "planar two-link arm, docs/method.md §3.2", false,
+                     [](int) { return std::make_shared<TwoLinkArm>(); }});
+    types.push_back({"linear", "decoupled mass-spring-dampers with model.dof coordinates, docs/method.md §3.3", true,
+                     [](int dof) { return std::make_shared<LinearModel>(dof > 0 ? dof : 1); }});
+  }
+};
+
+ModelRegistry& model_registry() {
+  static ModelRegistry r;
+  return r;
 }
 
-std::vector<std::string> builtin_model_names() { return {"cart_pendulum", "two_link_arm", "linear"}; }
+}  // namespace
+
+void register_model_type(ModelType type) {
+  if (type.name.empty() || !type.make) throw Error(ErrorKind::kInternal, "register_model_type: empty name or factory");
+  ModelRegistry& r = model_registry();
+  std::lock_guard<std::mutex> lock(r.mutex);
+  for (auto& t : r.types) {
+    if (t.name == type.name) {
+      t = std::move(type);
+      return;
+    }
+  }
+  r.types.push_back(std::move(type));
+}
+
+std::vector<ModelType> registered_model_types() {
+  ModelRegistry& r = model_registry();
+  std::lock_guard<std::mutex> lock(r.mutex);
+  return r.types;
+}
+
+bool find_model_type(const std::string& name, ModelType* out) {
+  ModelRegistry& r = model_registry();
+  std::lock_guard<std::mutex> lock(r.mutex);
+  for (const auto& t : r.types) {
+    if (t.name == name) {
+      if (out) *out = t;
+      return true;
+    }
+  }
+  return false;
+}
+
+std::vector<std::string> builtin_model_names() {
+  std::vector<std::string> names;
+  for (const auto& t : registered_model_types()) names.push_back(t.name);
+  return names;
+}
+
+std::shared_ptr<const Model> make_model(const std::string& name, int dof) {
+  ModelType t;
+  if (!find_model_type(name, &t)) {
+    std::string list;
+    for (const auto& n : builtin_model_names()) list += (list.empty() ? "" : ", ") + n;
+    throw_usage("model.type: unknown model '" + name + "' (expected one of: " + list + ")");
+  }
+  return t.make(t.takes_dof ? dof : 0);
+}
 
 }  // namespace contrail

@@ -10,6 +10,7 @@
 /// plant (theta possibly time-varying, see TruePlant), and it is shared
 /// read-only across threads. Every evaluation takes theta explicitly.
 
+#include <functional>
 #include <memory>
 #include <string>
 #include <string_view>
@@ -92,10 +93,29 @@ class Model {
   virtual bool exact_derivatives() const { return false; }
 };
 
-/// Creates a built-in model by registry name ("cart_pendulum", "two_link_arm",
-/// "linear" with `dof` degrees of freedom). Throws a usage Error for an unknown name.
+/// One entry of the model registry: what `model.type: NAME` in a scenario builds.
+struct ModelType {
+  std::string name;         ///< registry name, equal to the models' Model::name()
+  std::string description;  ///< one line, for help texts and messages
+  /// True when the scenario gives the number of degrees of freedom (`model.dof`).
+  bool takes_dof = false;
+  /// Builds the model; `dof` is the scenario's model.dof (0 when !takes_dof).
+  std::function<std::shared_ptr<const Model>(int dof)> make;
+};
+
+/// Adds (or replaces) a model type. Thread-safe; call it before loading
+/// scenarios. The built-in types (cart_pendulum, two_link_arm, linear) are
+/// registered in src/models/model.cpp, one line each.
+void register_model_type(ModelType type);
+/// The registered model types, in registration order (built-ins first).
+std::vector<ModelType> registered_model_types();
+/// Copies the registered model type `name` into *out; false when there is none.
+bool find_model_type(const std::string& name, ModelType* out);
+
+/// Creates a model by registry name ("linear" with `dof` degrees of freedom).
+/// Throws a usage Error listing the registered names for an unknown name.
 std::shared_ptr<const Model> make_model(const std::string& name, int dof = 0);
-/// Names of the built-in models.
+/// Names of the registered models, in registration order.
 std::vector<std::string> builtin_model_names();
 
 }  // namespace contrail
