@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "contrail/plot/figures.hpp"
+#include "support/text.hpp"
 
 #ifndef CONTRAIL_CLI
 // Built without the CLI (CONTRAIL_BUILD_APPS=OFF): nothing to test.
@@ -232,14 +233,7 @@ TEST(Cli, BadScenarioExitsTwoWithOneLine) {
   EXPECT_EQ(lines(u.err), 1) << u.err;
 }
 
-/// "LINE:COL" (1-based) of the character `offset` past the first `find` in `text`.
-std::string line_col(const std::string& text, const std::string& find, std::size_t offset = 0) {
-  const std::size_t at = text.find(find) + offset;
-  const std::size_t bol = text.rfind('\n', at == 0 ? 0 : at - 1);
-  const std::size_t start = bol == std::string::npos || at == 0 ? 0 : bol + 1;
-  return std::to_string(1 + std::count(text.begin(), text.begin() + static_cast<long>(at), '\n')) + ":" +
-         std::to_string(at - start + 1);
-}
+using contrail::testing::line_col;
 
 /// Expects `contrail ARGS` to exit 2 with one line starting "contrail: error: " + `start`, leaving
 /// neither `out` (a path under the scratch folder) nor its first component nor a staging folder.

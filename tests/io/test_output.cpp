@@ -15,6 +15,7 @@
 #include "contrail/io/output.hpp"
 #include "contrail/io/run.hpp"
 #include "contrail/io/scenario.hpp"
+#include "support/text.hpp"
 
 namespace contrail {
 namespace {
@@ -163,14 +164,7 @@ TEST(Output, RunScenarioWritesEveryControllerAtomically) {
   EXPECT_EQ(count_with(root, ".tmp-"), 0);
 }
 
-/// "LINE:COL" (1-based) of the character `offset` past the first `find` in `text`.
-std::string line_col(const std::string& text, const std::string& find, std::size_t offset = 0) {
-  const std::size_t at = text.find(find) + offset;
-  const std::size_t bol = text.rfind('\n', at == 0 ? 0 : at - 1);
-  const std::size_t start = bol == std::string::npos || at == 0 ? 0 : bol + 1;
-  return std::to_string(1 + std::count(text.begin(), text.begin() + static_cast<long>(at), '\n')) + ":" +
-         std::to_string(at - start + 1);
-}
+using contrail::testing::line_col;
 
 TEST(Output, BytesForMessagesAndFreeSpace) {
   EXPECT_EQ(format_bytes(2147483648.0), "2 GiB");

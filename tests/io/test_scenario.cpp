@@ -12,6 +12,7 @@
 #include "contrail/core/error.hpp"
 #include "contrail/io/scenario.hpp"
 #include "io/config_reader.hpp"
+#include "support/text.hpp"
 
 namespace contrail {
 namespace {
@@ -242,14 +243,7 @@ const Broken kBroken[] = {
 
 // --- Duplicate keys ------------------------------------------------------------
 
-/// "LINE:COL" (1-based) of the character `offset` past the first `find` in `text`.
-std::string line_col(const std::string& text, const std::string& find, std::size_t offset = 0) {
-  const std::size_t at = text.find(find) + offset;
-  const std::size_t bol = text.rfind('\n', at == 0 ? 0 : at - 1);
-  const std::size_t start = bol == std::string::npos || at == 0 ? 0 : bol + 1;
-  return std::to_string(1 + std::count(text.begin(), text.begin() + static_cast<long>(at), '\n')) + ":" +
-         std::to_string(at - start + 1);
-}
+using contrail::testing::line_col;
 
 /// The paper file with `insert` added after the line holding `after`;
 /// returns the text and sets `line` to the inserted line's number (1-based).
