@@ -15,6 +15,7 @@
 #include "contrail/io/scenario.hpp"
 #include "contrail/plot/figures.hpp"
 #include "contrail/simulation/closed_loop.hpp"
+#include "io/json_values.hpp"
 
 namespace contrail {
 
@@ -24,17 +25,9 @@ using json = nlohmann::ordered_json;
 namespace fs = std::filesystem;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-json num(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
-json vec(CVecRef v) {
-  json a = json::array();
-  for (Eigen::Index i = 0; i < v.size(); ++i) a.push_back(num(v[i]));
-  return a;
-}
-json mat(CMatRef m) {
-  json a = json::array();
-  for (Eigen::Index i = 0; i < m.rows(); ++i) a.push_back(vec(m.row(i).transpose()));
-  return a;
-}
+json num(double v) { return json_values::number(v); }
+json vec(CVecRef v) { return json_values::vector(v); }
+json mat(CMatRef m) { return json_values::matrix(m); }
 
 double lambda_max_sym(CMatRef S) {
   Eigen::SelfAdjointEigenSolver<Mat> es(0.5 * (S + S.transpose()), Eigen::EigenvaluesOnly);

@@ -14,6 +14,7 @@
 #include <system_error>
 
 #include "contrail/core/error.hpp"
+#include "io/json_values.hpp"
 
 namespace contrail {
 
@@ -69,13 +70,8 @@ void write_text_file(const std::string& path, const std::string& text) {
 
 namespace {
 
-nlohmann::ordered_json num(double v) { return std::isfinite(v) ? nlohmann::ordered_json(v) : nullptr; }
-
-nlohmann::ordered_json vec(const Vec& v) {
-  nlohmann::ordered_json a = nlohmann::ordered_json::array();
-  for (int i = 0; i < v.size(); ++i) a.push_back(num(v[i]));
-  return a;
-}
+nlohmann::ordered_json num(double v) { return json_values::number(v); }
+nlohmann::ordered_json vec(const Vec& v) { return json_values::vector(v); }
 
 }  // namespace
 

@@ -7,6 +7,7 @@
 #include "contrail/core/error.hpp"
 #include "contrail/io/output.hpp"
 #include "contrail/io/run.hpp"
+#include "io/json_values.hpp"
 
 namespace contrail {
 
@@ -94,7 +95,7 @@ std::vector<RateResult> find_min_rates(const Scenario& s, const RateOptions& o) 
 void write_rate_report(const std::vector<RateResult>& results, const std::string& out_dir) {
   nlohmann::ordered_json j = nlohmann::ordered_json::array();
   for (const auto& r : results) {
-    auto num = [](double v) { return std::isfinite(v) ? nlohmann::ordered_json(v) : nlohmann::ordered_json(nullptr); };
+    const auto num = json_values::number;
     j.push_back({{"controller", r.controller},
                  {"found", r.found},
                  {"min_rate_hz", num(r.rate)},
