@@ -907,6 +907,15 @@ void write_comparison_csv(const std::string& results_dir) {
   write_atomically(fs::path(results_dir) / "comparison.csv", out);
 }
 
+std::string gnuplot_script_opening(const std::string& comment, int width, int height, const std::string& stem) {
+  const std::string size = std::to_string(width) + "," + std::to_string(height);
+  return "# " + comment + "\n" + "if (!exists(\"suffix\")) suffix = \"\"\n" + "do for [fmt in \"png svg\"] {\n" +
+         "  if (fmt eq \"png\") { set terminal pngcairo size " + size +
+         " noenhanced font \"Sans,11\" background rgb \"white\" } else { set terminal svg size " + size +
+         " noenhanced font \"Sans,11\" background rgb \"white\" }\n" + "  set output \"" + stem +
+         "\".suffix.\".\".fmt\n";
+}
+
 std::string render_gnuplot_script(const std::string& dir, const std::string& script, const std::string& stem,
                                   FigureReport& report) {
   const std::string exe = find_gnuplot();

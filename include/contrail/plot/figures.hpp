@@ -79,6 +79,12 @@ FigureReport render_figures(const std::string& results_dir);
 /// be written.
 void write_comparison_csv(const std::string& results_dir);
 
+/// The opening every study's figure script shares: `# comment`, the `suffix`
+/// default, and a loop over PNG and SVG that sets a white, unenhanced Sans 11
+/// terminal of `width` x `height` pixels and the output `"stem".suffix.".".fmt`.
+/// The caller writes the plot commands and closes with "  unset output\n}\n".
+std::string gnuplot_script_opening(const std::string& comment, int width, int height, const std::string& stem);
+
 /// Runs gnuplot on `script` (a file in `dir`, which sets `suffix` aware
 /// outputs STEM.png/STEM.svg like the figure scripts) and moves the images
 /// into place. Returns an empty string, or a one-line note on failure (or
