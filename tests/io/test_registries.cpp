@@ -134,6 +134,28 @@ TEST(Registries, EveryModelTypeBuildsAModelOfItsName) {
   }
 }
 
+// Every registered controller type builds from an entry with its defaults,
+// describes itself under its registry name and computes a finite input: the
+// battery of controller tests cannot silently miss a registered type.
+TEST(Registries, EveryControllerTypeBuildsWithItsDefaultsAndDescribesItself) {
+  for (const auto& type : registered_controller_types()) {
+    SCOPED_TRACE(type);
+    const Scenario s =
+        load_scenario_string(default_scenario_yaml(), "paper.yaml", {"controllers=[{type: " + type + "}]"});
+    ASSERT_EQ(s.controllers.size(), 1u);
+    const Controller& c = *s.controllers[0].controller;
+    EXPECT_EQ(c.type(), type);
+    EXPECT_EQ(c.traits().type, type);
+    EXPECT_FALSE(c.traits().parameters.empty());
+    auto ws = c.make_workspace();
+    const Vec q = s.q0, qd = s.dq0;
+    Vec qr(2), qrd(2), qrdd(2), u(2);
+    s.make_reference()->eval(0.0, qr, qrd, qrdd);
+    c.compute(0.0, q, qd, ReferenceSample{qr, qrd, qrdd}, *ws, u);
+    EXPECT_TRUE(u.allFinite()) << u.transpose();
+  }
+}
+
 TEST(Registries, AModelRegisteredAtRunTimeLoadsFromAScenario) {
   register_model_type({"test_chain3", "a three-coordinate linear chain (test)", false,
                        [](int) { return std::make_shared<LinearModel>(3); }});
