@@ -6,7 +6,6 @@
 
 #include <fstream>
 #include <map>
-#include <regex>
 #include <set>
 #include <sstream>
 #include <string>
@@ -28,12 +27,17 @@ std::string read_source_file(const std::string& relative) {
   return ss.str();
 }
 
-/// `code` spans of one Markdown table cell.
+/// `code` spans of one Markdown table cell. (No std::regex: GCC 12 reports a
+/// false -Wmaybe-uninitialized inside <regex> in the sanitized build.)
 std::vector<std::string> code_spans(const std::string& cell) {
   std::vector<std::string> out;
-  static const std::regex span("`([^`]+)`");
-  for (auto it = std::sregex_iterator(cell.begin(), cell.end(), span); it != std::sregex_iterator(); ++it)
-    out.push_back((*it)[1]);
+  std::size_t open = cell.find('`');
+  while (open != std::string::npos) {
+    const std::size_t close = cell.find('`', open + 1);
+    if (close == std::string::npos) break;
+    if (close > open + 1) out.push_back(cell.substr(open + 1, close - open - 1));
+    open = cell.find('`', close + 1);
+  }
   return out;
 }
 
