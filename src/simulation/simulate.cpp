@@ -107,22 +107,20 @@ void validate(const SimulationOptions& o) {
                 " (" + what + " must be >= 1e-14 x max(1, |t0|, |t0 + horizon|) = " + message_number(res) + ")");
   };
   resolvable(o.output_dt, "output_dt", "the output spacing");
+  // Fixed (rk4) or bounded (h_max) steps: their count must fit in max_steps.
+  const auto countable = [&](double step, const std::string& key, const std::string& need) {
+    const double steps = std::ceil(o.horizon / step - 1e-9);
+    if (steps > static_cast<double>(o.max_steps))
+      throw_usage("simulation." + key + ": " + need + message_number(steps) + " steps (horizon / " + key +
+                  ") to cover the horizon, more than simulation.max_steps = " + std::to_string(o.max_steps) +
+                  " (raise simulation." + key + " or simulation.max_steps, or shorten simulation.horizon)");
+  };
   if (o.integrator == IntegratorKind::kRk4) {
     resolvable(o.dt, "dt", "the RK4 step");
-    const double steps = std::ceil(o.horizon / o.dt - 1e-9);
-    if (steps > static_cast<double>(o.max_steps))
-      throw_usage("simulation.dt: rk4 needs about " + message_number(steps) +
-                  " steps (horizon / dt) to cover the horizon, more than simulation.max_steps = " +
-                  std::to_string(o.max_steps) +
-                  " (raise simulation.dt or simulation.max_steps, or shorten simulation.horizon)");
+    countable(o.dt, "dt", "rk4 needs about ");
   } else if (o.h_max > 0.0) {
     resolvable(o.h_max, "h_max", "the largest step");
-    const double steps = std::ceil(o.horizon / o.h_max - 1e-9);
-    if (steps > static_cast<double>(o.max_steps))
-      throw_usage("simulation.h_max: steps of at most h_max need at least " + message_number(steps) +
-                  " steps (horizon / h_max) to cover the horizon, more than simulation.max_steps = " +
-                  std::to_string(o.max_steps) +
-                  " (raise simulation.h_max or simulation.max_steps, or shorten simulation.horizon)");
+    countable(o.h_max, "h_max", "steps of at most h_max need at least ");
   }
 }
 

@@ -17,20 +17,16 @@ copy
 "$check" "$work/tree" >"$work/clean.out" 2>&1 || { cat "$work/clean.out"; fail "fails on the unchanged tree"; }
 
 copy
-printf '#include "contrail/io/scenario.hpp"\n' >>"$work/tree/include/contrail/models/model.hpp"
-"$check" "$work/tree" >"$work/bad.out" 2>&1
-rc=$?
-cat "$work/bad.out"
-[ "$rc" -eq 1 ] || fail "exits $rc on a core header including io/scenario.hpp (expected 1)"
-grep -q '^include/contrail/models/model.hpp:[0-9]*: a core file includes contrail/io/scenario.hpp' "$work/bad.out" ||
-  fail "does not name include/contrail/models/model.hpp"
-
-copy
-printf '#include <fstream>\n' >>"$work/tree/src/analysis/metrics.cpp"
-"$check" "$work/tree" >"$work/io.out" 2>&1
-rc=$?
-cat "$work/io.out"
-[ "$rc" -eq 1 ] || fail "exits $rc on a core source including <fstream> (expected 1)"
-grep -q '^src/analysis/metrics.cpp:[0-9]*: a core file includes <fstream>' "$work/io.out" ||
-  fail "does not name src/analysis/metrics.cpp"
+# expect_failure FILE LINE_TO_APPEND WHAT: the check must exit 1 and name FILE.
+expect_failure() {
+  copy
+  printf '%s\n' "$2" >>"$work/tree/$1"
+  "$check" "$work/tree" >"$work/bad.out" 2>&1
+  rc=$?
+  cat "$work/bad.out"
+  [ "$rc" -eq 1 ] || fail "exits $rc on $1 including $3 (expected 1)"
+  grep -q "^$1:[0-9]*: a core file includes $3" "$work/bad.out" || fail "does not name $1"
+}
+expect_failure include/contrail/models/model.hpp '#include "contrail/io/scenario.hpp"' contrail/io/scenario.hpp
+expect_failure src/analysis/metrics.cpp '#include <fstream>' '<fstream>'
 echo "PASS"
