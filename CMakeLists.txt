@@ -71,7 +71,8 @@ endif()
 # gives contrail::core, contrail::synthesis, contrail::app and contrail::contrail
 # (all of them without COMPONENTS). Internal headers live under src/ and are not installed.
 install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-foreach(_set IN ITEMS contrailCoreTargets contrailSynthesisTargets contrailAppTargets contrailTargets)
+foreach(_set IN ITEMS contrailCoreTargets contrailSynthesisTargets contrailStudiesTargets contrailAppTargets
+                      contrailTargets)
   install(EXPORT ${_set} NAMESPACE contrail:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/contrail)
 endforeach()
 configure_package_config_file(cmake/contrailConfig.cmake.in

@@ -15,7 +15,9 @@
 #include <vector>
 
 #include "contrail/core/error.hpp"
+#include "contrail/io/certificate.hpp"
 #include "contrail/io/montecarlo.hpp"
+#include "contrail/io/progress.hpp"
 #include "contrail/io/rate.hpp"
 #include "contrail/io/reproduce.hpp"
 #include "contrail/io/run.hpp"
@@ -179,7 +181,7 @@ int certify_command(const CertifyArgs& args) {
   contrail::Scenario scenario = load(args.scenario);
   if (args.samples != 0) scenario.certify.samples = args.samples;
   if (args.seed >= 0) scenario.certify.seed = static_cast<unsigned long long>(args.seed);
-  contrail::certify_scenario(scenario, scenario.certify, args.out);
+  contrail::certify_scenario(scenario, scenario.certify, args.out, contrail::message_progress(nullptr, &g_cancel));
   std::cerr << "certificate written to " << args.out << "/certificate.json\n";
   return 0;
 }
@@ -306,8 +308,7 @@ struct RateArgs {
 
 int rate_command(RateArgs& a) {
   const contrail::Scenario scenario = load(a.scenario);
-  a.options.log = &std::cerr;
-  const auto results = contrail::find_min_rates(scenario, a.options);
+  const auto results = contrail::find_min_rates(scenario, a.options, contrail::message_progress(&std::cerr, &g_cancel));
   contrail::write_rate_report(results, a.out);
   for (const auto& r : results) {
     std::cerr << r.controller << ": ";

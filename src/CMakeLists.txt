@@ -1,15 +1,16 @@
-# The library in three layers, linked one way only (cmake/layers.txt says which
+# The library in four layers, linked one way only (cmake/layers.txt says which
 # folder belongs to which; tests/scripts/check_layers.sh keeps the includes so):
 #
 #   contrail_core       (contrail::core)       models, references, controllers, simulation, analysis
 #   contrail_synthesis  (contrail::synthesis)  contraction metrics and conditions (DSDP)
-#   contrail_app        (contrail::app)        scenarios, writers, studies, figures, expressions
+#   contrail_studies    (contrail::studies)    run, Monte Carlo, rate, certify, reproduce: typed results
+#   contrail_app        (contrail::app)        scenarios, registries, writers, figures, expressions
 #
-# contrail::contrail links all three (the whole library, as before the split).
+# contrail::contrail links all four (the whole library).
 file(STRINGS ${PROJECT_SOURCE_DIR}/cmake/layers.txt _contrail_layer_lines)
 set(_contrail_layer_paths "")
 foreach(line IN LISTS _contrail_layer_lines)
-  if(line MATCHES "^([^ \t#]+)[ \t]+(core|synthesis|app)([ \t]|$)")
+  if(line MATCHES "^([^ \t#]+)[ \t]+(core|synthesis|studies|app)([ \t]|$)")
     list(APPEND _contrail_layer_paths ${CMAKE_MATCH_1})
     set(_contrail_layer_of_${CMAKE_MATCH_1} ${CMAKE_MATCH_2})
   elseif(NOT line MATCHES "^[ \t]*(#.*)?$")
@@ -21,6 +22,7 @@ file(GLOB_RECURSE _contrail_sources RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} CONFIGU
      ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 set(CONTRAIL_CORE_SOURCES "")
 set(CONTRAIL_SYNTHESIS_SOURCES "")
+set(CONTRAIL_STUDIES_SOURCES "")
 set(CONTRAIL_APP_SOURCES "")
 foreach(src IN LISTS _contrail_sources)
   string(REGEX REPLACE "\\.[^./]*$" "" _stem ${src})
@@ -81,13 +83,17 @@ endif()
 contrail_layer(contrail_synthesis synthesis ${CONTRAIL_SYNTHESIS_SOURCES})
 target_link_libraries(contrail_synthesis PUBLIC contrail_core PRIVATE contrail::dsdp)
 
-# app: everything else (for now: scenarios, writers, the studies, figures,
-# expressions), with its parsers and formats private. src/ holds its internal
+# studies: the studies on a plain C++ problem (no file, no text format).
+contrail_layer(contrail_studies studies ${CONTRAIL_STUDIES_SOURCES})
+target_link_libraries(contrail_studies PUBLIC contrail_synthesis contrail_core)
+
+# app: everything that touches text and files (scenarios and their registries,
+# writers, figures, expressions), with its parsers and formats private. src/ holds its internal
 # headers (io/config_reader.hpp: yaml-cpp), which are not installed.
 contrail_layer(contrail_app app ${CONTRAIL_APP_SOURCES})
 target_include_directories(contrail_app PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(contrail_app
-  PUBLIC contrail_synthesis contrail_core
+  PUBLIC contrail_studies contrail_synthesis contrail_core
   PRIVATE yaml-cpp nlohmann_json::nlohmann_json PkgConfig::MUPARSER)
 
 # The built-in default scenario (contrail scenario print/run without a file) is
@@ -99,15 +105,15 @@ configure_file(${CMAKE_CURRENT_SOURCE_DIR}/io/default_scenario.cpp.in
   ${CMAKE_CURRENT_BINARY_DIR}/generated/default_scenario.cpp @ONLY)
 target_sources(contrail_app PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated/default_scenario.cpp)
 
-# contrail::contrail: the whole library (all three layers), for compatibility.
+# contrail::contrail: the whole library (all four layers).
 add_library(contrail INTERFACE)
 add_library(contrail::contrail ALIAS contrail)
-target_link_libraries(contrail INTERFACE contrail_core contrail_synthesis contrail_app)
+target_link_libraries(contrail INTERFACE contrail_core contrail_synthesis contrail_studies contrail_app)
 
-set(CONTRAIL_LIBRARY_TARGETS contrail_core contrail_synthesis contrail_app PARENT_SCOPE)
+set(CONTRAIL_LIBRARY_TARGETS contrail_core contrail_synthesis contrail_studies contrail_app PARENT_SCOPE)
 # One export set per layer, so that find_package(contrail COMPONENTS core) loads
 # (and finds the dependencies of) the core only: cmake/contrailConfig.cmake.in.
-foreach(_t IN ITEMS core synthesis app)
+foreach(_t IN ITEMS core synthesis studies app)
   string(SUBSTRING ${_t} 0 1 _first)
   string(TOUPPER ${_first} _first)
   string(SUBSTRING ${_t} 1 -1 _rest)

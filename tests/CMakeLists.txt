@@ -23,6 +23,15 @@ foreach(area IN ITEMS models references controllers simulation analysis io contr
   endif()
 endforeach()
 
+# The studies layer's tests link it alone (no app layer: no YAML, no files),
+# which proves that a program can run the studies on a Problem built in C++.
+file(GLOB _studies_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/studies/*.cpp)
+add_executable(test_studies ${_studies_srcs})
+target_link_libraries(test_studies PRIVATE contrail::studies GTest::gtest GTest::gtest_main)
+target_include_directories(test_studies PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+contrail_warnings(test_studies)
+gtest_discover_tests(test_studies DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+
 # io and cli tests: the source tree (example scenarios) and the built CLI.
 if(TARGET test_io)
   target_compile_definitions(test_io PRIVATE CONTRAIL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

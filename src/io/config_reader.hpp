@@ -24,11 +24,10 @@
 #include "contrail/controllers/controller.hpp"
 #include "contrail/core/types.hpp"
 #include "contrail/models/plant.hpp"
+#include "contrail/models/uncertainty.hpp"
 #include "contrail/simulation/simulate.hpp"
 
 namespace contrail {
-
-struct UncertainParameter;
 
 /// Turns YAML nodes into checked values, reporting failures with the node's
 /// location and key path. Cheap to copy; holds no YAML state.
@@ -119,7 +118,7 @@ struct ControllerBuildContext {
   std::shared_ptr<const Plant> nominal;  ///< the nominal model (4) with R
   std::shared_ptr<const Model> model;    ///< its structure
   /// Declared uncertainty set (may be empty). The pointers are valid during the builder call only.
-  const std::vector<UncertainParameter>* uncertainty;
+  const std::vector<ParameterRange>* uncertainty;
   const SimulationOptions* simulation;  ///< the scenario's simulation settings
   const ConfigReader* reader;           ///< for located errors
   std::string path;                     ///< key path of the entry, "controllers.NAME"

@@ -56,7 +56,7 @@ std::shared_ptr<const Controller> build_lbr(const YAML::Node& node, const Contro
       r.fail(rho.IsDefined() ? rho : node, c.path + ".rho",
              "'auto' needs a declared uncertainty set (add an 'uncertainty' section to the scenario, or give "
              "polynomial coefficients)");
-    r.wrap(node, "uncertainty", [&] { set = make_uncertainty_set(*c.model, c.nominal->theta(), *c.uncertainty); });
+    r.wrap(node, "uncertainty", [&] { set = UncertaintySet(*c.model, c.nominal->theta(), *c.uncertainty); });
   }
   std::shared_ptr<const Controller> out;
   r.wrap(node, c.path, [&] { out = std::make_shared<LbrController>(c.nominal, g, b, set); });

@@ -3,21 +3,19 @@
 #include <unistd.h>
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
 #include <map>
-#include <mutex>
 #include <nlohmann/json.hpp>
 #include <ostream>
 #include <sstream>
-#include <thread>
 
 #include "contrail/core/error.hpp"
 #include "contrail/io/output.hpp"
+#include "contrail/io/progress.hpp"
 #include "contrail/io/run.hpp"
 #include "contrail/plot/figures.hpp"
 
@@ -29,111 +27,13 @@ namespace fs = std::filesystem;
 using json = nlohmann::ordered_json;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-/// SplitMix64 (Steele, Lea, Flood 2014): a bijective mixer; good seeds from
-/// consecutive integers.
-std::uint64_t splitmix64(std::uint64_t x) {
-  x += 0x9e3779b97f4a7c15ULL;
-  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
-  x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
-  return x ^ (x >> 31);
-}
-
-/// A small, fully specified generator (so draws are identical on every
-/// platform and standard library): SplitMix64 as a stream.
-class Rng {
- public:
-  explicit Rng(std::uint64_t state) : s_(state) {}
-  double uniform() { return static_cast<double>(next() >> 11) * 0x1.0p-53; }  // [0, 1)
-  double normal() {                                                           // Box-Muller
-    const double u1 = 1.0 - uniform(), u2 = uniform();
-    return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * M_PI * u2);
-  }
-
- private:
-  std::uint64_t next() { return splitmix64(s_++ * 0x9e3779b97f4a7c15ULL + 1); }
-  std::uint64_t s_;
-};
-
 std::string hex(std::uint64_t v) {
   char buf[19];
   std::snprintf(buf, sizeof buf, "0x%016llx", static_cast<unsigned long long>(v));
   return buf;
 }
 
-/// The declared parameters that vary (lo < hi, not expressions).
-std::vector<const UncertainParameter*> ranged(const Scenario& s) {
-  std::vector<const UncertainParameter*> out;
-  for (const auto& u : s.uncertainty)
-    if (!u.expr && u.lo < u.hi) out.push_back(&u);
-  return out;
-}
-
-/// Metric columns of samples.csv (per coordinate i = 1..n, then scalars).
-std::vector<std::string> metric_columns(int n) {
-  std::vector<std::string> c;
-  for (const char* m : {"rms_error", "max_abs_error", "peak_abs_input", "total_variation_input"})
-    for (int i = 1; i <= n; ++i) c.push_back(std::string(m) + "_" + std::to_string(i));
-  for (const char* m : {"settling_time", "control_energy", "min_contraction_rate"}) c.emplace_back(m);
-  return c;
-}
-
-std::vector<double> metric_values(const Metrics& m, int n) {
-  std::vector<double> v;
-  for (const Vec* x : {&m.rms_error, &m.max_abs_error, &m.peak_abs_input, &m.total_variation_input})
-    for (int i = 0; i < n; ++i) v.push_back(x->size() > i ? (*x)[i] : kNaN);
-  v.push_back(m.settling_time);
-  v.push_back(m.control_energy);
-  v.push_back(m.min_contraction_rate);
-  return v;
-}
-
 std::string field(double v) { return std::isfinite(v) ? format_double(v) : std::string(); }
-
-/// Error envelope on a coarse grid (every 10 ms): min and max of e_i(t) over
-/// the samples that finished (order-independent, hence thread-count independent).
-struct Envelope {
-  std::vector<double> t;
-  std::vector<Vec> lo, hi;
-  void init(double t0, double horizon, int n) {
-    const long k = static_cast<long>(std::floor(horizon / 0.01 + 1e-9));
-    for (long i = 0; i <= k; ++i) t.push_back(t0 + 0.01 * i);
-    lo.assign(t.size(), Vec::Constant(n, std::numeric_limits<double>::infinity()));
-    hi.assign(t.size(), Vec::Constant(n, -std::numeric_limits<double>::infinity()));
-  }
-  void merge(const Envelope& o) {
-    for (std::size_t k = 0; k < t.size(); ++k) {
-      lo[k] = lo[k].cwiseMin(o.lo[k]);
-      hi[k] = hi[k].cwiseMax(o.hi[k]);
-    }
-  }
-};
-
-/// Observer collecting one run's e(t) at the envelope's grid.
-class EnvelopeProbe final : public Observer {
- public:
-  explicit EnvelopeProbe(const Envelope& shape) : env_(shape) {}
-  void on_sample(const Sample& s) override {
-    while (k_ < env_.t.size() && env_.t[k_] < s.t - 1e-9) ++k_;
-    if (k_ < env_.t.size() && std::abs(env_.t[k_] - s.t) < 1e-9) {
-      const Vec e = s.q - s.qr;
-      env_.lo[k_] = env_.lo[k_].cwiseMin(e);
-      env_.hi[k_] = env_.hi[k_].cwiseMax(e);
-    }
-  }
-  const Envelope& envelope() const { return env_; }
-
- private:
-  Envelope env_;
-  std::size_t k_ = 0;
-};
-
-/// One finished sample: its CSV rows and metric values per controller.
-struct SampleResult {
-  std::vector<std::string> rows;
-  std::vector<std::vector<double>> values;  // per controller
-  std::vector<bool> ok;
-  std::vector<std::string> status;
-};
 
 /// Streams metric values per (controller, column) into binary files (doubles
 /// in index order), read back one at a time for the statistics.
@@ -286,7 +186,7 @@ std::string replay_command(const std::string& scenario_arg, const MonteCarloOpti
 }
 
 void write_histograms_and_envelope(const std::string& dir, const std::vector<std::string>& names, ColumnStore& store,
-                                   int n, const std::vector<Envelope>* env, json& notes) {
+                                   int n, const std::vector<ErrorEnvelope>* env, json& notes) {
   FigureReport rep;
   fs::create_directories(dir + "/figures");
   // Histograms of three headline metrics (per controller, overlaid): the
@@ -363,7 +263,7 @@ void write_histograms_and_envelope(const std::string& dir, const std::vector<std
     for (int i = 0; i < n; ++i) {
       gp << "  set ylabel \"e_" << i + 1 << "\"\n  plot ";
       for (std::size_t c = 0; c < names.size(); ++c) {
-        const Envelope& e = (*env)[c];
+        const ErrorEnvelope& e = (*env)[c];
         std::ostringstream dat;
         for (std::size_t k = 0; k < e.t.size(); ++k)
           if (std::isfinite(e.lo[k][i]))
@@ -429,51 +329,6 @@ Distribution parse_distribution(const std::string& name) {
   throw_usage("--distribution: unknown distribution '" + name + "' (expected uniform or truncated_normal)");
 }
 
-std::string to_string(Distribution d) { return d == Distribution::kUniform ? "uniform" : "truncated_normal"; }
-
-SampleDraw draw_sample(const Scenario& s, const MonteCarloOptions& o, long index) {
-  SampleDraw d;
-  d.index = index;
-  d.state = splitmix64(o.seed ^ splitmix64(static_cast<std::uint64_t>(index)));
-  Rng rng(d.state);
-  const TruePlant& proto = *s.true_plant_prototype;
-  d.theta = proto.schedule().at(s.simulation.t0);
-  for (const UncertainParameter* u : ranged(s)) {
-    double v;
-    if (o.distribution == Distribution::kUniform) {
-      v = u->lo + (u->hi - u->lo) * rng.uniform();
-    } else {
-      const double mid = 0.5 * (u->lo + u->hi), sd = o.sigma_fraction * (u->hi - u->lo);
-      do {
-        v = mid + sd * rng.normal();
-      } while (v < u->lo || v > u->hi);  // truncation by rejection (same stream: deterministic)
-    }
-    d.theta[u->index] = v;
-  }
-  d.q0 = s.q0;
-  d.dq0 = s.dq0;
-  for (Eigen::Index i = 0; i < o.q0_spread.size(); ++i) d.q0[i] += o.q0_spread[i] * (2.0 * rng.uniform() - 1.0);
-  for (Eigen::Index i = 0; i < o.dq0_spread.size(); ++i) d.dq0[i] += o.dq0_spread[i] * (2.0 * rng.uniform() - 1.0);
-  return d;
-}
-
-Scenario sample_scenario(const Scenario& s, const SampleDraw& d) {
-  Scenario out = s;
-  const TruePlant& proto = *s.true_plant_prototype;
-  std::vector<ParameterSource> src = proto.schedule().sources();
-  for (const UncertainParameter* u : ranged(s)) {
-    src[static_cast<std::size_t>(u->index)].fn = nullptr;
-    src[static_cast<std::size_t>(u->index)].value = d.theta[u->index];
-  }
-  std::vector<std::unique_ptr<Disturbance>> dist;
-  for (const auto& x : proto.disturbances()) dist.push_back(x->clone());
-  out.true_plant_prototype = std::make_shared<const TruePlant>(proto.model_ptr(), proto.R(),
-                                                               ParameterSchedule(std::move(src)), std::move(dist));
-  out.q0 = d.q0;
-  out.dq0 = d.dq0;
-  return out;
-}
-
 OutputEstimate estimate_montecarlo_output(const Scenario& s, const MonteCarloOptions& o) {
   const double n = s.model ? s.model->dof() : 1;
   const double first = static_cast<double>(std::max(0L, o.first));
@@ -483,7 +338,7 @@ OutputEstimate estimate_montecarlo_output(const Scenario& s, const MonteCarloOpt
   const double metrics = 4.0 * n + 3.0;
   // samples.csv: index, t_end, the drawn parameters and initial state, the
   // metrics; the generator state (18 characters), the name and the status.
-  const double numbers = 2.0 + static_cast<double>(ranged(s).size()) + (o.q0_spread.size() ? n : 0.0) +
+  const double numbers = 2.0 + static_cast<double>(s.ranged_parameters().size()) + (o.q0_spread.size() ? n : 0.0) +
                          (o.dq0_spread.size() ? n : 0.0) + metrics;
   double names = 0.0;
   for (const auto& c : s.controllers) names += static_cast<double>(c.name.size());
@@ -513,32 +368,68 @@ OutputEstimate estimate_montecarlo_output(const Scenario& s, const MonteCarloOpt
   return e;
 }
 
+namespace {
+
+/// Writes each finished sample's rows to samples.csv and its metric values to
+/// the column store (in index order: the study delivers them so).
+class CsvSink final : public SampleSink {
+ public:
+  CsvSink(std::ostream& csv, ColumnStore& store, const Scenario& s, const MonteCarloOptions& o)
+      : csv_(csv), store_(store), s_(s), o_(o), ranged_(s.ranged_parameters()), n_(s.model->dof()) {}
+  void on_sample(const SampleResult& r) override {
+    const SampleDraw& d = r.draw;
+    for (std::size_t c = 0; c < r.runs.size(); ++c) {
+      const SampleRun& run = r.runs[c];
+      std::ostringstream row;
+      row << d.index << "," << hex(d.state) << "," << s_.controllers[c].name;
+      for (const auto& [i, u] : ranged_) row << "," << format_double(d.theta[i]);
+      if (o_.q0_spread.size())
+        for (int i = 0; i < n_; ++i) row << "," << format_double(d.q0[i]);
+      if (o_.dq0_spread.size())
+        for (int i = 0; i < n_; ++i) row << "," << format_double(d.dq0[i]);
+      row << "," << to_string(run.status) << "," << format_double(run.t_end);
+      // A sample that did not finish keeps its status; its metrics (partial) are not results.
+      for (double v : run.metrics) row << "," << (run.ok() ? field(v) : std::string());
+      csv_ << row.str() << "\n";
+      store_.append(c, run.metrics, run.ok());
+    }
+  }
+
+ private:
+  std::ostream& csv_;
+  ColumnStore& store_;
+  const Scenario& s_;
+  const MonteCarloOptions& o_;
+  std::vector<std::pair<int, const ParameterRange*>> ranged_;
+  int n_;
+};
+
+}  // namespace
+
 MonteCarloReport run_montecarlo(const Scenario& s, const std::string& scenario_arg, const MonteCarloOptions& o,
                                 const std::string& out_dir) {
   const int n = s.model->dof();
   if (o.samples < 1) throw_usage("--samples: must be >= 1 (got " + std::to_string(o.samples) + ")");
   if (o.threads < 1) throw_usage("--threads: must be >= 1 (got " + std::to_string(o.threads) + ")");
-  if (ranged(s).empty())
+  if (s.ranged_parameters().empty())
     throw_usage(s.source +
                 ": uncertainty: a Monte Carlo study needs a declared uncertainty set with at least one "
                 "range [lo, hi] (see docs/scenario-format.md)");
   if (o.first < 0 || o.first >= o.samples)
     throw_usage("--first: must be in [0, " + std::to_string(o.samples - 1) + "] (got " + std::to_string(o.first) + ")");
-  const long last = o.count < 0 ? o.samples : std::min(o.samples, o.first + o.count);
   for (const Vec* v : {&o.q0_spread, &o.dq0_spread})
     if (v->size() != 0 && v->size() != n)
       throw_usage("initial-state spread: expected " + std::to_string(n) + " values");
   check_output_size(estimate_montecarlo_output(s, o), out_dir, s.max_output_bytes);
 
   AtomicDirectory dir(out_dir);
-  const std::vector<std::string> columns = metric_columns(n);
+  const std::vector<std::string> columns = sample_metric_columns(n);
   std::vector<std::string> names;
   for (const auto& c : s.controllers) names.push_back(c.name);
-  const auto rng_params = ranged(s);
   // samples.csv header.
   std::ofstream csv(dir.path() + "/samples.csv");
   csv << "index,state,controller";
-  for (const auto* u : rng_params) csv << "," << u->name;
+  for (const auto& [i, u] : s.ranged_parameters()) csv << "," << u->name;
   if (o.q0_spread.size())
     for (int i = 1; i <= n; ++i) csv << ",q0_" << i;
   if (o.dq0_spread.size())
@@ -547,101 +438,21 @@ MonteCarloReport run_montecarlo(const Scenario& s, const std::string& scenario_a
   for (const auto& c : columns) csv << "," << c;
   csv << "\n";
   ColumnStore store(dir.path() + "/.columns", names.size(), columns.size());
-  Envelope shape;
-  shape.init(s.simulation.t0, s.simulation.horizon, n);
 
-  std::mutex mu;
-  std::map<long, SampleResult> pending;
-  long next_write = o.first, written = 0;
-  std::atomic<long> next_index{o.first};
-  std::atomic<bool> stop{false};
-  std::vector<std::vector<Envelope>> envelopes(static_cast<std::size_t>(o.threads),
-                                               std::vector<Envelope>(names.size(), shape));
-  const auto start = std::chrono::steady_clock::now();
-  auto last_print = start;
-  const long total = last - o.first;
+  MonteCarloStudyOptions study = o;
+  study.envelope = o.figures;
+  CsvSink sink(csv, store, s, o);
   const bool tty = o.log && ::isatty(STDERR_FILENO);
-
-  auto worker = [&](int tid) {
-    for (;;) {
-      if (o.cancel && o.cancel->load()) {
-        stop = true;
-        return;
-      }
-      const long k = next_index.fetch_add(1);
-      if (k >= last) return;
-      const SampleDraw d = draw_sample(s, o, k);
-      const Scenario sk = sample_scenario(s, d);
-      SampleResult r;
-      for (std::size_t c = 0; c < sk.controllers.size(); ++c) {
-        RunOptions ro;
-        ro.record = false;
-        ro.cancel = o.cancel;
-        EnvelopeProbe probe(shape);
-        const ControllerRun run = run_controller(sk, sk.controllers[c], ro, &probe);
-        if (run.summary.result.status == RunStatus::kInterrupted) {
-          stop = true;
-          return;  // an interrupted sample is not a result: dropped
-        }
-        const bool ok = run.ok();
-        if (ok) envelopes[static_cast<std::size_t>(tid)][c].merge(probe.envelope());
-        std::ostringstream row;
-        row << k << "," << hex(d.state) << "," << names[c];
-        for (const auto* u : rng_params) row << "," << format_double(d.theta[u->index]);
-        if (o.q0_spread.size())
-          for (int i = 0; i < n; ++i) row << "," << format_double(d.q0[i]);
-        if (o.dq0_spread.size())
-          for (int i = 0; i < n; ++i) row << "," << format_double(d.dq0[i]);
-        row << "," << to_string(run.summary.result.status) << "," << format_double(run.summary.result.t_end);
-        std::vector<double> vals = metric_values(run.summary.metrics, n);
-        // A sample that did not finish keeps its status; its metrics (partial) are not results.
-        for (double v : vals) row << "," << (ok ? field(v) : std::string());
-        r.rows.push_back(row.str());
-        r.values.push_back(std::move(vals));
-        r.ok.push_back(ok);
-      }
-      std::lock_guard<std::mutex> lock(mu);
-      pending.emplace(k, std::move(r));
-      // Write every finished sample whose predecessors are all written.
-      for (auto it = pending.find(next_write); it != pending.end(); it = pending.find(next_write)) {
-        for (std::size_t c = 0; c < it->second.rows.size(); ++c) {
-          csv << it->second.rows[c] << "\n";
-          store.append(c, it->second.values[c], it->second.ok[c]);
-        }
-        pending.erase(it);
-        ++next_write;
-        ++written;
-      }
-      if (o.log) {
-        const auto now = std::chrono::steady_clock::now();
-        if (now - last_print > std::chrono::milliseconds(tty ? 200 : 5000) || written == total) {
-          last_print = now;
-          const double el = std::chrono::duration<double>(now - start).count();
-          const double rate = el > 0 ? written / el : 0.0;
-          const int bar = static_cast<int>(30.0 * written / std::max<long>(1, total));
-          *o.log << (tty ? "\r" : "") << "[" << std::string(static_cast<std::size_t>(bar), '=')
-                 << std::string(static_cast<std::size_t>(30 - bar), ' ') << "] " << written << "/" << total
-                 << " samples, " << std::fixed << std::setprecision(1) << rate << " samples/s, ETA "
-                 << std::setprecision(0) << (rate > 0 ? (total - written) / rate : 0.0) << " s" << std::defaultfloat
-                 << (tty ? "   " : "\n") << std::flush;
-        }
-      }
-    }
-  };
-  std::vector<std::thread> pool;
-  for (int t = 0; t < o.threads; ++t) pool.emplace_back(worker, t);
-  for (auto& th : pool) th.join();
-  if (tty) *o.log << "\n";
+  const MonteCarloResult res = run_montecarlo_study(s, study, sink, sample_progress(o.log, tty, o.cancel));
   csv.close();
   if (!csv) throw Error(ErrorKind::kIo, "cannot write " + dir.path() + "/samples.csv");
 
-  std::vector<Envelope> env(names.size(), shape);
-  for (const auto& per_thread : envelopes)
-    for (std::size_t c = 0; c < names.size(); ++c) env[c].merge(per_thread[c]);
+  const long last = res.last;
+  const long written = res.completed;
   MonteCarloReport rep;
   rep.completed = written;
-  rep.requested = total;
-  rep.partial = written < total;
+  rep.requested = res.requested;
+  rep.partial = res.partial;
   rep.out_dir = dir.target();
   json summary;
   summary["scenario"] = s.name;
@@ -661,7 +472,8 @@ MonteCarloReport run_montecarlo(const Scenario& s, const std::string& scenario_a
        o.dq0_spread.size() ? json(std::vector<double>(o.dq0_spread.data(), o.dq0_spread.data() + n)) : json(nullptr)},
       {"parameters", [&] {
          json p = json::array();
-         for (const auto* u : rng_params) p.push_back({{"name", u->name}, {"lo", u->lo}, {"hi", u->hi}});
+         for (const auto& [i, u] : s.ranged_parameters())
+           p.push_back({{"name", u->name}, {"lo", u->lo}, {"hi", u->hi}});
          return p;
        }()}};
   // Rows are written in index order from `first`: row s is sample first + s.
@@ -669,11 +481,10 @@ MonteCarloReport run_montecarlo(const Scenario& s, const std::string& scenario_a
       names, columns, store, [&](std::size_t r) { return o.first + static_cast<long>(r); }, scenario_arg, o);
   json notes = json::array();
   // An interrupted study must stop within a second: no figure rendering then.
-  if (o.figures && !rep.partial) write_histograms_and_envelope(dir.path(), names, store, n, &env, notes);
+  if (o.figures && !rep.partial) write_histograms_and_envelope(dir.path(), names, store, n, &res.envelopes, notes);
   if (rep.partial) notes.push_back("interrupted: figures skipped");
   summary["figure_notes"] = notes;
-  summary["timing"] = {{"wall_time_s", std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count()},
-                       {"threads", o.threads}};
+  summary["timing"] = {{"wall_time_s", res.wall_time_s}, {"threads", o.threads}};
   write_text_file(dir.path() + "/summary.json", summary.dump(2) + "\n");
   store.close();
   dir.commit();
@@ -684,10 +495,10 @@ void replay_sample(const Scenario& s, const MonteCarloOptions& o, long index, co
   if (index < 0 || index >= o.samples)
     throw_usage("--replay: sample " + std::to_string(index) + " is out of range (the study has samples 0.." +
                 std::to_string(o.samples - 1) + ")");
-  if (ranged(s).empty()) throw_usage(s.source + ": uncertainty: no declared ranges to draw from");
-  const Scenario sk = sample_scenario(s, draw_sample(s, o, index));
-  RunOptions ro;
-  run_scenario(sk, out_dir, ro);
+  if (s.ranged_parameters().empty()) throw_usage(s.source + ": uncertainty: no declared ranges to draw from");
+  Scenario sk = s;
+  static_cast<Problem&>(sk) = sample_problem(s, draw_sample(s, o, index));
+  run_scenario(sk, out_dir, RunOptions{});
 }
 
 void merge_montecarlo(const std::vector<std::string>& dirs, const std::string& out_dir) {

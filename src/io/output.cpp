@@ -20,40 +20,13 @@ namespace contrail {
 
 namespace fs = std::filesystem;
 
-std::string format_double(double v) {
-  if (std::isnan(v)) return "nan";
-  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
-  char buf[64];
-  const auto r = std::to_chars(buf, buf + sizeof buf, v);
-  return std::string(buf, r.ptr);
-}
-
-TrajectoryRecorder::TrajectoryRecorder(int n) : n_(n) {}
-
-void TrajectoryRecorder::on_sample(const Sample& s) {
-  data_.push_back(s.t);
-  for (int i = 0; i < n_; ++i) data_.push_back(s.q[i]);
-  for (int i = 0; i < n_; ++i) data_.push_back(s.qd[i]);
-  for (int i = 0; i < n_; ++i) data_.push_back(s.qr[i]);
-  for (int i = 0; i < n_; ++i) data_.push_back(s.qrd[i]);
-  for (int i = 0; i < n_; ++i) data_.push_back(s.q[i] - s.qr[i]);
-  for (int i = 0; i < n_; ++i) data_.push_back(s.qd[i] - s.qrd[i]);
-  for (int i = 0; i < n_; ++i) data_.push_back(s.u[i]);
-}
-
-std::string TrajectoryRecorder::csv_header(int n) {
-  std::string h = "t";
-  for (const char* g : {"q", "dq", "qr", "dqr", "e", "de", "u"})
-    for (int i = 1; i <= n; ++i) h += std::string(",") + g + "_" + std::to_string(i);
-  return h;
-}
-
-void TrajectoryRecorder::write_csv(const std::string& path) const {
-  std::string text = csv_header(n_) + "\n";
-  text.reserve(text.size() + data_.size() * 22);
-  const std::size_t c = static_cast<std::size_t>(columns());
-  for (std::size_t k = 0; k < data_.size(); ++k) {
-    text += format_double(data_[k]);
+void write_trajectory_csv(const std::string& path, const TrajectoryRecorder& trajectory) {
+  const std::vector<double>& data = trajectory.data();
+  std::string text = TrajectoryRecorder::csv_header(trajectory.dof()) + "\n";
+  text.reserve(text.size() + data.size() * 22);
+  const std::size_t c = static_cast<std::size_t>(trajectory.columns());
+  for (std::size_t k = 0; k < data.size(); ++k) {
+    text += format_double(data[k]);
     text += (k % c == c - 1) ? '\n' : ',';
   }
   write_text_file(path, text);

@@ -10,6 +10,7 @@
 #include "contrail/controllers/lbr.hpp"
 #include "contrail/core/error.hpp"
 #include "contrail/io/output.hpp"
+#include "contrail/io/progress.hpp"
 #include "contrail/io/run.hpp"
 
 namespace contrail {
@@ -35,13 +36,6 @@ const ControllerSpec& find(const Scenario& s, const std::string& name, const cha
   return *c;
 }
 
-struct Variant {
-  double lambda, eps_h;
-  bool ok;
-  std::string status;
-  Metrics m;
-};
-
 std::string verdict_row(const std::vector<ClaimResult>& c) {
   std::string out;
   for (const auto& r : c) out += " | " + r.verdict;
@@ -49,29 +43,6 @@ std::string verdict_row(const std::vector<ClaimResult>& c) {
 }
 
 }  // namespace
-
-std::vector<ClaimResult> evaluate_claims(const Metrics& cbr, const Metrics& lbr) {
-  std::vector<ClaimResult> out;
-  {
-    ClaimResult r{"CBR has the smaller steady-state error", "RMS of norm(e) over [t_a, T]", rms_norm(cbr),
-                  rms_norm(lbr), ""};
-    r.verdict = r.cbr < r.lbr ? "holds" : "fails";
-    out.push_back(r);
-  }
-  {
-    ClaimResult r{"CBR's input is smoother (LBR jitters)", "total variation of u over [t_a, T]", tv_sum(cbr),
-                  tv_sum(lbr), ""};
-    const double ratio = r.lbr / r.cbr;
-    r.verdict = ratio > 1.05 ? "holds" : (ratio < 0.95 ? "fails" : "no measurable difference");
-    out.push_back(r);
-  }
-  {
-    ClaimResult r{"CBR's initial input overshoot is larger", "max abs(u_i) over the run", peak(cbr), peak(lbr), ""};
-    r.verdict = r.cbr > r.lbr ? "holds" : "fails";
-    out.push_back(r);
-  }
-  return out;
-}
 
 ReproduceReport reproduce_paper(const std::string& yaml, const std::string& source,
                                 const std::vector<std::string>& overrides, const ReproduceOptions& o,
@@ -100,38 +71,17 @@ ReproduceReport reproduce_paper(const std::string& yaml, const std::string& sour
   ReproduceReport rep;
   rep.claims = evaluate_claims(cbr_run->summary.metrics, lbr_run->summary.metrics);
 
-  // 2. Sweeps of LBR's lambda and eps_h, continuous and sampled-data.
-  auto sweep = [&](double rate, Metrics& cbr_metrics, std::string& cbr_status) {
-    std::vector<Variant> out;
-    std::vector<std::string> ov = overrides;
-    if (rate > 0) ov.push_back("simulation.control_rate=" + format_double(rate));
-    {
-      const Scenario s = load_scenario_string(yaml, source, ov);
-      RunOptions quiet;
-      const ControllerRun r = run_controller(s, *s.find_controller(cbr_name), quiet);
-      cbr_metrics = r.summary.metrics;
-      cbr_status = to_string(r.summary.result.status);
-    }
-    for (double lam : o.lambdas) {
-      for (double eh : o.eps_hs) {
-        std::vector<std::string> v = ov;
-        v.push_back("controllers." + lbr_name + ".lambda=" + format_double(lam));
-        v.push_back("controllers." + lbr_name + ".eps_h=" + format_double(eh));
-        const Scenario s = load_scenario_string(yaml, source, v);
-        RunOptions quiet;
-        const ControllerRun r = run_controller(s, *s.find_controller(lbr_name), quiet);
-        out.push_back({lam, eh, r.ok(), to_string(r.summary.result.status), r.summary.metrics});
-        if (o.log)
-          *o.log << "sweep: rate " << (rate > 0 ? format_double(rate) + " Hz" : "continuous") << ", lambda " << lam
-                 << ", eps_h " << eh << ": " << to_string(r.summary.result.status) << "\n";
-      }
-    }
-    return out;
+  // 2. Sweeps of LBR's lambda and eps_h, continuous and sampled-data: each
+  // variant is LBR rebuilt from the scenario text with the two gains replaced.
+  const LbrFactory make_lbr = [&](double lam, double eh) {
+    std::vector<std::string> v = overrides;
+    v.push_back("controllers." + lbr_name + ".lambda=" + format_double(lam));
+    v.push_back("controllers." + lbr_name + ".eps_h=" + format_double(eh));
+    return load_scenario_string(yaml, source, v).find_controller(lbr_name)->controller;
   };
-  Metrics cbr_cont, cbr_samp;
-  std::string cbr_cont_status, cbr_samp_status;
-  const std::vector<Variant> cont = sweep(0.0, cbr_cont, cbr_cont_status);
-  const std::vector<Variant> samp = sweep(o.sampled_rate, cbr_samp, cbr_samp_status);
+  const StudyControl log = message_progress(o.log);
+  const GainSweep cont = sweep_lbr_gains(base, cbr_name, 0.0, o.lambdas, o.eps_hs, make_lbr, log);
+  const GainSweep samp = sweep_lbr_gains(base, cbr_name, o.sampled_rate, o.lambdas, o.eps_hs, make_lbr, log);
 
   // 3. Figures next to the report.
   const fs::path doc = o.doc_path;
@@ -212,17 +162,19 @@ ReproduceReport reproduce_paper(const std::string& yaml, const std::string& sour
         "variation exceeds CBR's by more than 5% (within 5% there is no measurable difference: the total "
         "variation of a smooth tracking input is then dominated by the reference itself); claim 3 holds when "
         "CBR's peak input is the larger.\n\n";
-  auto sweep_table = [&](const std::vector<Variant>& vs, const Metrics& cm, const std::string& cstatus) {
+  auto sweep_table = [&](const GainSweep& sw) {
+    const Metrics& cm = sw.cbr;
+    const std::string cstatus = to_string(sw.cbr_status);
     md << "CBR here: status " << cstatus << ", RMS ||e|| " << fmt(rms_norm(cm)) << ", TV " << fmt(tv_sum(cm))
        << ", peak |u| " << fmt(peak(cm)) << ".\n\n"
        << "| lambda | eps_h | LBR status | LBR RMS norm(e) | LBR TV of u | LBR max abs(u) | claim 1 | claim 2 | claim "
           "3 "
           "|\n|---|---|---|---|---|---|---|---|---|\n";
-    for (const auto& v : vs) {
-      md << "| " << fmt(v.lambda) << " | " << fmt(v.eps_h) << " | " << v.status;
-      if (v.ok && cstatus == "ok") {
-        md << " | " << fmt(rms_norm(v.m)) << " | " << fmt(tv_sum(v.m)) << " | " << fmt(peak(v.m))
-           << verdict_row(evaluate_claims(cm, v.m)) << " |\n";
+    for (const auto& v : sw.lbr) {
+      md << "| " << fmt(v.lambda) << " | " << fmt(v.eps_h) << " | " << to_string(v.status);
+      if (v.ok() && cstatus == "ok") {
+        md << " | " << fmt(rms_norm(v.metrics)) << " | " << fmt(tv_sum(v.metrics)) << " | " << fmt(peak(v.metrics))
+           << verdict_row(evaluate_claims(cm, v.metrics)) << " |\n";
       } else {
         md << " | n/a | n/a | n/a | n/a | n/a | n/a |\n";
       }
@@ -232,21 +184,21 @@ ReproduceReport reproduce_paper(const std::string& yaml, const std::string& sour
   md << "## What the claims depend on: a sweep of LBR's gains\n\n"
      << "Every other setting as above; kappa = " << fmt(g.kappa) << ", rho automatic.\n\n"
      << "### Continuous control\n\n";
-  sweep_table(cont, cbr_cont, cbr_cont_status);
+  sweep_table(cont);
   md << "### Sampled-data control at " << fmt(o.sampled_rate)
      << " Hz (zero-order hold, both controllers)\n\n"
         "A sampled loop turns LBR's boundary layer (a gain rho^2 / ((1 + rho_E) eps_h) inside ||mu|| <= eps_h) "
         "into chattering once that gain times the sample period is large: this is where the paper's \"jitter\" "
         "appears. (CBR itself needs a fast loop: its closed-loop fast mode is near -2000 1/s, and at 1 kHz the "
         "sampled CBR loop diverges.)\n\n";
-  sweep_table(samp, cbr_samp, cbr_samp_status);
+  sweep_table(samp);
   // The reading, derived from the verdicts (so it stays true when regenerated).
-  auto count = [&](const std::vector<Variant>& vs, const Metrics& cm, int claim, const char* verdict) {
+  auto count = [&](const GainSweep& sw, int claim, const char* verdict) {
     int k = 0, total = 0;
-    for (const auto& v : vs) {
-      if (!v.ok) continue;
+    for (const auto& v : sw.lbr) {
+      if (!v.ok()) continue;
       ++total;
-      k += evaluate_claims(cm, v.m)[static_cast<std::size_t>(claim)].verdict == verdict;
+      k += evaluate_claims(sw.cbr, v.metrics)[static_cast<std::size_t>(claim)].verdict == verdict;
     }
     return std::to_string(k) + " of " + std::to_string(total);
   };
@@ -255,9 +207,8 @@ ReproduceReport reproduce_paper(const std::string& yaml, const std::string& sour
                          "Claim 3 (larger initial overshoot)"};
   for (int c = 0; c < 3; ++c) {
     md << "- " << names[c] << ": with the default LBR gains, **" << rep.claims[static_cast<std::size_t>(c)].verdict
-       << "**; over the sweep it holds for " << count(cont, cbr_cont, c, "holds")
-       << " LBR settings in continuous time and for " << count(samp, cbr_samp, c, "holds") << " at "
-       << fmt(o.sampled_rate) << " Hz.\n";
+       << "**; over the sweep it holds for " << count(cont, c, "holds") << " LBR settings in continuous time and for "
+       << count(samp, c, "holds") << " at " << fmt(o.sampled_rate) << " Hz.\n";
   }
   md << "- Claim 3 is structural: at t = 0 CBR applies about (1 + eps) N (J e + P ed) with J = P = 400 and "
         "eps = 4 to an error of about 2, while LBR's initial input scales with kappa and lambda.\n"

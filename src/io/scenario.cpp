@@ -37,31 +37,6 @@ std::string read_text_file(const std::string& path) {
   return ss.str();
 }
 
-TruePlant Scenario::make_true_plant() const { return *true_plant_prototype; }
-
-std::unique_ptr<Reference> Scenario::make_reference() const { return reference_prototype->clone(); }
-
-std::vector<UncertainParameter> Scenario::complete_uncertainty() const {
-  std::vector<UncertainParameter> out;
-  const auto& info = model->parameters();
-  for (std::size_t i = 0; i < info.size(); ++i) {
-    const auto it = std::find_if(uncertainty.begin(), uncertainty.end(),
-                                 [&](const UncertainParameter& u) { return u.index == static_cast<int>(i); });
-    if (it != uncertainty.end()) {
-      out.push_back(*it);
-    } else {
-      out.push_back({info[i].name, static_cast<int>(i), nominal_parameters[i], nominal_parameters[i], std::nullopt});
-    }
-  }
-  return out;
-}
-
-const ControllerSpec* Scenario::find_controller(const std::string& name) const {
-  for (const auto& c : controllers)
-    if (c.name == name) return &c;
-  return nullptr;
-}
-
 std::string Scenario::location(const std::string& path) const {
   for (std::string p = path; !p.empty();) {
     const auto it = locations.find(p);
@@ -487,9 +462,9 @@ class Loader {
       const std::string name = it->first.Scalar();
       const std::string path = "uncertainty." + name;
       const YAML::Node v = it->second;
-      UncertainParameter u;
+      ParameterRange u;
       u.name = name;
-      u.index = s_.model->parameter_index(name);
+      const int index = s_.model->parameter_index(name);
       if (v.IsSequence()) {
         const Vec r = r_.vector(v, path, 2);
         u.lo = r[0], u.hi = r[1];
@@ -498,15 +473,16 @@ class Loader {
           os << "lower bound " << u.lo << " exceeds upper bound " << u.hi << " (expected [lo, hi] with lo <= hi)";
           r_.fail(v, path, os.str());
         }
-        check_parameter_value(v[0], path, u.index, u.lo, 0.0, false);
+        check_parameter_value(v[0], path, index, u.lo, 0.0, false);
       } else if (v.IsScalar() && is_number(v.Scalar())) {
         u.lo = u.hi = r_.number(v, path);
-        check_parameter_value(v, path, u.index, u.lo, 0.0, false);
+        check_parameter_value(v, path, index, u.lo, 0.0, false);
       } else if (v.IsScalar()) {
         std::optional<Expression> e;
         r_.wrap(v, path, [&] { e.emplace(v.Scalar(), std::vector<std::string>{"t"}, path); });
-        std::tie(u.lo, u.hi) = sample_expression(*e, v, path, u.index);
-        u.expr = v.Scalar();
+        std::tie(u.lo, u.hi) = sample_expression(*e, v, path, index);
+        u.fn = std::move(*e);
+        u.expression = v.Scalar();
       } else {
         r_.fail(v, path, "expected [lo, hi], a number or an expression in t");
       }
@@ -709,7 +685,6 @@ class Loader {
       ControllerBuildContext ctx{s_.nominal,     s_.model, &s_.uncertainty,
                                  &s_.simulation, &r_,      "controllers." + spec.name};
       spec.controller = build_controller(spec.type, c, ctx);
-      spec.config_yaml = YAML::Dump(c);
       s_.controllers.push_back(std::move(spec));
     }
   }
@@ -739,17 +714,6 @@ class Loader {
 };
 
 }  // namespace
-
-UncertaintySet make_uncertainty_set(const Model& model, CVecRef fill, const std::vector<UncertainParameter>& declared,
-                                    const std::string& where) {
-  std::vector<ParameterRange> ranges;
-  for (const auto& u : declared) {
-    TimeFunction fn;
-    if (u.expr) fn = Expression(*u.expr, {"t"}, where + "." + u.name);
-    ranges.push_back({u.name, u.lo, u.hi, std::move(fn)});
-  }
-  return UncertaintySet(model, fill, ranges, where);
-}
 
 Scenario load_scenario_string(const std::string& yaml, const std::string& source_name,
                               const std::vector<std::string>& overrides) {

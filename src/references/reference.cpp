@@ -15,6 +15,13 @@ SinusoidReference::SinusoidReference(Vec offset, Vec sin_amplitude, Vec cos_ampl
     throw_usage("reference: offset, sin, cos and omega must have the same length");
 }
 
+double SinusoidReference::period() const {
+  double wmin = std::numeric_limits<double>::infinity();
+  for (Eigen::Index i = 0; i < w_.size(); ++i)
+    if (std::abs(w_[i]) > 0) wmin = std::min(wmin, std::abs(w_[i]));
+  return std::isfinite(wmin) ? 2.0 * M_PI / wmin : std::numeric_limits<double>::quiet_NaN();
+}
+
 void SinusoidReference::eval(double t, VecRef qr, VecRef qrd, VecRef qrdd) const {
   for (Eigen::Index i = 0; i < offset_.size(); ++i) {
     const double w = w_[i], s = std::sin(w * t), c = std::cos(w * t);

@@ -307,7 +307,7 @@ class Runner {
       res.message = os.str();
       return false;
     }
-    if (o_.cancel && o_.cancel->load(std::memory_order_relaxed)) {
+    if (o_.cancel && o_.cancel()) {
       res.status = RunStatus::kInterrupted;
       t_fail_ = t_;
       res.message = "interrupted";

@@ -11,9 +11,9 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "contrail/contraction/certify.hpp"
 #include "contrail/contraction/conditions.hpp"
 #include "contrail/core/error.hpp"
+#include "contrail/io/certificate.hpp"
 #include "contrail/io/output.hpp"
 #include "contrail/io/scenario.hpp"
 

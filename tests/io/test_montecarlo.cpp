@@ -78,11 +78,11 @@ TEST(MonteCarlo, ResultsDoNotDependOnTheThreadCountAndReplayIsExact) {
   const SampleDraw a = draw_sample(s, o, 3), b = draw_sample(s, o, 3), c = draw_sample(s, o, 2);
   EXPECT_EQ(a.theta, b.theta);
   EXPECT_NE(a.theta, c.theta);
-  for (const auto& u : s.uncertainty)
-    if (!u.expr && u.lo < u.hi) {
-      EXPECT_GE(a.theta[u.index], u.lo);
-      EXPECT_LE(a.theta[u.index], u.hi);
-    }
+  ASSERT_FALSE(s.ranged_parameters().empty());
+  for (const auto& [i, u] : s.ranged_parameters()) {
+    EXPECT_GE(a.theta[i], u->lo);
+    EXPECT_LE(a.theta[i], u->hi);
+  }
 }
 
 TEST(MonteCarlo, SplitPartsMergeIntoTheWholeStudy) {

@@ -64,7 +64,7 @@ TEST(Output, RecorderWritesErrorColumns) {
   EXPECT_EQ(rec.at(0, 9), 1.0 - 0.1);    // e_1
   EXPECT_EQ(rec.at(0, 12), 0.25 - 1.0);  // de_2
   const fs::path dir = scratch("csv");
-  rec.write_csv((dir / "t.csv").string());
+  write_trajectory_csv((dir / "t.csv").string(), rec);
   std::ifstream in(dir / "t.csv");
   std::string header, row;
   std::getline(in, header);

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <sstream>
 
@@ -76,7 +77,11 @@ TEST(Scenario, BuiltInDefaultIsThePaperExampleFile) {
   EXPECT_EQ(s.uncertainty[0].lo, 10.0);
   EXPECT_EQ(s.uncertainty[0].hi, 12.0);
   EXPECT_EQ(s.uncertainty[2].lo, 1.1);
-  EXPECT_TRUE(s.uncertainty[3].expr.has_value());
+  EXPECT_TRUE(static_cast<bool>(s.uncertainty[3].fn));
+  EXPECT_EQ(s.uncertainty[3].expression, "9.8 + sin(t)");
+  EXPECT_NEAR(s.uncertainty[3].fn(0.5), 9.8 + std::sin(0.5), 1e-12);
+  EXPECT_FALSE(s.uncertainty[3].is_range());
+  EXPECT_TRUE(s.uncertainty[0].is_range());
   EXPECT_NEAR(s.uncertainty[3].lo, 8.8, 1e-3);
   EXPECT_NEAR(s.uncertainty[3].hi, 10.8, 1e-3);
   EXPECT_EQ(s.complete_uncertainty().size(), 4u);

@@ -2,12 +2,12 @@
 # The library's layers (cmake/layers.txt) are linked one way only: fails (exit 1),
 # listing FILE:LINE, when a header or source of include/contrail/ or src/
 #
-#  1. includes a header of a higher layer (core < synthesis < app), or a header
+#  1. includes a header of a higher layer (core < synthesis < studies < app), or a header
 #     of contrail that is in no layer;
 #  2. is in no layer itself (every folder and top-level file must be listed);
-#  3. in core or synthesis, includes yaml-cpp, nlohmann-json or muParser (the
-#     app layer's private dependencies); in core, also DSDP, <filesystem> or
-#     <fstream> (the core does no file I/O).
+#  3. below the app layer, includes yaml-cpp, nlohmann-json or muParser (the
+#     app layer's private dependencies), <filesystem> or <fstream> (only the
+#     app layer does file I/O); in core, also DSDP.
 #
 # Usage: check_layers.sh [ROOT] (default: the repository holding this script).
 # Needs bash, find, grep and awk. Test: Layers.NoLowerLayerIncludesAHigherOne.
@@ -22,12 +22,12 @@ table="cmake/layers.txt"
 declare -A layer_of=()
 while read -r path layer _; do
   case "$layer" in
-    core | synthesis | app) layer_of["$path"]="$layer" ;;
-    *) echo "$table: '$path $layer': unknown layer (expected core, synthesis or app)"; exit 2 ;;
+    core | synthesis | studies | app) layer_of["$path"]="$layer" ;;
+    *) echo "$table: '$path $layer': unknown layer (expected core, synthesis, studies or app)"; exit 2 ;;
   esac
 done < <(sed -e 's/#.*//' "$table" | awk 'NF')
 
-declare -A rank=([core]=0 [synthesis]=1 [app]=2)
+declare -A rank=([core]=0 [synthesis]=1 [studies]=2 [app]=3)
 
 # layer PATH: sets $found to the layer of PATH (relative to include/contrail/ or
 # src/), by the longest table entry that is PATH, PATH without its extension, or
@@ -101,9 +101,13 @@ while IFS= read -r -d '' file; do
           ;;
       esac
     fi
+    if [[ "$mine" != app ]]; then
+      case "$header" in
+        filesystem | fstream) complain "$file:$line: a $mine file includes <$header> (only the app layer does file I/O)" ;;
+      esac
+    fi
     if [[ "$mine" == core ]]; then
       case "$header" in
-        filesystem | fstream) complain "$file:$line: a core file includes <$header> (the core does no file I/O)" ;;
         dsdp* | dsdp/*) complain "$file:$line: a core file includes $header (DSDP is the synthesis layer's)" ;;
       esac
     fi

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Test of tests/scripts/check_layers.sh: on a scratch copy of the library
-# (include/, src/, cmake/), one core header given an app-layer include, and one
-# core source given <fstream>, must each make it fail, naming the file and line.
+# (include/, src/, cmake/), a core header given an app-layer include, a core
+# source given <fstream>, a studies header given an app-layer include and a
+# studies source given <filesystem> must each make it fail, naming the file and line.
 set -uo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
 check="$root/tests/scripts/check_layers.sh"
@@ -17,7 +18,7 @@ copy
 "$check" "$work/tree" >"$work/clean.out" 2>&1 || { cat "$work/clean.out"; fail "fails on the unchanged tree"; }
 
 copy
-# expect_failure FILE LINE_TO_APPEND WHAT: the check must exit 1 and name FILE.
+# expect_failure FILE LINE_TO_APPEND WHAT LAYER: the check must exit 1 and name FILE.
 expect_failure() {
   copy
   printf '%s\n' "$2" >>"$work/tree/$1"
@@ -25,8 +26,10 @@ expect_failure() {
   rc=$?
   cat "$work/bad.out"
   [ "$rc" -eq 1 ] || fail "exits $rc on $1 including $3 (expected 1)"
-  grep -q "^$1:[0-9]*: a core file includes $3" "$work/bad.out" || fail "does not name $1"
+  grep -q "^$1:[0-9]*: a $4 file includes $3" "$work/bad.out" || fail "does not name $1"
 }
-expect_failure include/contrail/models/model.hpp '#include "contrail/io/scenario.hpp"' contrail/io/scenario.hpp
-expect_failure src/analysis/metrics.cpp '#include <fstream>' '<fstream>'
+expect_failure include/contrail/models/model.hpp '#include "contrail/io/scenario.hpp"' contrail/io/scenario.hpp core
+expect_failure src/analysis/metrics.cpp '#include <fstream>' '<fstream>' core
+expect_failure include/contrail/studies/run.hpp '#include "contrail/io/output.hpp"' contrail/io/output.hpp studies
+expect_failure src/studies/montecarlo.cpp '#include <filesystem>' '<filesystem>' studies
 echo "PASS"

@@ -3,7 +3,7 @@
 /// The mathematics of the paper's contraction conditions at one point
 /// (docs/method.md §10): the matrices of (17) (Theorem 1) and (22) (Theorem 2)
 /// and their Schur-complement form. Synthesis layer: no scenario, no files;
-/// the certify study (contraction/certify.hpp) evaluates them along a run.
+/// the certify study (studies/certify.hpp) evaluates them along a run.
 
 #include "contrail/core/types.hpp"
 

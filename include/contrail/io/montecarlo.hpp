@@ -1,13 +1,11 @@
 #pragma once
 /// @file
-/// Monte Carlo over the declared uncertainty set: N plants drawn from the
-/// scenario's `uncertainty` ranges (uniform, or truncated normal), optionally
-/// with a dispersed initial state, every controller run on the same draws
-/// (common random numbers). Sample k's draw depends only on (seed, k)
-/// (SplitMix64 of both), so any sample can be replayed alone, a study can be
-/// split into index ranges and merged, and results are bit-identical whatever
-/// the thread count. Per-sample results stream to samples.csv in index order;
-/// no trajectory is kept, so memory does not grow with N.
+/// `contrail montecarlo`'s files: the Monte Carlo study
+/// (studies/montecarlo.hpp) on a scenario, its samples streamed to
+/// samples.csv in index order, summarised (mean, median, p95, max, worst
+/// sample and its replay command) in summary.json with memory independent of
+/// N, with histograms and the error envelope; replaying one sample; merging
+/// index-range parts.
 
 #include <atomic>
 #include <cstdint>
@@ -18,43 +16,19 @@
 
 #include "contrail/io/output.hpp"
 #include "contrail/io/scenario.hpp"
+#include "contrail/studies/montecarlo.hpp"
 
 namespace contrail {
 
-enum class Distribution { kUniform, kTruncatedNormal };
-Distribution parse_distribution(const std::string& name);  ///< "uniform" | "truncated_normal"
-std::string to_string(Distribution d);
+/// "uniform" | "truncated_normal"; anything else: a usage Error naming --distribution.
+Distribution parse_distribution(const std::string& name);
 
-struct MonteCarloOptions {
-  long samples = 100;  ///< N >= 1 (the study's size: indices 0..N-1)
-  std::uint64_t seed = 1;
-  int threads = 1;  ///< >= 1
-  Distribution distribution = Distribution::kUniform;
-  /// Truncated normal: mean at the middle of each range, standard deviation
-  /// this fraction of its width, truncated to the range.
-  double sigma_fraction = 0.25;
-  /// Uniform dispersion of the initial state: q0 +- q0_spread, dq0 +- dq0_spread
-  /// (empty: none).
-  Vec q0_spread, dq0_spread;
-  /// Index range run by this process: [first, first + count) (count < 0: to N).
-  long first = 0, count = -1;
+/// The study's options (studies/montecarlo.hpp) and what the command adds.
+struct MonteCarloOptions : MonteCarloStudyOptions {
   const std::atomic<bool>* cancel = nullptr;
   std::ostream* log = nullptr;  ///< progress bar with rate and ETA (nullptr: silent)
-  bool figures = true;
+  bool figures = true;          ///< histograms and the error envelope
 };
-
-/// One sample's draw.
-struct SampleDraw {
-  long index = 0;
-  std::uint64_t state = 0;  ///< the generator seed of this sample: SplitMix64(seed, index)
-  Vec theta;                ///< the true plant's parameters (constant ones; expressions stay expressions)
-  Vec q0, dq0;
-};
-
-/// The draw of sample `index` (deterministic in (options, index)).
-SampleDraw draw_sample(const Scenario& scenario, const MonteCarloOptions& options, long index);
-/// A copy of the scenario whose true plant and initial state are sample k's.
-Scenario sample_scenario(const Scenario& scenario, const SampleDraw& draw);
 
 struct MonteCarloReport {
   long completed = 0;  ///< samples finished (x controllers)

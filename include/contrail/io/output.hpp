@@ -1,7 +1,8 @@
 #pragma once
 /// @file
-/// Output writers: the trajectory CSV (an Observer that records the uniform
-/// output grid), the per-run summary.json, and atomic output folders.
+/// Output writers: the trajectory CSV, the per-run summary.json (the run
+/// study's results, studies/run.hpp), output-size estimates and atomic output
+/// folders.
 /// Numbers are written in shortest round-trip form, so outputs are
 /// deterministic and lossless.
 
@@ -9,57 +10,15 @@
 #include <string>
 #include <vector>
 
-#include "contrail/analysis/metrics.hpp"
-#include "contrail/simulation/simulate.hpp"
+#include "contrail/core/format.hpp"
+#include "contrail/studies/run.hpp"
 
 namespace contrail {
 
-/// Shortest decimal text that reads back to exactly `v` ("nan", "inf", "-inf" for non-finite).
-std::string format_double(double v);
-
-/// Records every output sample: t, q, dq, qr, dqr, e = q - qr, de = dq - dqr, u.
-class TrajectoryRecorder final : public Observer {
- public:
-  explicit TrajectoryRecorder(int n);
-  void on_sample(const Sample& s) override;
-
-  int dof() const { return n_; }
-  /// Values per row: 1 + 7 n, in the order of csv_header().
-  int columns() const { return 1 + 7 * n_; }
-  std::size_t rows() const { return data_.size() / static_cast<std::size_t>(columns()); }
-  /// Row-major samples.
-  const std::vector<double>& data() const { return data_; }
-  double at(std::size_t row, int column) const { return data_[row * columns() + column]; }
-
-  /// "t,q_1,..,q_n,dq_1,..,dq_n,qr_1,..,dqr_1,..,e_1,..,de_1,..,u_1,..,u_n".
-  static std::string csv_header(int n);
-  /// Writes header and rows; throws Error(kIo) on failure.
-  void write_csv(const std::string& path) const;
-
- private:
-  int n_;
-  std::vector<double> data_;
-};
-
-/// What summary.json reports about one run.
-struct RunSummary {
-  std::string scenario;    ///< scenario name
-  std::string controller;  ///< controller name
-  std::string type;        ///< controller type
-  SimulationResult result;
-  Metrics metrics;
-  MetricsOptions metrics_options;
-  SimulationOptions simulation;
-  double wall_time_s = 0.0;
-  /// The controller's robustness bound eps (Assumption 2), NaN when it has none.
-  double eps = std::numeric_limits<double>::quiet_NaN();
-  /// Names and units of the generalised coordinates (for plots).
-  std::vector<std::string> coordinate_names, coordinate_units;
-  /// Assumptions 1 and 2 along the run: max ||N^||, min and max ||N^|| / ||N||.
-  double max_true_inertia_norm = std::numeric_limits<double>::quiet_NaN();
-  double min_inertia_ratio = std::numeric_limits<double>::quiet_NaN();
-  double max_inertia_ratio = std::numeric_limits<double>::quiet_NaN();
-};
+/// Writes the recorded trajectory as CSV: the header
+/// TrajectoryRecorder::csv_header(n), then one row per output sample; throws
+/// Error(kIo) on failure.
+void write_trajectory_csv(const std::string& path, const TrajectoryRecorder& trajectory);
 
 /// summary.json text (pretty-printed; NaN and infinities become null).
 std::string summary_json(const RunSummary& s);

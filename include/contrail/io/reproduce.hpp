@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "contrail/io/scenario.hpp"
+#include "contrail/studies/reproduce.hpp"
 
 namespace contrail {
 
@@ -27,13 +28,6 @@ struct ReproduceOptions {
   std::ostream* log = nullptr;
 };
 
-/// One verdict of the paper's claims, with the numbers behind it.
-struct ClaimResult {
-  std::string claim, measure;
-  double cbr = 0.0, lbr = 0.0;
-  std::string verdict;  ///< "holds", "fails" or "no measurable difference"
-};
-
 struct ReproduceReport {
   std::vector<ClaimResult> claims;
   std::string markdown;
@@ -45,12 +39,5 @@ struct ReproduceReport {
 ReproduceReport reproduce_paper(const std::string& scenario_yaml, const std::string& source_name,
                                 const std::vector<std::string>& overrides, const ReproduceOptions& options,
                                 const std::string& cbr_name = "cbr", const std::string& lbr_name = "lbr");
-
-/// The verdicts of the three claims from two runs' metrics (exposed for tests):
-/// 1. steady-state error: RMS of norm(e) over [t_a, T], CBR < LBR;
-/// 2. smoothness: total variation of u over [t_a, T] (summed over the
-///    inputs), LBR > 1.05 CBR holds, within 5% "no measurable difference";
-/// 3. initial overshoot: peak |u_i| over the run, CBR > LBR.
-std::vector<ClaimResult> evaluate_claims(const Metrics& cbr, const Metrics& lbr);
 
 }  // namespace contrail

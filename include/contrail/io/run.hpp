@@ -1,9 +1,9 @@
 #pragma once
 /// @file
-/// Running a scenario: every controller in order, each with a fresh true
-/// plant and reference, metrics (with the closed-loop contraction rate) and a
-/// recorded trajectory, written atomically to DIR/<controller>/{trajectory.csv,
-/// summary.json}.
+/// `contrail run`'s files: the run study (studies/run.hpp) on every
+/// controller of a scenario, written atomically to
+/// DIR/<controller>/{trajectory.csv, summary.json, assumptions.csv}, with
+/// DIR/scenario.yaml, DIR/comparison.csv and the figures.
 
 #include <atomic>
 #include <functional>
@@ -12,28 +12,18 @@
 #include <string>
 #include <vector>
 
-#include "contrail/analysis/assumptions.hpp"
 #include "contrail/io/output.hpp"
 #include "contrail/io/scenario.hpp"
+#include "contrail/studies/run.hpp"
 
 namespace contrail {
 
-/// The outcome of one controller's run.
-struct ControllerRun {
-  RunSummary summary;
-  /// The recorded trajectory (kept for post-processing: comparison, figures).
-  std::shared_ptr<const TrajectoryRecorder> trajectory;
-  /// ||N^(q(t))|| and ||N(q(t))|| along the run (every 10 output samples).
-  std::vector<InertiaRatioSample> inertia;
-  /// Final folder of this run's files, DIR/<controller name>.
-  std::string dir;
-  bool ok() const { return summary.result.ok(); }
-};
-
-/// The outcome of run_scenario.
+/// The outcome of run_scenario: the run study's results and where they went.
 struct RunReport {
   std::string out_dir;  ///< the final output folder
   std::vector<ControllerRun> runs;
+  /// Final folder of each run's files, DIR/<controller name> (in the order of runs).
+  std::vector<std::string> dirs;
   /// True when every run reached the horizon.
   bool all_ok() const;
   /// 0 when all_ok(), else 3 (ErrorKind::kNumerical): the CLI's exit code.
@@ -50,19 +40,11 @@ struct RunOptions {
   const std::atomic<bool>* cancel = nullptr;
   /// Write DIR/comparison.csv and DIR/figures/ (gnuplot) after the runs.
   bool figures = true;
-  /// Keep the trajectory and the inertia samples in the ControllerRun (off
-  /// for Monte Carlo samples: only the metrics are needed, memory stays flat).
-  bool record = true;
   /// Called after all runs with the *staging* folder (which becomes out_dir
-  /// on success) and the report: the hook for extra files such as
-  /// comparison.csv and figures, which are then part of the atomic output.
+  /// on success) and the report: the hook for extra files, which are then
+  /// part of the atomic output.
   std::function<void(const std::string& staging_dir, const RunReport& report)> after_runs;
 };
-
-/// Runs one controller of the scenario without writing files. `extra` (may
-/// be null) observes the samples too.
-ControllerRun run_controller(const Scenario& scenario, const ControllerSpec& spec, const RunOptions& options,
-                             Observer* extra = nullptr);
 
 /// Writes ||N^||, ||N|| and their ratio along a run (the paper's Fig. 6 data):
 /// header t,true_inertia_norm,nominal_inertia_norm,ratio.

@@ -16,12 +16,22 @@
 namespace contrail {
 
 /// One declared parameter: [lo, hi] (lo == hi: a known value), or a function
-/// of t (a known, time-varying value; the scenario's expressions, see
-/// io/scenario.hpp make_uncertainty_set).
+/// of t (a known, time-varying value; a scenario file gives one as an
+/// expression in t). The one description of a declared parameter: scenarios,
+/// LBR's bound, the certificates and Monte Carlo all take these.
 struct ParameterRange {
+  ParameterRange() = default;
+  ParameterRange(std::string name_, double lo_, double hi_, TimeFunction fn_ = {}, std::string expression_ = {})
+      : name(std::move(name_)), lo(lo_), hi(hi_), fn(std::move(fn_)), expression(std::move(expression_)) {}
+
   std::string name;
+  /// The range; for a function of t, its min and max over the horizon (as
+  /// sampled by the scenario reader), for reports and bounds.
   double lo = 0.0, hi = 0.0;
-  TimeFunction fn;  ///< when set, the value is fn(t) and lo, hi are ignored
+  TimeFunction fn;         ///< when set, the value is fn(t); the set ignores lo, hi
+  std::string expression;  ///< the source text of fn when it came from one (for reports); else empty
+  /// A range [lo, hi] with lo < hi and no function: what Monte Carlo draws.
+  bool is_range() const { return !fn && lo < hi; }
 };
 
 class UncertaintySet {

@@ -3,6 +3,7 @@
 /// Reference trajectories qr(t), qrd(t), qrdd(t) (the paper's q*, qdot*, and
 /// the desired acceleration; docs/method.md §4).
 
+#include <limits>
 #include <memory>
 #include <string>
 #include <vector>
@@ -21,6 +22,10 @@ class Reference {
   /// ExpressionReference, contrail/expr/expression_reference.hpp, re-compiles).
   virtual std::unique_ptr<Reference> clone() const = 0;
   virtual std::string kind() const = 0;
+  /// The smallest T > 0 with qr(t + T) = qr(t) for all t, when known; NaN for
+  /// a reference that is not periodic or whose period is unknown. The
+  /// certificates sample time over one period (studies/certify.hpp).
+  virtual double period() const { return std::numeric_limits<double>::quiet_NaN(); }
 };
 
 /// Per-coordinate sinusoid qr_i = offset_i + a_i sin(w_i t) + b_i cos(w_i t).
@@ -32,6 +37,10 @@ class SinusoidReference final : public Reference {
   void eval(double t, VecRef qr, VecRef qrd, VecRef qrdd) const override;
   std::unique_ptr<Reference> clone() const override { return std::make_unique<SinusoidReference>(*this); }
   std::string kind() const override { return "sinusoid"; }
+  /// 2 pi / (the smallest nonzero |w_i|): a common period of the
+  /// coordinates when the frequencies are commensurate with it, as in the
+  /// paper (w = [1, 1]); NaN when every w_i is zero (a constant).
+  double period() const override;
   const Vec& omega() const { return w_; }
 
  private:

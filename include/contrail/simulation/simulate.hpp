@@ -7,7 +7,6 @@
 /// sampled-data with zero-order hold at a given rate. Output is delivered on a
 /// uniform grid to an Observer, so nothing per-sample needs to be stored.
 
-#include <atomic>
 #include <functional>
 #include <string>
 
@@ -52,8 +51,9 @@ struct SimulationOptions {
   long max_steps = 100'000'000;
   /// Called now and then with the fraction of the horizon done (may be empty).
   std::function<void(double)> progress;
-  /// When set and true, the run stops with status kInterrupted.
-  const std::atomic<bool>* cancel = nullptr;
+  /// Polled after every step when set; true stops the run with status
+  /// kInterrupted (a study's cancel callback, studies/control.hpp).
+  std::function<bool()> cancel;
 };
 
 /// The most output rows one run may have: 2^53, up to which a row's index is

@@ -1,0 +1,93 @@
+#pragma once
+/// @file
+/// The run study: one controller of a problem, or all of them in order, each
+/// with a fresh true plant and reference, simulated over the horizon with the
+/// run metrics (docs/method.md §12, with the closed-loop contraction rate),
+/// Assumptions 1 and 2 along the run, and optionally the whole trajectory.
+/// Returns typed results; writing them is the application's (io/run.hpp).
+
+#include <limits>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "contrail/analysis/assumptions.hpp"
+#include "contrail/studies/control.hpp"
+#include "contrail/studies/problem.hpp"
+
+namespace contrail {
+
+/// Records every output sample: t, q, dq, qr, dqr, e = q - qr, de = dq - dqr, u.
+class TrajectoryRecorder final : public Observer {
+ public:
+  explicit TrajectoryRecorder(int n);
+  void on_sample(const Sample& s) override;
+  int dof() const { return n_; }
+  /// Values per row: 1 + 7 n, in the order of csv_header().
+  int columns() const { return 1 + 7 * n_; }
+  std::size_t rows() const { return data_.size() / static_cast<std::size_t>(columns()); }
+  /// Row-major samples.
+  const std::vector<double>& data() const { return data_; }
+  double at(std::size_t row, int column) const { return data_[row * columns() + column]; }
+  /// The column names, comma-separated:
+  /// "t,q_1,..,q_n,dq_1,..,dq_n,qr_1,..,dqr_1,..,e_1,..,de_1,..,u_1,..,u_n".
+  static std::string csv_header(int n);
+
+ private:
+  int n_;
+  std::vector<double> data_;
+};
+
+/// What one run reports (the application writes it as summary.json).
+struct RunSummary {
+  std::string scenario;    ///< problem name
+  std::string controller;  ///< controller name
+  std::string type;        ///< controller type
+  SimulationResult result;
+  Metrics metrics;
+  MetricsOptions metrics_options;
+  SimulationOptions simulation;  ///< the settings used (without callbacks)
+  double wall_time_s = 0.0;
+  /// The controller's robustness bound eps (Assumption 2), NaN when it has none.
+  double eps = std::numeric_limits<double>::quiet_NaN();
+  /// Names and units of the generalised coordinates (for plots).
+  std::vector<std::string> coordinate_names, coordinate_units;
+  /// Assumptions 1 and 2 along the run: max ||N^||, min and max ||N^|| / ||N||.
+  double max_true_inertia_norm = std::numeric_limits<double>::quiet_NaN();
+  double min_inertia_ratio = std::numeric_limits<double>::quiet_NaN();
+  double max_inertia_ratio = std::numeric_limits<double>::quiet_NaN();
+};
+
+/// The outcome of one controller's run.
+struct ControllerRun {
+  RunSummary summary;
+  /// The recorded trajectory (with RunStudyOptions::record; else empty).
+  std::shared_ptr<const TrajectoryRecorder> trajectory;
+  /// ||N^(q(t))|| and ||N(q(t))|| along the run (every 10 output samples; with record).
+  std::vector<InertiaRatioSample> inertia;
+  bool ok() const { return summary.result.ok(); }
+};
+
+struct RunStudyOptions {
+  /// Keep the trajectory and the inertia samples (off for Monte Carlo
+  /// samples: only the metrics are needed, memory stays flat).
+  bool record = true;
+  /// Progress (study "run", item the controller, fraction of the horizon, at
+  /// most every 1% of it; then one report with `message` when the run ends)
+  /// and cancellation (the run ends with status interrupted).
+  StudyControl control;
+};
+
+/// Runs one controller of the problem. `extra` (may be null) observes the samples too.
+ControllerRun run_controller(const Problem& problem, const ControllerSpec& spec, const RunStudyOptions& options,
+                             Observer* extra = nullptr);
+
+/// Every controller of the problem in order (a run that does not reach the
+/// horizon is recorded with its status and does not stop the others).
+std::vector<ControllerRun> run_problem(const Problem& problem, const RunStudyOptions& options);
+
+/// The text of the line that ends a run: "NAME: ok, 20 s simulated in 0.1 s
+/// (1234 steps)" or "NAME: diverged at t = 3.2 s: MESSAGE".
+std::string run_status_line(const ControllerRun& run);
+
+}  // namespace contrail

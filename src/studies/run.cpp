@@ -1,0 +1,140 @@
+/// @file
+/// The run study: one or all controllers of a problem, typed results.
+
+#include "contrail/studies/run.hpp"
+
+#include <chrono>
+#include <cstdio>
+#include <sstream>
+
+namespace contrail {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+/// Forwards every sample to several observers.
+class Tee final : public Observer {
+ public:
+  explicit Tee(std::vector<Observer*> obs) : obs_(std::move(obs)) {}
+  void on_sample(const Sample& s) override {
+    for (Observer* o : obs_)
+      if (o) o->on_sample(s);
+  }
+
+ private:
+  std::vector<Observer*> obs_;
+};
+
+std::string seconds(double s) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.3g", s);
+  return buf;
+}
+
+}  // namespace
+
+TrajectoryRecorder::TrajectoryRecorder(int n) : n_(n) {}
+
+void TrajectoryRecorder::on_sample(const Sample& s) {
+  data_.push_back(s.t);
+  for (int i = 0; i < n_; ++i) data_.push_back(s.q[i]);
+  for (int i = 0; i < n_; ++i) data_.push_back(s.qd[i]);
+  for (int i = 0; i < n_; ++i) data_.push_back(s.qr[i]);
+  for (int i = 0; i < n_; ++i) data_.push_back(s.qrd[i]);
+  for (int i = 0; i < n_; ++i) data_.push_back(s.q[i] - s.qr[i]);
+  for (int i = 0; i < n_; ++i) data_.push_back(s.qd[i] - s.qrd[i]);
+  for (int i = 0; i < n_; ++i) data_.push_back(s.u[i]);
+}
+
+std::string TrajectoryRecorder::csv_header(int n) {
+  std::string h = "t";
+  for (const char* g : {"q", "dq", "qr", "dqr", "e", "de", "u"})
+    for (int i = 1; i <= n; ++i) h += std::string(",") + g + "_" + std::to_string(i);
+  return h;
+}
+
+ControllerRun run_controller(const Problem& problem, const ControllerSpec& spec, const RunStudyOptions& options,
+                             Observer* extra) {
+  const auto start = Clock::now();
+  const TruePlant plant = problem.make_true_plant();
+  const std::unique_ptr<Reference> ref = problem.make_reference();
+  const int n = plant.dof();
+  ClosedLoop loop(plant, *ref, *spec.controller);
+  MetricsAccumulator metrics(n, problem.simulation.t0, problem.simulation.horizon, problem.metrics,
+                             problem.metrics.contraction_stride > 0 ? &loop : nullptr);
+  auto trajectory = std::make_shared<TrajectoryRecorder>(options.record ? n : 0);
+  InertiaRatioRecorder inertia(plant, *problem.nominal, 10);
+  Tee tee(options.record ? std::vector<Observer*>{&metrics, trajectory.get(), &inertia, extra}
+                         : std::vector<Observer*>{&metrics, extra});
+
+  SimulationOptions sim = problem.simulation;
+  const StudyControl& control = options.control;
+  if (control.cancel) sim.cancel = control.cancel;
+  if (control.progress) {
+    sim.progress = [&](double fraction) {
+      StudyProgress p;
+      p.study = "run";
+      p.item = spec.name;
+      p.fraction = fraction;
+      p.elapsed_s = std::chrono::duration<double>(Clock::now() - start).count();
+      control.progress(p);
+    };
+  }
+
+  ControllerRun run;
+  run.summary.result = simulate(plant, *ref, *spec.controller, problem.q0, problem.dq0, sim, tee);
+  run.summary.wall_time_s = std::chrono::duration<double>(Clock::now() - start).count();
+  run.summary.scenario = problem.name;
+  run.summary.controller = spec.name;
+  run.summary.type = spec.type;
+  run.summary.metrics = metrics.result();
+  run.summary.metrics_options = problem.metrics;
+  run.summary.simulation = problem.simulation;
+  run.summary.simulation.progress = nullptr;
+  run.summary.simulation.cancel = nullptr;
+  run.trajectory = std::move(trajectory);
+  run.inertia = inertia.samples();
+  run.summary.coordinate_names = problem.model->coordinate_names();
+  run.summary.coordinate_units = problem.model->coordinate_units();
+  if (!run.inertia.empty()) {
+    run.summary.max_true_inertia_norm = inertia.max_true_norm();
+    run.summary.min_inertia_ratio = inertia.min_ratio();
+    run.summary.max_inertia_ratio = inertia.max_ratio();
+  }
+  run.summary.eps = spec.controller->traits().eps;  // NaN (null) for controllers without one
+
+  if (control.progress) {
+    const std::string line = run_status_line(run);
+    StudyProgress p;
+    p.study = "run";
+    p.item = spec.name;
+    p.fraction = 1.0;
+    p.elapsed_s = run.summary.wall_time_s;
+    p.message = line;
+    control.progress(p);
+  }
+  return run;
+}
+
+std::vector<ControllerRun> run_problem(const Problem& problem, const RunStudyOptions& options) {
+  std::vector<ControllerRun> runs;
+  for (const auto& spec : problem.controllers) runs.push_back(run_controller(problem, spec, options));
+  return runs;
+}
+
+std::string run_status_line(const ControllerRun& run) {
+  std::ostringstream line;
+  const auto& r = run.summary.result;
+  line << run.summary.controller << ": " << to_string(r.status);
+  if (r.ok()) {
+    line << ", " << seconds(r.t_end - run.summary.simulation.t0) << " s simulated in "
+         << seconds(run.summary.wall_time_s) << " s (" << r.stats.steps << " steps)";
+  } else {
+    line << " at t = " << seconds(r.t_end) << " s";
+    if (!r.message.empty()) line << ": " << r.message;
+  }
+  return line.str();
+}
+
+}  // namespace contrail
