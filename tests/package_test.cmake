@@ -1,6 +1,6 @@
 # Installs the built tree into a scratch prefix, then configures, builds and
-# runs examples/cpp against it with find_package(contrail COMPONENTS core)
-# (contrail::core alone), then a project with find_package(contrail) linking
+# runs examples/cpp against it with find_package(contrail COMPONENTS core studies)
+# (track_paper links contrail::core alone, montecarlo_in_code contrail::studies), then a project with find_package(contrail) linking
 # contrail::contrail: proves the exported package works downstream.
 # Variables: BUILD_DIR, SOURCE_DIR, WORK_DIR.
 file(REMOVE_RECURSE ${WORK_DIR})
@@ -23,6 +23,10 @@ execute_process(COMMAND ${WORK_DIR}/build/track_paper RESULT_VARIABLE rc OUTPUT_
 if(NOT rc EQUAL 0 OR NOT out MATCHES "ok after")
   message(FATAL_ERROR "the downstream example did not run: ${rc}\n${out}")
 endif()
+execute_process(COMMAND ${WORK_DIR}/build/montecarlo_in_code RESULT_VARIABLE rc OUTPUT_VARIABLE out)
+if(NOT rc EQUAL 0 OR NOT out MATCHES "200 of 200 samples ok")
+  message(FATAL_ERROR "the downstream studies example did not run: ${rc}\n${out}")
+endif()
 
 # The whole library: find_package(contrail) without components gives every
 # layer; contrail::contrail links them (and their link-only dependencies).
@@ -30,7 +34,7 @@ file(WRITE ${WORK_DIR}/full/CMakeLists.txt [=[
 cmake_minimum_required(VERSION 3.20)
 project(contrail_full LANGUAGES CXX)
 find_package(contrail REQUIRED)
-foreach(t IN ITEMS contrail::core contrail::synthesis contrail::app contrail::contrail)
+foreach(t IN ITEMS contrail::core contrail::synthesis contrail::studies contrail::app contrail::contrail)
   if(NOT TARGET ${t})
     message(FATAL_ERROR "find_package(contrail) does not give ${t}")
   endif()

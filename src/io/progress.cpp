@@ -60,7 +60,8 @@ StudyControl sample_progress(std::ostream* log, bool tty, const std::atomic<bool
     if (!(now - *last_print > std::chrono::milliseconds(tty ? 200 : 5000) || last)) return;
     *last_print = now;
     const double rate = p.elapsed_s > 0 ? static_cast<double>(p.done) / p.elapsed_s : 0.0;
-    const int bar = static_cast<int>(30.0 * static_cast<double>(p.done) / static_cast<double>(std::max<long>(1, p.total)));
+    const int bar =
+        static_cast<int>(30.0 * static_cast<double>(p.done) / static_cast<double>(std::max<long>(1, p.total)));
     *log << (tty ? "\r" : "") << "[" << std::string(static_cast<std::size_t>(bar), '=')
          << std::string(static_cast<std::size_t>(30 - bar), ' ') << "] " << p.done << "/" << p.total << " samples, "
          << std::fixed << std::setprecision(1) << rate << " samples/s, ETA " << std::setprecision(0)

@@ -182,8 +182,7 @@ Certificate certify_problem(const Problem& pb, const CertifyOptions& o, const St
   // value at t0; with no declaration at all, the true plant itself).
   const TruePlant proto = pb.make_true_plant();
   UncertaintySet set;
-  if (!pb.uncertainty.empty())
-    set = UncertaintySet(*pb.model, proto.schedule().at(pb.simulation.t0), pb.uncertainty);
+  if (!pb.uncertainty.empty()) set = UncertaintySet(*pb.model, proto.schedule().at(pb.simulation.t0), pb.uncertainty);
   const std::vector<RegionPoint> region = draw_region(pb, o, cert, proto, set);
 
   long done = 0;

@@ -82,8 +82,7 @@ std::vector<RateResult> find_min_rates(const Problem& s, const RateOptions& o, c
         r.failure = why_mid;
       }
       if (control.progress) {
-        const std::string line =
-            spec.name + ": rate in [" + format_double(lo) + ", " + format_double(hi) + "] Hz";
+        const std::string line = spec.name + ": rate in [" + format_double(lo) + ", " + format_double(hi) + "] Hz";
         StudyProgress p;
         p.study = "rate";
         p.item = spec.name;

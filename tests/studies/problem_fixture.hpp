@@ -38,11 +38,11 @@ inline Problem paper_problem(double horizon = 2.0) {
   p.simulation.horizon = horizon;
   p.simulation.output_dt = 0.01;
   p.controllers.push_back(
-      {"cbr", "cbr_direct", std::make_shared<CbrDirect>(p.nominal, 400.0 * Mat::Identity(2, 2),
-                                                        400.0 * Mat::Identity(2, 2), 4.0)});
-  p.controllers.push_back({"ct", "computed_torque",
-                           std::make_shared<ComputedTorque>(p.nominal, 100.0 * Mat::Identity(2, 2),
-                                                            20.0 * Mat::Identity(2, 2))});
+      {"cbr", "cbr_direct",
+       std::make_shared<CbrDirect>(p.nominal, 400.0 * Mat::Identity(2, 2), 400.0 * Mat::Identity(2, 2), 4.0)});
+  p.controllers.push_back(
+      {"ct", "computed_torque",
+       std::make_shared<ComputedTorque>(p.nominal, 100.0 * Mat::Identity(2, 2), 20.0 * Mat::Identity(2, 2))});
   return p;
 }
 

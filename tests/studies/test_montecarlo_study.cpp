@@ -92,7 +92,8 @@ TEST(MonteCarloStudy, ResultsDoNotDependOnThreadsOrOnSplitting) {
       EXPECT_EQ(other->draw.state, one.samples[k].draw.state);
       EXPECT_EQ(other->draw.theta, one.samples[k].draw.theta);
       EXPECT_EQ(other->draw.q0, one.samples[k].draw.q0);
-      for (std::size_t c = 0; c < 2; ++c) EXPECT_TRUE(identical(other->runs[c].metrics, one.samples[k].runs[c].metrics));
+      for (std::size_t c = 0; c < 2; ++c)
+        EXPECT_TRUE(identical(other->runs[c].metrics, one.samples[k].runs[c].metrics));
     }
     // A replay of sample k alone draws the same plant.
     EXPECT_EQ(draw_sample(p, o, static_cast<long>(k)).theta, one.samples[k].draw.theta);

@@ -15,8 +15,7 @@ namespace contrail {
 /// with `live`, a "NAME: 45% (t = 4.5 s)" line is rewritten with \r once a run
 /// has taken a second, at most every 0.2 s (t = t0 + fraction * horizon).
 /// `cancel` (may be null) is polled. `log` null: silent.
-StudyControl run_progress(std::ostream* log, bool live, double t0, double horizon,
-                          const std::atomic<bool>* cancel);
+StudyControl run_progress(std::ostream* log, bool live, double t0, double horizon, const std::atomic<bool>* cancel);
 
 /// For studies of many items (Monte Carlo): a bar "[====   ] 40/100 samples,
 /// 12.3 samples/s, ETA 5 s", rewritten with \r every 0.2 s on a terminal

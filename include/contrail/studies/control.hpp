@@ -17,8 +17,8 @@ struct StudyProgress {
   std::string_view item;   ///< what is being worked on: a controller's name, or empty
   double fraction = 0.0;
   long done = 0, total = 0;
-  double elapsed_s = 0.0;     ///< wall time since the study started
-  std::string_view message;   ///< a finished step, in words ("cbr: ok, 20 s simulated ..."), or empty
+  double elapsed_s = 0.0;    ///< wall time since the study started
+  std::string_view message;  ///< a finished step, in words ("cbr: ok, 20 s simulated ..."), or empty
 };
 
 /// Callbacks of a study. Both may be empty. They are called from the thread

@@ -97,10 +97,10 @@ struct ErrorEnvelope {
 };
 
 struct MonteCarloResult {
-  long completed = 0;  ///< samples finished (each with every controller)
-  long requested = 0;  ///< samples in the index range
-  bool partial = false;  ///< cancelled before the end (an interrupted sample is dropped)
-  long first = 0, last = 0;  ///< the index range run, [first, last)
+  long completed = 0;                    ///< samples finished (each with every controller)
+  long requested = 0;                    ///< samples in the index range
+  bool partial = false;                  ///< cancelled before the end (an interrupted sample is dropped)
+  long first = 0, last = 0;              ///< the index range run, [first, last)
   std::vector<ErrorEnvelope> envelopes;  ///< per controller (with options.envelope)
   double wall_time_s = 0.0;
 };
