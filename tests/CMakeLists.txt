@@ -11,7 +11,7 @@ function(contrail_add_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endfunction()
 
-foreach(area IN ITEMS models references controllers simulation analysis io contraction cli plot)
+foreach(area IN ITEMS core models references controllers simulation analysis io contraction cli plot)
   file(GLOB _srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/*.cpp)
   if(CONTRAIL_SANITIZE)
     # The allocation-counting test replaces malloc/free and operator new,

@@ -14,7 +14,7 @@ using namespace contrail;
 int main() {
   Problem p;
   p.name = "cart_pendulum_in_code";
-  p.model = std::make_shared<CartPendulum>();                    // model A (docs/method.md §3.1)
+  p.model = std::make_shared<CartPendulum>();                          // model A (docs/method.md §3.1)
   p.nominal = std::make_shared<Plant>(p.model, Vec{{10, 1, 1, 9.8}});  // M, m, l, g; R = I
   std::vector<ParameterSource> truth(4);
   truth[0].value = 11.0;
