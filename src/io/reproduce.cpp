@@ -1,17 +1,19 @@
 #include "contrail/io/reproduce.hpp"
 
+#include <yaml-cpp/yaml.h>
+
+#include <Eigen/Eigenvalues>
 #include <cmath>
 #include <filesystem>
 #include <iomanip>
 #include <ostream>
 #include <sstream>
 
-#include "contrail/controllers/cbr.hpp"
-#include "contrail/controllers/lbr.hpp"
 #include "contrail/core/error.hpp"
 #include "contrail/io/output.hpp"
 #include "contrail/io/progress.hpp"
 #include "contrail/io/run.hpp"
+#include "contrail/simulation/closed_loop.hpp"
 
 namespace contrail {
 
@@ -34,6 +36,117 @@ const ControllerSpec& find(const Scenario& s, const std::string& name, const cha
   const ControllerSpec* c = s.find_controller(name);
   if (!c) throw_usage(std::string("reproduce: the scenario has no ") + what + " controller named '" + name + "'");
   return *c;
+}
+
+/// A matrix in words: "400 I", "diag(1, 2)" or its rows.
+std::string matrix_text(const Mat& m) {
+  if (m.size() == 1) return fmt(m(0, 0));
+  if (m.rows() == m.cols() && m.isApprox(m(0, 0) * Mat::Identity(m.rows(), m.cols()), 0.0))
+    return m(0, 0) == 1.0 ? std::string("I") : fmt(m(0, 0)) + " I";
+  std::ostringstream os;
+  if (m.rows() == m.cols() && Mat(m.diagonal().asDiagonal()) == m) {
+    os << "diag(";
+    for (Eigen::Index i = 0; i < m.rows(); ++i) os << (i ? ", " : "") << fmt(m(i, i));
+    os << ")";
+    return os.str();
+  }
+  os << "[";
+  for (Eigen::Index i = 0; i < m.rows(); ++i) {
+    os << (i ? "; " : "");
+    for (Eigen::Index j = 0; j < m.cols(); ++j) os << (j ? ", " : "") << fmt(m(i, j));
+  }
+  os << "]";
+  return os.str();
+}
+
+/// A YAML node on one line: scalars as written, [a, b], {k: v}.
+std::string flow_text(const YAML::Node& node) {
+  if (node.IsScalar()) return node.Scalar();
+  std::string out;
+  if (node.IsSequence()) {
+    for (const auto& x : node) out += (out.empty() ? "" : ", ") + flow_text(x);
+    return "[" + out + "]";
+  }
+  if (node.IsMap()) {
+    for (const auto& kv : node) out += (out.empty() ? "" : ", ") + kv.first.Scalar() + ": " + flow_text(kv.second);
+    return "{" + out + "}";
+  }
+  return "null";
+}
+
+/// The scenario's section at `path` ("plant.parameters") as one line of YAML
+/// flow text, as the user wrote it (after --set), or "" when absent.
+std::string section_text(const std::string& yaml, const std::string& path) {
+  YAML::Node node = YAML::Load(yaml);
+  std::stringstream ss(path);
+  std::string key;
+  while (std::getline(ss, key, '.')) {
+    if (!node.IsMap() || !node[key]) return "";
+    node = node[key];
+  }
+  return flow_text(node);
+}
+
+/// name = value for each of the names and the values.
+std::string assignments(const std::vector<std::string>& names, CVecRef values) {
+  std::string out;
+  for (std::size_t i = 0; i < names.size(); ++i)
+    out += (i ? ", " : "") + names[i] + " = " + fmt(values[static_cast<Eigen::Index>(i)]);
+  return out;
+}
+
+/// The declared uncertainty set in words: "M in [10, 12], m = 1.1, g = 9.8 + sin(t)".
+std::string uncertainty_text(const std::vector<ParameterRange>& set) {
+  std::string out;
+  for (const auto& u : set) {
+    out += (out.empty() ? "" : ", ") + u.name;
+    if (u.fn)
+      out += " = " + u.expression;
+    else if (u.lo < u.hi)
+      out += " in [" + fmt(u.lo) + ", " + fmt(u.hi) + "]";
+    else
+      out += " = " + fmt(u.lo);
+  }
+  return out.empty() ? "none" : out;
+}
+
+/// Eigenvalues of the closed loop's Jacobian at the last sample of a run:
+/// the slowest (largest real part) and fastest (smallest) modes.
+std::pair<double, double> closed_loop_modes(const Scenario& s, const ControllerSpec& spec, const ControllerRun& run) {
+  const int n = s.model->dof();
+  const TrajectoryRecorder& tr = *run.trajectory;
+  const std::size_t last = tr.rows() - 1;
+  Vec x(2 * n);
+  for (int i = 0; i < n; ++i) {
+    x[i] = tr.at(last, 1 + 4 * n + i);      // e
+    x[n + i] = tr.at(last, 1 + 5 * n + i);  // de
+  }
+  const TruePlant plant = s.make_true_plant();
+  const auto ref = s.make_reference();
+  ClosedLoop loop(plant, *ref, *spec.controller);
+  Mat A(2 * n, 2 * n);
+  if (!loop.jacobian(tr.at(last, 0), x, A))
+    return {std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::quiet_NaN()};
+  const Eigen::VectorXcd ev = A.eigenvalues();
+  return {ev.real().maxCoeff(), ev.real().minCoeff()};
+}
+
+/// min over a run of lambda_min(sym(P N^(q)^-1 N(q) P^-1)), the quantity LBR's
+/// rho_E bounds from below by 1 + rho_E (docs/method.md §8.2).
+double min_inertia_margin(const Scenario& s, const ControllerRun& run, const Mat& P) {
+  const int n = s.model->dof();
+  const TrajectoryRecorder& tr = *run.trajectory;
+  const TruePlant plant = s.make_true_plant();
+  const Mat Pinv = P.inverse();
+  double lo = std::numeric_limits<double>::infinity();
+  for (std::size_t r = 0; r < tr.rows(); ++r) {
+    Vec q(n);
+    for (int i = 0; i < n; ++i) q[i] = tr.at(r, 1 + i);
+    const Mat X = P * plant.inertia(tr.at(r, 0), q).inverse() * s.nominal->N(q) * Pinv;
+    const Mat S = 0.5 * (X + X.transpose());
+    lo = std::min(lo, Eigen::SelfAdjointEigenSolver<Mat>(S, Eigen::EigenvaluesOnly).eigenvalues().minCoeff());
+  }
+  return lo;
 }
 
 std::string verdict_row(const std::vector<ClaimResult>& c) {
@@ -82,6 +195,9 @@ ReproduceReport reproduce_paper(const std::string& yaml, const std::string& sour
   const StudyControl log = message_progress(o.log);
   const GainSweep cont = sweep_lbr_gains(base, cbr_name, 0.0, o.lambdas, o.eps_hs, make_lbr, log);
   const GainSweep samp = sweep_lbr_gains(base, cbr_name, o.sampled_rate, o.lambdas, o.eps_hs, make_lbr, log);
+  // CBR at half the sweep's rate: how fast its loop must be.
+  const double slow_rate = 0.5 * o.sampled_rate;
+  const RunStatus cbr_at_slow_rate = sweep_lbr_gains(base, cbr_name, slow_rate, {}, {}, make_lbr).cbr_status;
 
   // 3. Figures next to the report.
   const fs::path doc = o.doc_path;
@@ -116,25 +232,58 @@ ReproduceReport reproduce_paper(const std::string& yaml, const std::string& sour
         "control (CBR, Theorem 1, integrated along the geodesic (24)) with a Lyapunov-based robust control (LBR, "
         "its reference [31]) on the vehicle with an inverted pendulum, in Figs. 3 to 6, and draws three "
         "conclusions from them. This page measures each one.\n\n";
+  // Every setting and number below comes from the scenario that ran.
+  const auto coords = base.model->coordinate_names();
+  std::vector<std::string> rates;
+  for (const auto& c : coords) rates.push_back(c + "dot");
+  const auto& pinfo = base.model->parameters();
+  std::vector<std::string> pnames;
+  for (const auto& p : pinfo) pnames.push_back(p.name);
+  const Mat J = cbr.parameter("J") ? cbr.parameter("J")->value : Mat();
+  const Mat P = cbr.parameter("P") ? cbr.parameter("P")->value : Mat();
+  const Mat lbr_P =
+      lbr.parameter("P") ? lbr.parameter("P")->value : Mat::Identity(base.model->dof(), base.model->dof());
+  const int n = base.model->dof();
+  const bool paper_gains = J.size() && P.size() && J.isApprox(400.0 * Mat::Identity(n, n), 0.0) &&
+                           P.isApprox(400.0 * Mat::Identity(n, n), 0.0) && cbr.eps == 4.0;
+  const auto [slow, fast] = closed_loop_modes(base, cbr_spec, *cbr_run);
+  const double margin = min_inertia_margin(base, *lbr_run, lbr_P);
+  const double e0 = [&] {
+    Vec e(n);
+    for (int i = 0; i < n; ++i) e[i] = cbr_run->trajectory->at(0, 1 + 4 * n + i);
+    return e.norm();
+  }();
+  const std::string plant_text = section_text(base.yaml, "plant.parameters");
+  const std::string ref_text = section_text(base.yaml, "reference");
   md << "## Setup\n\n"
-     << "- Nominal model M = 10, m = 1, l = 1, g = 9.8; true plant M = 11, m = 1.1, l = 0.9, g = 9.8 + sin t; "
-        "declared uncertainty M in [10, 12], l in [0.8, 1.0], m = 1.1, g = 9.8 + sin t.\n"
-     << "- Reference qr = [sin t, 1.5 - cos t]; initial state chi = 2, theta = 1, chidot = thetadot = 0.1; "
-        "horizon 10 s; integrator "
+     << "- Nominal model (`" << base.model->name() << "`) " << assignments(pnames, base.nominal->theta())
+     << "; true plant " << (plant_text.empty() ? std::string("as the nominal model") : plant_text)
+     << "; declared uncertainty " << uncertainty_text(base.uncertainty) << ".\n"
+     << "- Reference " << ref_text << "; initial state " << assignments(coords, base.q0) << ", "
+     << assignments(rates, base.dq0) << "; horizon " << fmt(base.simulation.horizon) << " s; integrator "
      << to_string(base.simulation.integrator) << " (rtol " << fmt(base.simulation.rtol) << ", atol "
-     << fmt(base.simulation.atol) << "); continuous control.\n"
-     << "- CBR (`" << cbr_name << "`, " << cbr_spec.type << "): J = P = 400 I, eps = " << fmt(cbr.eps)
-     << ", geodesic N_g = " << cbr.geodesic_steps << " (" << cbr.geodesic_rule << "): the paper's values.\n"
+     << fmt(base.simulation.atol) << "); "
+     << (base.simulation.control_rate > 0 ? "sampled-data control at " + fmt(base.simulation.control_rate) + " Hz"
+                                          : std::string("continuous control"))
+     << ".\n"
+     << "- CBR (`" << cbr_name << "`, " << cbr_spec.type << "): J = " << matrix_text(J) << ", P = " << matrix_text(P)
+     << ", eps = " << fmt(cbr.eps) << ", geodesic N_g = " << cbr.geodesic_steps << " (" << cbr.geodesic_rule << ")"
+     << (paper_gains ? ": the paper's gains" : "")
+     << ". Its closed loop at the end of the run (t = " << fmt(base.simulation.t0 + base.simulation.horizon)
+     << " s) has its slowest mode at Re lambda = " << fmt(slow, 3) << " 1/s and its fastest at " << fmt(fast, 3)
+     << " 1/s.\n"
      << "- LBR (`" << lbr_name << "`, docs/method.md §8): lambda = " << fmt(g.lambda) << ", kappa = " << fmt(g.kappa)
-     << ", P = I, rho_E = " << fmt(g.rho_E) << ", eps_h = " << fmt(g.eps_h) << ", rho "
-     << (rho_auto ? "computed at every step from the 4 vertices of the declared set, safety factor " +
-                        fmt(lbr.scalar("rho_safety_factor"))
+     << ", P = " << matrix_text(lbr_P) << ", rho_E = " << fmt(g.rho_E) << ", eps_h = " << fmt(g.eps_h) << ", rho "
+     << (rho_auto ? "computed at every step from the " + std::to_string(1L << base.ranged_parameters().size()) +
+                        " vertices of the declared set, safety factor " + fmt(lbr.scalar("rho_safety_factor"))
                   : std::string("polynomial"))
-     << ". The paper gives no LBR gains. lambda = 1 is chosen so that the servo constraint converges at 1/s, "
-        "the rate of CBR's slow closed-loop mode (about 0.9/s for these gains): both controllers then remove "
-        "the initial error equally fast and the steady-state comparison is like for like. kappa = 20 drives "
-        "beta_s into its ultimate bound within about 0.1 s; rho_E = -0.3 holds along the run (the smallest "
-        "eigenvalue of sym(N^^-1 N) is about 0.8); eps_h = 0.05 is a moderate boundary layer.\n"
+     << ". The paper gives no LBR gains; these are the scenario's. With lambda near the rate of CBR's slow mode, "
+        "both controllers remove the initial error about equally fast and the steady-state comparison is like for "
+        "like (here lambda = "
+     << fmt(g.lambda) << " 1/s against " << fmt(-slow, 3) << " 1/s). rho_E's bound "
+     << "lambda_min(sym(P N^^-1 N P^-1)) >= 1 + rho_E = " << fmt(1.0 + g.rho_E) << " "
+     << (margin >= 1.0 + g.rho_E ? "holds" : "fails")
+     << " along LBR's run (its smallest value there: " << fmt(margin, 3) << ").\n"
      << "- LBR's guaranteed ultimate bound on ||beta_s|| for these gains: " << fmt(lbr.ultimate_bound)
      << " (sqrt(lambda_max(P)/lambda_min(P)) sqrt(eps_h / (4 kappa (1 + rho_E)))).\n\n";
   md << "## Figures\n\n"
@@ -182,15 +331,17 @@ ReproduceReport reproduce_paper(const std::string& yaml, const std::string& sour
     md << "\n";
   };
   md << "## What the claims depend on: a sweep of LBR's gains\n\n"
-     << "Every other setting as above; kappa = " << fmt(g.kappa) << ", rho automatic.\n\n"
+     << "Every other setting as above; kappa = " << fmt(g.kappa) << ", rho " << (rho_auto ? "automatic" : "polynomial")
+     << ".\n\n"
      << "### Continuous control\n\n";
   sweep_table(cont);
   md << "### Sampled-data control at " << fmt(o.sampled_rate)
      << " Hz (zero-order hold, both controllers)\n\n"
         "A sampled loop turns LBR's boundary layer (a gain rho^2 / ((1 + rho_E) eps_h) inside ||mu|| <= eps_h) "
         "into chattering once that gain times the sample period is large: this is where the paper's \"jitter\" "
-        "appears. (CBR itself needs a fast loop: its closed-loop fast mode is near -2000 1/s, and at 1 kHz the "
-        "sampled CBR loop diverges.)\n\n";
+        "appears. (CBR itself needs a fast loop: its closed-loop fast mode is at "
+     << fmt(fast, 3) << " 1/s, and at " << fmt(slow_rate) << " Hz the sampled CBR loop ends "
+     << to_string(cbr_at_slow_rate) << ".)\n\n";
   sweep_table(samp);
   // The reading, derived from the verdicts (so it stays true when regenerated).
   auto count = [&](const GainSweep& sw, int claim, const char* verdict) {
@@ -210,8 +361,9 @@ ReproduceReport reproduce_paper(const std::string& yaml, const std::string& sour
        << "**; over the sweep it holds for " << count(cont, c, "holds") << " LBR settings in continuous time and for "
        << count(samp, c, "holds") << " at " << fmt(o.sampled_rate) << " Hz.\n";
   }
-  md << "- Claim 3 is structural: at t = 0 CBR applies about (1 + eps) N (J e + P ed) with J = P = 400 and "
-        "eps = 4 to an error of about 2, while LBR's initial input scales with kappa and lambda.\n"
+  md << "- Claim 3 is structural: at t = 0 CBR applies about (1 + eps) N (J e + P ed) with J = " << matrix_text(J)
+     << ", P = " << matrix_text(P) << " and eps = " << fmt(cbr.eps) << " to an error of norm " << fmt(e0, 3)
+     << ", while LBR's initial input scales with kappa and lambda.\n"
         "- Claims 1 and 2 depend on LBR's gains, which the paper does not give: the tables above show which "
         "settings make each hold or fail.\n";
   rep.markdown = md.str();

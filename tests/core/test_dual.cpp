@@ -35,10 +35,15 @@ TEST(Dual, EveryFunctionMatchesCentralDifferences) {
       {"abs", [](Dual x) { return abs(x); }, [](double x) { return std::abs(x); }, {-2.0, -0.1, 0.4, 3.0}},
       {"pow 2.5", [](Dual x) { return pow(x, 2.5); }, [](double x) { return std::pow(x, 2.5); }, {0.2, 1.0, 3.0}},
       {"pow -1", [](Dual x) { return pow(x, -1.0); }, [](double x) { return 1.0 / x; }, {-2.0, 0.5, 4.0}},
-      {"quotient", [](Dual x) { return (x * x + 1.0) / (x - 3.0); },
-       [](double x) { return (x * x + 1.0) / (x - 3.0); }, {-1.0, 0.0, 2.0, 5.0}},
-      {"compound", [](Dual x) { return exp(sin(x)) * sqrt(x * x + 2.0) - 2.0 / (1.0 + tanh(x) * tanh(x)); },
-       [](double x) { return std::exp(std::sin(x)) * std::sqrt(x * x + 2.0) - 2.0 / (1.0 + std::tanh(x) * std::tanh(x)); },
+      {"quotient",
+       [](Dual x) { return (x * x + 1.0) / (x - 3.0); },
+       [](double x) { return (x * x + 1.0) / (x - 3.0); },
+       {-1.0, 0.0, 2.0, 5.0}},
+      {"compound",
+       [](Dual x) { return exp(sin(x)) * sqrt(x * x + 2.0) - 2.0 / (1.0 + tanh(x) * tanh(x)); },
+       [](double x) {
+         return std::exp(std::sin(x)) * std::sqrt(x * x + 2.0) - 2.0 / (1.0 + std::tanh(x) * std::tanh(x));
+       },
        {-1.3, 0.2, 2.2}},
   };
   for (const auto& c : cases) {
@@ -65,7 +70,7 @@ TEST(Dual, CompoundAssignmentMatchesTheOperators) {
   q /= y;
   EXPECT_EQ(p, x * y);
   EXPECT_EQ(q, x / y);
-  EXPECT_DOUBLE_EQ(p.d, 0.25 * -0.5 + 1.5 * 2.0);  // product rule
+  EXPECT_DOUBLE_EQ(p.d, 0.25 * -0.5 + 1.5 * 2.0);           // product rule
   EXPECT_DOUBLE_EQ(q.d, (0.25 * -0.5 - 1.5 * 2.0) / 0.25);  // quotient rule
 }
 

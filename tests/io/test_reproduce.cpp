@@ -71,6 +71,34 @@ TEST(Reproduce, WritesTheReportWithClaimsSweepsAndFigures) {
   EXPECT_TRUE(fs::exists(dir / "results" / "comparison.csv"));
   EXPECT_TRUE(fs::exists(dir / "docs" / "figures" / "paper-reproduction" / "fig4.gp") ||
               fs::exists(dir / "results" / "figures" / "fig4.gp"));
+  // The setup is the scenario's, not fixed text.
+  EXPECT_NE(md.find("J = 400 I, P = 400 I, eps = 4"), std::string::npos) << md;
+  EXPECT_NE(md.find("the paper's gains"), std::string::npos);
+  EXPECT_NE(md.find("horizon 2 s"), std::string::npos);
+  fs::remove_all(dir);
+}
+
+TEST(Reproduce, TheReportStatesTheSettingsThatRan) {
+  // Every setting in the report comes from the scenario actually run: change
+  // CBR's gains, LBR's P, the true plant and the horizon, and the text follows.
+  const fs::path dir = fs::temp_directory_path() / ("contrail_reproduce_set_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  ReproduceOptions o;
+  o.results_dir = (dir / "results").string();
+  o.doc_path = (dir / "report.md").string();
+  o.figures_subdir.clear();
+  o.lambdas = {1.0};
+  o.eps_hs = {0.05};
+  const auto rep = reproduce_paper(
+      default_scenario_yaml(), "<built-in>",
+      {"simulation.horizon=1.5", "controllers.cbr.J=[300, 200]", "controllers.lbr.P=2", "plant.parameters.M=11.5"}, o);
+  const std::string& md = rep.markdown;
+  EXPECT_NE(md.find("J = diag(300, 200), P = 400 I"), std::string::npos) << md;
+  EXPECT_EQ(md.find("the paper's gains"), std::string::npos);
+  EXPECT_NE(md.find("P = 2 I, rho_E"), std::string::npos);
+  EXPECT_NE(md.find("true plant {M: 11.5,"), std::string::npos);
+  EXPECT_NE(md.find("horizon 1.5 s"), std::string::npos);
+  EXPECT_EQ(md.find("400 and eps = 4"), std::string::npos);  // the old fixed sentence
   fs::remove_all(dir);
 }
 
