@@ -2,11 +2,22 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <sstream>
 
 #include "contrail/core/error.hpp"
 
 namespace contrail {
+
+double Reference::period() const { return std::numeric_limits<double>::quiet_NaN(); }
+
+double SinusoidReference::period() const {
+  // The smallest nonzero |omega_i|; NaN entries fail the test and are skipped.
+  double wmin = std::numeric_limits<double>::infinity();
+  for (Eigen::Index i = 0; i < w_.size(); ++i)
+    if (std::abs(w_[i]) > 0) wmin = std::min(wmin, std::abs(w_[i]));
+  return std::isfinite(wmin) ? 2.0 * M_PI / wmin : std::numeric_limits<double>::quiet_NaN();
+}
 
 SinusoidReference::SinusoidReference(Vec offset, Vec sin_amplitude, Vec cos_amplitude, Vec omega)
     : offset_(std::move(offset)), a_(std::move(sin_amplitude)), b_(std::move(cos_amplitude)), w_(std::move(omega)) {

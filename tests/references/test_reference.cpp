@@ -1,9 +1,10 @@
 // Tests of the reference trajectories: derivative consistency, the quintic's
-// endpoint conditions, and check_reference_consistency.
+// endpoint conditions, period(), and check_reference_consistency.
 
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <string>
 
 #include "contrail/core/error.hpp"
@@ -84,6 +85,35 @@ std::vector<Expression> exprs(std::initializer_list<const char*> src, const std:
   std::vector<Expression> v;
   for (const char* s : src) v.emplace_back(s, std::vector<std::string>{"t"}, where);
   return v;
+}
+
+// period(): 2 pi over the smallest nonzero |omega_i| (the slowest coordinate
+// sets it; constant coordinates do not count), NaN when nothing moves or the
+// reference is not periodic.
+TEST(SinusoidReference, PeriodIsTwoPiOverTheSmallestNonzeroOmega) {
+  const Vec z = vec({0.0, 0.0, 0.0});
+  EXPECT_DOUBLE_EQ(SinusoidReference(z, z, z, vec({1.0, 1.0, 1.0})).period(), 2.0 * M_PI);
+  EXPECT_DOUBLE_EQ(SinusoidReference(z, z, z, vec({4.0, 0.0, 2.0})).period(), M_PI);
+  EXPECT_DOUBLE_EQ(SinusoidReference(z, z, z, vec({-0.5, 3.0, 0.0})).period(), 4.0 * M_PI);
+  const double nan = std::numeric_limits<double>::quiet_NaN(), inf = std::numeric_limits<double>::infinity();
+  EXPECT_TRUE(std::isnan(SinusoidReference(z, z, z, vec({0.0, 0.0, 0.0})).period()));
+  EXPECT_TRUE(std::isnan(SinusoidReference(z, z, z, vec({0.0, nan, inf})).period()));
+  EXPECT_DOUBLE_EQ(SinusoidReference(z, z, z, vec({inf, 2.0, nan})).period(), M_PI);
+  // The paper's reference: period 2 pi.
+  EXPECT_DOUBLE_EQ(testing::PaperExample{}.ref.period(), 2.0 * M_PI);
+  // The reference repeats after one period.
+  const SinusoidReference r(vec({0.2, 1.0}), vec({0.7, 0.0}), vec({-0.4, 2.0}), vec({3.0, 1.5}));
+  Vec q(2), qd(2), qdd(2), qp(2), qdp(2), qddp(2);
+  r.eval(0.3, q, qd, qdd);
+  r.eval(0.3 + r.period(), qp, qdp, qddp);
+  EXPECT_LT((q - qp).norm(), 1e-12);
+  EXPECT_LT((qd - qdp).norm(), 1e-12);
+}
+
+TEST(Reference, PeriodIsNanWhenNotPeriodic) {
+  EXPECT_TRUE(std::isnan(PointToPointReference(vec({0.0}), vec({1.0}), 0.0, 1.0).period()));
+  const ExpressionReference e(exprs({"sin(t)"}, "q"), exprs({"cos(t)"}, "dq"), exprs({"-sin(t)"}, "ddq"));
+  EXPECT_TRUE(std::isnan(e.period()));
 }
 
 TEST(CheckReferenceConsistency, AcceptsCorrectExpressions) {

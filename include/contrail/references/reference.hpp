@@ -21,6 +21,12 @@ class Reference {
   /// ExpressionReference, contrail/expr/expression_reference.hpp, re-compiles).
   virtual std::unique_ptr<Reference> clone() const = 0;
   virtual std::string kind() const = 0;
+  /// The reference's period [s], the time window over which a study samples
+  /// it (e.g. the region of a certificate, `certify.period`). NaN (the default)
+  /// when the reference is not periodic or its period is not known; a
+  /// consumer falls back to, e.g., the horizon: `std::isnan(p) ? horizon :
+  /// std::min(p, horizon)`.
+  virtual double period() const;
 };
 
 /// Per-coordinate sinusoid qr_i = offset_i + a_i sin(w_i t) + b_i cos(w_i t).
@@ -32,6 +38,13 @@ class SinusoidReference final : public Reference {
   void eval(double t, VecRef qr, VecRef qrd, VecRef qrdd) const override;
   std::unique_ptr<Reference> clone() const override { return std::make_unique<SinusoidReference>(*this); }
   std::string kind() const override { return "sinusoid"; }
+  /// 2 pi / the smallest nonzero |omega_i|: the period of the slowest moving
+  /// coordinate (coordinates with omega_i = 0 are constant and do not count;
+  /// the whole reference repeats with it when every omega_i is an integer
+  /// multiple of that one). NaN when no |omega_i| is a finite nonzero number
+  /// (every omega_i zero, NaN or infinite); +inf for an omega so small that
+  /// 2 pi / omega overflows.
+  double period() const override;
   const Vec& omega() const { return w_; }
 
  private:
