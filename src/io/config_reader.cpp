@@ -1,6 +1,5 @@
 /// @file
-/// ConfigReader (located YAML reading) and the controller-type registry with
-/// the built-in types cbr_direct, cbr_dual, cbr_linear and computed_torque.
+/// ConfigReader (located YAML reading) and the duplicate-key finder.
 
 #include "io/config_reader.hpp"
 
@@ -10,12 +9,10 @@
 #include <cmath>
 #include <iterator>
 #include <map>
-#include <mutex>
 #include <optional>
 #include <sstream>
 
-#include "contrail/controllers/cbr.hpp"
-#include "contrail/controllers/computed_torque.hpp"
+#include "contrail/controllers/cbr.hpp"  // check_spd
 #include "contrail/core/error.hpp"
 
 namespace contrail {
@@ -395,167 +392,6 @@ std::optional<DuplicateKey> find_duplicate_key(const std::string& text, const YA
   }
   if (!finder.found()) return std::nullopt;
   return DuplicateKey{key_path(root, finder.steps(), prefix), finder.first(), finder.second()};
-}
-
-// --- Registry --------------------------------------------------------------------
-
-namespace {
-
-struct Entry {
-  ControllerBuilder builder;
-  std::vector<std::string> keys;
-};
-
-GeodesicOptions read_geodesic(const YAML::Node& node, const ControllerBuildContext& c) {
-  GeodesicOptions g;
-  const YAML::Node n = node["geodesic"];
-  if (!n.IsDefined()) return g;
-  const std::string path = c.path + ".geodesic";
-  c.reader->check_keys(n, path, {"steps", "rule"});
-  g.steps = static_cast<int>(c.reader->integer_or(n, "steps", path, g.steps, 1, kMaxGeodesicSteps));
-  if (n["rule"].IsDefined()) {
-    const std::string rule = c.reader->string(n["rule"], path + ".rule");
-    c.reader->wrap(n["rule"], path + ".rule", [&] { g.rule = parse_geodesic_rule(rule); });
-  }
-  return g;
-}
-
-double read_eps(const YAML::Node& node, const ControllerBuildContext& c) {
-  const double eps = c.reader->number_or(node, "eps", c.path, 4.0);
-  c.reader->wrap(node["eps"].IsDefined() ? node["eps"] : node, c.path + ".eps",
-                 [&] { check_eps(eps, c.path + ".eps"); });
-  return eps;
-}
-
-std::shared_ptr<const Controller> build_cbr_direct(const YAML::Node& node, const ControllerBuildContext& c) {
-  const int n = c.nominal->dof();
-  Mat J = c.reader->spd_matrix_or(node, "J", c.path, n, 400.0);
-  Mat P = c.reader->spd_matrix_or(node, "P", c.path, n, 400.0);
-  const double eps = read_eps(node, c);
-  const GeodesicOptions g = read_geodesic(node, c);
-  std::shared_ptr<const Controller> out;
-  c.reader->wrap(node, c.path, [&] { out = std::make_shared<CbrDirect>(c.nominal, J, P, eps, g); });
-  return out;
-}
-
-std::shared_ptr<const Controller> build_cbr_dual(const YAML::Node& node, const ControllerBuildContext& c) {
-  const int n = c.nominal->dof();
-  DualMetric W;
-  const YAML::Node wn = node["W"];
-  if (wn.IsDefined()) {
-    c.reader->check_keys(wn, c.path + ".W", {"w11", "w12", "w22"});
-    W.w11 = c.reader->number_or(wn, "w11", c.path + ".W", W.w11);
-    W.w12 = c.reader->number_or(wn, "w12", c.path + ".W", W.w12);
-    W.w22 = c.reader->number_or(wn, "w22", c.path + ".W", W.w22);
-  }
-  const double beta = c.reader->number_or(node, "beta", c.path, 1.0);
-  if (!(beta > 0.0)) c.reader->fail(node["beta"], c.path + ".beta", "must be > 0");
-  Mat T = c.reader->spd_matrix_or(node, "T", c.path, n, 400.0);
-  const double eps = read_eps(node, c);
-  const GeodesicOptions g = read_geodesic(node, c);
-  std::shared_ptr<const Controller> out;
-  c.reader->wrap(wn.IsDefined() ? wn : node, c.path + ".W",
-                 [&] { out = std::make_shared<CbrDual>(c.nominal, W, beta, T, eps, g); });
-  return out;
-}
-
-std::shared_ptr<const Controller> build_cbr_linear(const YAML::Node& node, const ControllerBuildContext& c) {
-  const int n = c.nominal->dof();
-  Mat J = c.reader->spd_matrix_or(node, "J", c.path, n, 400.0);
-  Mat P = c.reader->spd_matrix_or(node, "P", c.path, n, 400.0);
-  Mat Ph = c.reader->matrix_or(node, "Ph", c.path, n, 0.0);
-  const double eps = read_eps(node, c);
-  std::shared_ptr<const Controller> out;
-  c.reader->wrap(node["Ph"].IsDefined() ? node["Ph"] : node, c.path + ".Ph",
-                 [&] { out = std::make_shared<CbrLinear>(c.nominal, J, P, Ph, eps); });
-  return out;
-}
-
-std::shared_ptr<const Controller> build_computed_torque(const YAML::Node& node, const ControllerBuildContext& c) {
-  const int n = c.nominal->dof();
-  Mat Kp = c.reader->spd_matrix_or(node, "Kp", c.path, n, 100.0);
-  Mat Kd = c.reader->spd_matrix_or(node, "Kd", c.path, n, 20.0);
-  std::shared_ptr<const Controller> out;
-  c.reader->wrap(node, c.path, [&] { out = std::make_shared<ComputedTorque>(c.nominal, Kp, Kd); });
-  return out;
-}
-
-}  // namespace
-
-std::shared_ptr<const Controller> build_lbr(const YAML::Node& node, const ControllerBuildContext& c);  // lbr_config.cpp
-
-namespace {
-
-/// The registry, filled with the built-in types on first use. To add a type
-/// that ships with the library, add one register call here (a static
-/// initialiser in another object file of the static library could be dropped
-/// by the linker).
-std::map<std::string, Entry>& registry_locked() {
-  static std::map<std::string, Entry> reg = [] {
-    std::map<std::string, Entry> r;
-    r["cbr_direct"] = {build_cbr_direct, {"J", "P", "eps", "geodesic"}};
-    r["cbr_dual"] = {build_cbr_dual, {"W", "beta", "T", "eps", "geodesic"}};
-    r["cbr_linear"] = {build_cbr_linear, {"J", "P", "Ph", "eps"}};
-    r["computed_torque"] = {build_computed_torque, {"Kp", "Kd"}};
-    r["lbr"] = {build_lbr, {"lambda", "kappa", "P", "rho_E", "eps_h", "rho", "safety_factor", "rho_disturbance"}};
-    return r;
-  }();
-  return reg;
-}
-
-std::mutex& registry_mutex() {
-  static std::mutex m;
-  return m;
-}
-
-}  // namespace
-
-void register_controller_type(std::string type, ControllerBuilder builder, std::vector<std::string> allowed_keys) {
-  std::lock_guard<std::mutex> lock(registry_mutex());
-  registry_locked()[std::move(type)] = Entry{std::move(builder), std::move(allowed_keys)};
-}
-
-std::vector<std::string> registered_controller_types() {
-  std::lock_guard<std::mutex> lock(registry_mutex());
-  std::vector<std::string> out;
-  for (const auto& [k, v] : registry_locked()) out.push_back(k);
-  return out;
-}
-
-std::vector<std::string> registered_controller_keys(const std::string& type) {
-  std::lock_guard<std::mutex> lock(registry_mutex());
-  const auto& reg = registry_locked();
-  const auto it = reg.find(type);
-  return it == reg.end() ? std::vector<std::string>{} : it->second.keys;
-}
-
-std::shared_ptr<const Controller> build_controller(const std::string& type, const YAML::Node& node,
-                                                   const ControllerBuildContext& ctx) {
-  Entry entry;
-  {
-    std::lock_guard<std::mutex> lock(registry_mutex());
-    const auto& reg = registry_locked();
-    const auto it = reg.find(type);
-    if (it == reg.end()) {
-      std::vector<std::string> names;
-      for (const auto& [k, v] : reg) names.push_back(k);
-      std::string what = "unknown controller type '" + type + "'";
-      const std::string near = closest_match(type, names);
-      if (!near.empty())
-        what += " (did you mean '" + near + "'?)";
-      else {
-        what += " (expected one of:";
-        for (const auto& k : names) what += " " + k;
-        what += ")";
-      }
-      ctx.reader->fail(node["type"], ctx.path + ".type", what);
-    }
-    entry = it->second;
-  }
-  std::vector<std::string> keys = {"name", "type"};
-  keys.insert(keys.end(), entry.keys.begin(), entry.keys.end());
-  ctx.reader->check_keys(node, ctx.path, keys);
-  return entry.builder(node, ctx);
 }
 
 }  // namespace contrail

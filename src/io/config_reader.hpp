@@ -1,11 +1,12 @@
 #pragma once
 /// @file
-/// Location-aware reading of scenario YAML nodes, and the registry of
-/// controller types that the scenario loader builds from a `controllers` entry.
+/// Location-aware reading of scenario YAML nodes (ConfigReader), the bridge to
+/// the public, YAML-free ConfigNode (contrail/io/config.hpp), and the lookups
+/// of the type registries (contrail/io/registry.hpp) that the loader calls.
 ///
 /// This header includes yaml-cpp and is internal to the app layer (src/io/, not
-/// installed): it is meant for library sources (src/...) that add controller
-/// types; applications use scenario.hpp, which is YAML-free.
+/// installed). Types are added through contrail/io/registry.hpp, whose
+/// builders read ConfigNodes.
 ///
 /// Every error thrown here is a one-line usage Error
 ///     FILE:LINE:COL: key.path: what is wrong (what was expected)
@@ -21,14 +22,11 @@
 #include <string>
 #include <vector>
 
-#include "contrail/controllers/controller.hpp"
 #include "contrail/core/types.hpp"
-#include "contrail/models/plant.hpp"
-#include "contrail/simulation/simulate.hpp"
+#include "contrail/io/config.hpp"
+#include "contrail/io/registry.hpp"
 
 namespace contrail {
-
-struct UncertainParameter;
 
 /// Turns YAML nodes into checked values, reporting failures with the node's
 /// location and key path. Cheap to copy; holds no YAML state.
@@ -59,7 +57,7 @@ class ConfigReader {
   /// map[key] as a finite number, or `fallback` when the key is absent.
   double number_or(const YAML::Node& map, const std::string& key, const std::string& path, double fallback) const;
   /// The integers that integer() reads exactly (through a double): [-kMaxInteger, kMaxInteger].
-  static constexpr long kMaxInteger = 1'000'000'000'000'000;
+  static constexpr long kMaxInteger = ConfigNode::kMaxInteger;
   /// An integer in [lo, hi]; anything else (a fraction, a number out of range)
   /// fails with "is X (expected an integer in [lo, hi])".
   long integer(const YAML::Node& node, const std::string& path, long lo = -kMaxInteger, long hi = kMaxInteger) const;
@@ -114,36 +112,24 @@ int edit_distance(const std::string& a, const std::string& b);
 /// less than half the word's length), else "".
 std::string closest_match(const std::string& word, const std::vector<std::string>& candidates);
 
-/// What a controller builder may use besides its YAML node.
-struct ControllerBuildContext {
-  std::shared_ptr<const Plant> nominal;  ///< the nominal model (4) with R
-  std::shared_ptr<const Model> model;    ///< its structure
-  /// Declared uncertainty set (may be empty). The pointers are valid during the builder call only.
-  const std::vector<UncertainParameter>* uncertainty;
-  const SimulationOptions* simulation;  ///< the scenario's simulation settings
-  const ConfigReader* reader;           ///< for located errors
-  std::string path;                     ///< key path of the entry, "controllers.NAME"
+/// Makes ConfigNodes (include/contrail/io/config.hpp), the YAML-free facade
+/// that the registries' builders read.
+struct ConfigNodeAccess {
+  /// A node of the tree read by `reader`, under key path `path`.
+  static ConfigNode make(std::shared_ptr<const ConfigReader> reader, const YAML::Node& node, std::string path);
 };
 
-/// Builds a controller from its `controllers` entry (keys already checked
-/// against the registered list). Throws usage Errors through ctx.reader.
-using ControllerBuilder =
-    std::function<std::shared_ptr<const Controller>(const YAML::Node& node, const ControllerBuildContext& ctx)>;
+// --- The registries' lookups, for the scenario loader (src/io/registry.cpp) ---------
 
-/// Registers (or replaces) controller type `type`. `allowed_keys` are the
-/// keys an entry of this type may have besides `name` and `type`.
-/// Thread-safe; call it before loading scenarios (see builtin registration in
-/// src/io/config_reader.cpp, register_builtin_controller_types()).
-void register_controller_type(std::string type, ControllerBuilder builder, std::vector<std::string> allowed_keys);
-/// Registered type names, sorted.
-std::vector<std::string> registered_controller_types();
-/// The keys an entry of controller type `type` may have besides `name` and
-/// `type` (empty for an unknown type).
-std::vector<std::string> registered_controller_keys(const std::string& type);
-/// Builds the controller of one `controllers` entry: checks the keys against
-/// the type's list and calls its builder. Throws a located usage Error for an
-/// unknown type.
-std::shared_ptr<const Controller> build_controller(const std::string& type, const YAML::Node& node,
+/// Builds the controller of one `controllers` entry `node` (path ctx.path):
+/// checks its keys against the type's list (plus `name` and `type`) and calls
+/// its builder. Fails at `type` for an unknown type.
+std::shared_ptr<const Controller> build_controller(const std::string& type, const ConfigNode& node,
                                                    const ControllerBuildContext& ctx);
+/// Builds the reference of the `reference` section `node` (path ctx.path):
+/// reads and looks up its `type`, checks its keys, calls the builder.
+std::unique_ptr<Reference> build_reference(const ConfigNode& node, const ReferenceBuildContext& ctx);
+/// Builds one disturbance entry `node` (path ctx.path) likewise; nullptr: no term.
+std::unique_ptr<Disturbance> build_disturbance(const ConfigNode& node, const DisturbanceBuildContext& ctx);
 
 }  // namespace contrail

@@ -12,55 +12,67 @@
 //     rho_disturbance: 0 # auto only, added bound for the disturbance term
 #include "contrail/controllers/lbr.hpp"
 #include "contrail/io/scenario.hpp"
-#include "io/config_reader.hpp"
+#include "io/builtin_types.hpp"
 
 namespace contrail {
 
-std::shared_ptr<const Controller> build_lbr(const YAML::Node& node, const ControllerBuildContext& c) {
+namespace {
+
+std::shared_ptr<const Controller> build_lbr(const ConfigNode& node, const ControllerBuildContext& c) {
   const int n = c.nominal->dof();
-  const ConfigReader& r = *c.reader;
   LbrGains g;
   auto positive = [&](const char* key, double fallback) {
-    const double v = r.number_or(node, key, c.path, fallback);
-    if (!(v > 0.0)) r.fail(node[key], c.path + "." + key, "must be > 0 (got " + std::to_string(v) + ")");
+    const double v = node.number_or(key, fallback);
+    if (!(v > 0.0)) node.child(key).fail("must be > 0 (got " + std::to_string(v) + ")");
     return v;
   };
   g.lambda = positive("lambda", g.lambda);
   g.kappa = positive("kappa", g.kappa);
   g.eps_h = positive("eps_h", g.eps_h);
-  g.rho_E = r.number_or(node, "rho_E", c.path, g.rho_E);
-  if (!(g.rho_E > -1.0)) r.fail(node["rho_E"], c.path + ".rho_E", "must be > -1 (got " + std::to_string(g.rho_E) + ")");
-  g.P = r.spd_matrix_or(node, "P", c.path, n, 1.0);
+  g.rho_E = node.number_or("rho_E", g.rho_E);
+  if (!(g.rho_E > -1.0)) node.child("rho_E").fail("must be > -1 (got " + std::to_string(g.rho_E) + ")");
+  g.P = node.spd_matrix_or("P", n, 1.0);
 
   LbrBound b;
-  const YAML::Node rho = node["rho"];
-  if (!rho.IsDefined() || (rho.IsScalar() && rho.as<std::string>() == "auto")) {
+  const ConfigNode rho = node.child("rho");
+  if (!rho.defined() || (rho.is_scalar() && rho.scalar() == "auto")) {
     b.automatic = true;
-  } else if (rho.IsSequence()) {
-    const Vec coeffs = r.vector(rho, c.path + ".rho", -1);
-    if (coeffs.size() == 0) r.fail(rho, c.path + ".rho", "must not be empty (expected auto or [c0, c1, ...])");
+  } else if (rho.is_list()) {
+    const Vec coeffs = rho.vector(-1);
+    if (coeffs.size() == 0) rho.fail("must not be empty (expected auto or [c0, c1, ...])");
     for (Eigen::Index i = 0; i < coeffs.size(); ++i)
-      if (coeffs[i] < 0.0) r.fail(rho, c.path + ".rho", "coefficients must be >= 0");
+      if (coeffs[i] < 0.0) rho.fail("coefficients must be >= 0");
     b.coefficients.assign(coeffs.data(), coeffs.data() + coeffs.size());
   } else {
-    r.fail(rho, c.path + ".rho", "expected 'auto' or a list of polynomial coefficients [c0, c1, ...] in ||qd||");
+    rho.fail("expected 'auto' or a list of polynomial coefficients [c0, c1, ...] in ||qd||");
   }
-  b.safety_factor = r.number_or(node, "safety_factor", c.path, b.safety_factor);
-  if (!(b.safety_factor >= 1.0)) r.fail(node["safety_factor"], c.path + ".safety_factor", "must be >= 1");
-  b.disturbance = r.number_or(node, "rho_disturbance", c.path, b.disturbance);
-  if (!(b.disturbance >= 0.0)) r.fail(node["rho_disturbance"], c.path + ".rho_disturbance", "must be >= 0");
+  b.safety_factor = node.number_or("safety_factor", b.safety_factor);
+  if (!(b.safety_factor >= 1.0)) node.child("safety_factor").fail("must be >= 1");
+  b.disturbance = node.number_or("rho_disturbance", b.disturbance);
+  if (!(b.disturbance >= 0.0)) node.child("rho_disturbance").fail("must be >= 0");
 
   UncertaintySet set;
   if (b.automatic) {
     if (c.uncertainty == nullptr || c.uncertainty->empty())
-      r.fail(rho.IsDefined() ? rho : node, c.path + ".rho",
-             "'auto' needs a declared uncertainty set (add an 'uncertainty' section to the scenario, or give "
-             "polynomial coefficients)");
-    r.wrap(node, "uncertainty", [&] { set = make_uncertainty_set(*c.model, c.nominal->theta(), *c.uncertainty); });
+      node.child_or_self("rho").fail(
+          "'auto' needs a declared uncertainty set (add an 'uncertainty' section to the scenario, or give "
+          "polynomial coefficients)");
+    node.with_path("uncertainty").wrap([&] {
+      set = make_uncertainty_set(*c.model, c.nominal->theta(), *c.uncertainty);
+    });
   }
   std::shared_ptr<const Controller> out;
-  r.wrap(node, c.path, [&] { out = std::make_shared<LbrController>(c.nominal, g, b, set); });
+  node.wrap([&] { out = std::make_shared<LbrController>(c.nominal, g, b, set); });
   return out;
+}
+
+}  // namespace
+
+ControllerType lbr_controller_type() {
+  return {"lbr",
+          "LBR, the paper's Lyapunov-based baseline; docs/method.md §8",
+          {"lambda", "kappa", "P", "rho_E", "eps_h", "rho", "safety_factor", "rho_disturbance"},
+          build_lbr};
 }
 
 }  // namespace contrail

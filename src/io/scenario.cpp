@@ -15,8 +15,7 @@
 
 #include "contrail/core/error.hpp"
 #include "contrail/expr/expression.hpp"
-#include "contrail/expr/expression_disturbance.hpp"
-#include "contrail/expr/expression_reference.hpp"
+#include "contrail/io/registry.hpp"
 #include "io/config_reader.hpp"
 
 namespace contrail {
@@ -175,7 +174,8 @@ std::vector<std::string> apply_overrides(YAML::Node& root, const std::vector<std
 /// Builds a Scenario from the tree, section by section.
 class Loader {
  public:
-  Loader(const YAML::Node& root, const ConfigReader& r) : root_(root), r_(r) {}
+  Loader(const YAML::Node& root, std::shared_ptr<const ConfigReader> reader)
+      : root_(root), reader_(std::move(reader)), r_(*reader_) {}
 
   Scenario load() {
     r_.check_keys(root_, "",
@@ -434,49 +434,12 @@ class Loader {
     return end == s.c_str() + s.size();
   }
 
+  /// One disturbance entry, built by its registered type (contrail/io/registry.hpp).
   void add_disturbance(const YAML::Node& d, const std::string& path, std::vector<std::unique_ptr<Disturbance>>& out) {
-    r_.require_map(d, path);
-    if (!d["type"].IsDefined())
-      r_.fail(d, path + ".type", "missing (expected none, constant, sinusoid, friction or expression)");
-    const std::string type = r_.string(d["type"], path + ".type");
-    if (type == "none") {
-      r_.check_keys(d, path, {"type"});
-    } else if (type == "constant") {
-      r_.check_keys(d, path, {"type", "value"});
-      out.push_back(std::make_unique<ConstantDisturbance>(r_.vector(d["value"], path + ".value", n_, true)));
-    } else if (type == "sinusoid") {
-      r_.check_keys(d, path, {"type", "amplitude", "omega", "phase"});
-      const Vec a = r_.vector(d["amplitude"], path + ".amplitude", n_, true);
-      const Vec w = r_.vector(d["omega"], path + ".omega", n_, true);
-      const Vec ph = d["phase"].IsDefined() ? r_.vector(d["phase"], path + ".phase", n_, true) : Vec::Zero(n_);
-      out.push_back(std::make_unique<SinusoidDisturbance>(a, w, ph));
-    } else if (type == "friction") {
-      r_.check_keys(d, path, {"type", "viscous", "coulomb", "smoothing_velocity"});
-      const Vec b = d["viscous"].IsDefined() ? r_.vector(d["viscous"], path + ".viscous", n_, true) : Vec::Zero(n_);
-      const Vec fc = d["coulomb"].IsDefined() ? r_.vector(d["coulomb"], path + ".coulomb", n_, true) : Vec::Zero(n_);
-      const double vs = r_.number_or(d, "smoothing_velocity", path, 0.01);
-      if (!(vs > 0.0)) r_.fail(d["smoothing_velocity"], path + ".smoothing_velocity", "must be > 0");
-      out.push_back(std::make_unique<FrictionDisturbance>(b, fc, vs));
-    } else if (type == "expression") {
-      r_.check_keys(d, path, {"type", "F"});
-      const auto src = r_.strings(d["F"], path + ".F", n_);
-      const auto vars = ExpressionDisturbance::variable_names(n_);
-      std::vector<Expression> f;
-      for (int i = 0; i < n_; ++i) {
-        const std::string p = path + ".F[" + std::to_string(i) + "]";
-        r_.wrap(d["F"][i], p, [&] { f.emplace_back(src[i], vars, p); });
-        disturbance_checks_.push_back({d["F"][i], p, f.back()});
-      }
-      out.push_back(std::make_unique<ExpressionDisturbance>(std::move(f)));
-    } else {
-      const std::vector<std::string> types = {"none", "constant", "sinusoid", "friction", "expression"};
-      const std::string near = closest_match(type, types);
-      r_.fail(d["type"], path + ".type",
-              "unknown disturbance '" + type + "' (" +
-                  (near.empty() ? "expected none, constant, sinusoid, friction or expression"
-                                : "did you mean '" + near + "'?") +
-                  ")");
-    }
+    DisturbanceBuildContext ctx{s_.model, n_, &s_.simulation, path, [this](const ConfigNode& where, StateFunction f) {
+                                  disturbance_checks_.push_back({where, std::move(f)});
+                                }};
+    if (auto term = build_disturbance(ConfigNodeAccess::make(reader_, d, path), ctx)) out.push_back(std::move(term));
   }
 
   void load_uncertainty() {
@@ -514,86 +477,31 @@ class Loader {
     }
   }
 
+  /// The reference, built by its registered type (contrail/io/registry.hpp).
   void load_reference() {
     const YAML::Node& m = section("reference", true);
     const std::string P = "reference";
-    r_.require_map(m, P);
-    if (!m["type"].IsDefined()) r_.fail(m, P + ".type", "missing (expected sinusoid, point_to_point or expression)");
-    const std::string type = r_.string(m["type"], P + ".type");
-    auto vec_or = [&](const char* key, double fallback) {
-      return m[key].IsDefined() ? r_.vector(m[key], P + "." + key, n_, true) : Vec::Constant(n_, fallback);
-    };
-    std::shared_ptr<Reference> ref;
-    if (type == "sinusoid") {
-      r_.check_keys(m, P, {"type", "offset", "sin", "cos", "omega"});
-      const Vec off = vec_or("offset", 0.0), a = vec_or("sin", 0.0), b = vec_or("cos", 0.0), w = vec_or("omega", 1.0);
-      r_.wrap(m, P, [&] { ref = std::make_shared<SinusoidReference>(off, a, b, w); });
-    } else if (type == "point_to_point") {
-      r_.check_keys(m, P, {"type", "from", "to", "t0", "t1"});
-      const Vec from = r_.vector(m["from"], P + ".from", n_, true);
-      const Vec to = r_.vector(m["to"], P + ".to", n_, true);
-      const double t0 = r_.number_or(m, "t0", P, s_.simulation.t0);
-      const double t1 = r_.number_or(m, "t1", P, s_.simulation.t0 + 0.5 * s_.simulation.horizon);
-      if (!(t1 > t0)) r_.fail(m["t1"].IsDefined() ? m["t1"] : m, P + ".t1", "must be greater than t0");
-      r_.wrap(m, P, [&] { ref = std::make_shared<PointToPointReference>(from, to, t0, t1); });
-    } else if (type == "expression") {
-      r_.check_keys(m, P, {"type", "q", "dq", "ddq"});
-      std::vector<Expression> e[3];
-      const char* keys[3] = {"q", "dq", "ddq"};
-      for (int k = 0; k < 3; ++k) {
-        const auto src = r_.strings(m[keys[k]], P + "." + keys[k], n_);
-        for (int i = 0; i < n_; ++i) {
-          const std::string p = P + "." + keys[k] + "[" + std::to_string(i) + "]";
-          r_.wrap(m[keys[k]][i], p, [&] { e[k].emplace_back(src[i], std::vector<std::string>{"t"}, p); });
-        }
-      }
-      r_.wrap(m, P, [&] { ref = std::make_shared<ExpressionReference>(e[0], e[1], e[2]); });
-      try {
-        check_reference_consistency(*ref, s_.simulation.t0, s_.simulation.t0 + s_.simulation.horizon, 401, 1e-4, P);
-      } catch (const Error& err) {
-        // Locate the offending component ("reference.dq[0]: ...").
-        const std::string msg = err.what();
-        const std::string head = msg.substr(0, msg.find(": "));
-        YAML::Node where = m;
-        for (const char* k : keys) {
-          const std::string pre = P + "." + k + "[";
-          if (head.rfind(pre, 0) == 0) where = m[k][std::stoi(head.substr(pre.size()))];
-        }
-        r_.wrap(where, head, [&] { throw; });
-      }
-    } else {
-      const std::vector<std::string> types = {"sinusoid", "point_to_point", "expression"};
-      const std::string near = closest_match(type, types);
-      r_.fail(m["type"], P + ".type",
-              "unknown reference '" + type + "' (" +
-                  (near.empty() ? "expected sinusoid, point_to_point or expression" : "did you mean '" + near + "'?") +
-                  ")");
-    }
-    s_.reference_prototype = ref;
+    const ReferenceBuildContext ctx{s_.model, n_, &s_.simulation, P};
+    s_.reference_prototype = build_reference(ConfigNodeAccess::make(reader_, m, P), ctx);
   }
 
-  /// An expression disturbance must be finite over the horizon: evaluated
-  /// along the reference (q = qr(t), qd = qrd(t)) at 401 times.
+  /// What disturbance builders asked for (DisturbanceBuildContext::check_along_reference),
+  /// e.g. an expression disturbance: finite over the horizon, evaluated along
+  /// the reference (q = qr(t), qd = qrd(t)) at 401 times.
   void check_disturbance_expressions() {
     if (disturbance_checks_.empty()) return;
     Vec qr(n_), qrd(n_), qrdd(n_);
-    std::vector<double> vals(1 + 2 * static_cast<std::size_t>(n_));
     const double t0 = s_.simulation.t0, t1 = t0 + s_.simulation.horizon;
     for (int k = 0; k <= 400; ++k) {
       const double t = t0 + (t1 - t0) * k / 400.0;
       s_.reference_prototype->eval(t, qr, qrd, qrdd);
-      vals[0] = t;
-      for (int i = 0; i < n_; ++i) {
-        vals[1 + static_cast<std::size_t>(i)] = qr[i];
-        vals[1 + static_cast<std::size_t>(n_ + i)] = qrd[i];
-      }
       for (auto& c : disturbance_checks_) {
-        const double v = c.expr.eval(vals.data());
+        const double v = c.f(t, qr, qrd);
         if (!std::isfinite(v)) {
           std::ostringstream os;
           os << "evaluates to " << v << " at t = " << t
              << " along the reference (expected a finite force over the horizon)";
-          r_.fail(c.node, c.path, os.str());
+          c.where.fail(os.str());
         }
       }
     }
@@ -706,9 +614,9 @@ class Loader {
       if (!seen.insert(spec.name).second)
         r_.fail(c["name"].IsDefined() ? c["name"] : c, at + ".name",
                 "duplicate controller name '" + spec.name + "' (names must be unique)");
-      ControllerBuildContext ctx{s_.nominal,     s_.model, &s_.uncertainty,
-                                 &s_.simulation, &r_,      "controllers." + spec.name};
-      spec.controller = build_controller(spec.type, c, ctx);
+      const ControllerBuildContext ctx{s_.nominal, s_.model, &s_.uncertainty, &s_.simulation,
+                                       "controllers." + spec.name};
+      spec.controller = build_controller(spec.type, ConfigNodeAccess::make(reader_, c, ctx.path), ctx);
       spec.config_yaml = YAML::Dump(c);
       s_.controllers.push_back(std::move(spec));
     }
@@ -727,12 +635,12 @@ class Loader {
   }
 
   const YAML::Node root_;
+  const std::shared_ptr<const ConfigReader> reader_;
   const ConfigReader& r_;
   Scenario s_;
   struct DisturbanceCheck {
-    YAML::Node node;
-    std::string path;
-    Expression expr;
+    ConfigNode where;
+    StateFunction f;
   };
   std::vector<DisturbanceCheck> disturbance_checks_;
   int n_ = 0;
@@ -777,12 +685,12 @@ Scenario load_scenario_string(const std::string& yaml, const std::string& source
                                        (a.line == b.line ? ", column " + std::to_string(a.column + 1) : "") + ")");
   }
   const auto paths = apply_overrides(root, overrides);
-  const ConfigReader reader(source_name, paths);
+  const auto reader = std::make_shared<const ConfigReader>(source_name, paths);
   Scenario s;
   try {
     s = Loader(root, reader).load();
   } catch (const YAML::Exception& e) {
-    throw Error(ErrorKind::kUsage, reader.location(YAML::Node(), "") + ": invalid scenario: " + e.msg);
+    throw Error(ErrorKind::kUsage, reader->location(YAML::Node(), "") + ": invalid scenario: " + e.msg);
   }
   s.source = source_name;
   s.yaml = overrides.empty() ? yaml : YAML::Dump(root) + "\n";

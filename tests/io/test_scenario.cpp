@@ -10,6 +10,7 @@
 #include "contrail/controllers/cbr.hpp"
 #include "contrail/controllers/lbr.hpp"
 #include "contrail/core/error.hpp"
+#include "contrail/io/registry.hpp"
 #include "contrail/io/scenario.hpp"
 #include "io/config_reader.hpp"
 #include "support/text.hpp"
@@ -146,13 +147,14 @@ TEST(Scenario, ExpressionReferenceMustBeConsistent) {
 
 TEST(Scenario, RegistryAcceptsNewControllerTypes) {
   register_controller_type(
-      "test_pd",
-      [](const YAML::Node& node, const ControllerBuildContext& ctx) -> std::shared_ptr<const Controller> {
-        const double kp = ctx.reader->number_or(node, "kp", ctx.path, 1.0);
-        if (!(kp > 0)) ctx.reader->fail(node["kp"], ctx.path + ".kp", "must be > 0");
-        return std::make_shared<CbrDirect>(ctx.nominal, kp * Mat::Identity(2, 2), Mat::Identity(2, 2), 1.0);
-      },
-      {"kp"});
+      {"test_pd",
+       "a test type (CBR with J = kp I)",
+       {"kp"},
+       [](const ConfigNode& node, const ControllerBuildContext& ctx) -> std::shared_ptr<const Controller> {
+         const double kp = node.number_or("kp", 1.0);
+         if (!(kp > 0)) node.child("kp").fail("must be > 0");
+         return std::make_shared<CbrDirect>(ctx.nominal, kp * Mat::Identity(2, 2), Mat::Identity(2, 2), 1.0);
+       }});
   const Scenario s = load_scenario_file(kPaper, {"controllers.cbr={name: x, type: test_pd, kp: 3}"});
   EXPECT_EQ(s.controllers[0].type, "test_pd");
   const std::string m =
