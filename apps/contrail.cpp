@@ -17,6 +17,7 @@
 #include "contrail/core/error.hpp"
 #include "contrail/io/montecarlo.hpp"
 #include "contrail/io/rate.hpp"
+#include "contrail/io/registry.hpp"
 #include "contrail/io/reproduce.hpp"
 #include "contrail/io/run.hpp"
 #include "contrail/io/scenario.hpp"
@@ -374,6 +375,22 @@ void add_reproduce_command(CLI::App& app, std::function<int()>& action) {
   cmd->callback([args, &action] { action = [args] { return reproduce_command(*args); }; });
 }
 
+// --- contrail types ------------------------------------------------------------------
+
+void add_types_command(CLI::App& app, std::function<int()>& action) {
+  auto json = std::make_shared<bool>(false);
+  auto* cmd = app.add_subcommand(
+      "types", "List the registered model, reference, disturbance and controller types with their keys");
+  cmd->add_flag("--json", *json, "Print JSON instead of text");
+  cmd->footer(kExitCodes);
+  cmd->callback([json, &action] {
+    action = [json] {
+      std::cout << (*json ? contrail::registered_types_json() : contrail::registered_types_text()) << std::flush;
+      return 0;
+    };
+  });
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -382,7 +399,9 @@ int main(int argc, char** argv) {
       "Runs scenarios (YAML: model, true plant, reference, controllers) and writes trajectories and metrics.",
       "contrail"};
   app.require_subcommand(1);
-  app.footer(std::string("Run `contrail COMMAND --help` for a command's options.\n\n") + kExitCodes);
+  app.footer(std::string("Run `contrail COMMAND --help` for a command's options.\n\nRegistered types (their keys: "
+                         "`contrail types`):\n") +
+             contrail::registered_types_summary() + "\n" + kExitCodes);
 
   std::function<int()> action;
   add_run_command(app, action);
@@ -393,6 +412,7 @@ int main(int argc, char** argv) {
   add_montecarlo_command(app, action);
   add_merge_command(app, action);
   add_rate_command(app, action);
+  add_types_command(app, action);
 
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);

@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "contrail/io/registry.hpp"
 #include "contrail/plot/figures.hpp"
 #include "support/text.hpp"
 
@@ -85,6 +86,53 @@ TEST(Cli, HelpExitsZeroAndDocumentsExitCodes) {
     EXPECT_NE(s.out.find("Exit codes"), std::string::npos) << sub;
   }
   EXPECT_NE(run("run --help").out.find("--set"), std::string::npos);
+}
+
+// `contrail --help` names the registered types of each registry, read from the
+// registries (the CLI and this test link the same library).
+TEST(Cli, HelpListsTheRegisteredTypes) {
+  const Result r = run("--help");
+  ASSERT_EQ(r.code, 0);
+  EXPECT_NE(r.out.find(contrail::registered_types_summary()), std::string::npos) << r.out;
+  for (const char* line : {"  model.type: cart_pendulum, two_link_arm, linear\n",
+                           "  reference.type: sinusoid, point_to_point, expression\n",
+                           "  plant.disturbance[].type: none, constant, sinusoid, friction, expression\n",
+                           "  controllers[].type: cbr_direct, cbr_dual, cbr_linear, computed_torque, lbr\n"})
+    EXPECT_NE(r.out.find(line), std::string::npos) << line << r.out;
+  EXPECT_NE(r.out.find("types"), std::string::npos);
+}
+
+// `contrail types` prints each registry's names, descriptions and keys; with
+// --json the same as JSON. Both are the library's descriptions, byte for byte.
+TEST(Cli, TypesPrintsEveryRegistry) {
+  const Result text = run("types");
+  ASSERT_EQ(text.code, 0) << text.err;
+  EXPECT_EQ(text.out, contrail::registered_types_text());
+  EXPECT_TRUE(text.err.empty()) << text.err;
+  for (const char* heading :
+       {"model types (model.type):\n", "reference types (reference.type):\n",
+        "disturbance types (plant.disturbance[].type):\n", "controller types (controllers[].type):\n"})
+    EXPECT_NE(text.out.find(heading), std::string::npos) << heading;
+  EXPECT_NE(text.out.find("\n  lbr: "), std::string::npos) << text.out;
+  EXPECT_NE(text.out.find("    keys: lambda, kappa, P, rho_E, eps_h, rho, safety_factor, rho_disturbance\n"),
+            std::string::npos)
+      << text.out;
+  EXPECT_NE(text.out.find("\n  none: no force\n    keys: (none)\n"), std::string::npos) << text.out;
+
+  const Result json = run("types --json");
+  ASSERT_EQ(json.code, 0) << json.err;
+  EXPECT_EQ(json.out, contrail::registered_types_json());
+  EXPECT_EQ(json.out.rfind("{\n  \"models\": {\n    \"key\": \"model.type\",", 0), 0u) << json.out;
+  for (const auto& reg : contrail::registered_types())
+    for (const auto& t : reg.types) EXPECT_NE(json.out.find("\"name\": \"" + t.name + "\""), std::string::npos);
+
+  const Result help = run("types --help");
+  EXPECT_EQ(help.code, 0);
+  EXPECT_NE(help.out.find("--json"), std::string::npos);
+  EXPECT_NE(help.out.find("Exit codes"), std::string::npos);
+  const Result bad = run("types --jsn");
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_EQ(lines(bad.err), 1) << bad.err;
 }
 
 TEST(Cli, RunsThePaperScenario) {
