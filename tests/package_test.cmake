@@ -1,7 +1,9 @@
 # Installs the built tree into a scratch prefix, then configures, builds and
 # runs examples/cpp against it with find_package(contrail COMPONENTS core)
 # (contrail::core alone), then a project with find_package(contrail) linking
-# contrail::contrail: proves the exported package works downstream.
+# contrail::contrail that also registers a controller type of its own through
+# the installed contrail/io/registry.hpp and loads a scenario using it: proves
+# the exported package works downstream.
 # Variables: BUILD_DIR, SOURCE_DIR, WORK_DIR.
 file(REMOVE_RECURSE ${WORK_DIR})
 execute_process(COMMAND ${CMAKE_COMMAND} --install ${BUILD_DIR} --prefix ${WORK_DIR}/prefix
@@ -41,10 +43,31 @@ target_compile_features(full PRIVATE cxx_std_20)
 ]=])
 file(WRITE ${WORK_DIR}/full/full.cpp [=[
 #include <contrail/contrail.hpp>
+#include <contrail/io/registry.hpp>
 #include <cstdio>
 int main() {
   const contrail::Scenario s = contrail::load_scenario_string(contrail::default_scenario_yaml(), "default", {});
   std::printf("loaded %s\n", s.name.c_str());
+  // A controller type of this project: computed torque with Kp = k I, Kd = I.
+  contrail::register_controller_type(
+      {"downstream_pd", "computed torque with one gain (a downstream project's type)", {"k"},
+       [](const contrail::ConfigNode& node,
+          const contrail::ControllerBuildContext& ctx) -> std::shared_ptr<const contrail::Controller> {
+         const int n = ctx.nominal->dof();
+         const double k = node.number_or("k", 10.0);
+         if (!(k > 0)) node.child("k").fail("must be > 0");
+         return std::make_shared<contrail::ComputedTorque>(ctx.nominal, k * contrail::Mat::Identity(n, n),
+                                                           contrail::Mat::Identity(n, n));
+       }});
+  const contrail::Scenario t = contrail::load_scenario_string(contrail::default_scenario_yaml(), "default",
+                                                              {"controllers=[{name: pd, type: downstream_pd, k: 25}]"});
+  std::printf("registered %s\n", t.controllers.at(0).type.c_str());
+  try {
+    contrail::load_scenario_string(contrail::default_scenario_yaml(), "default",
+                                   {"controllers=[{name: pd, type: downstream_pd, k: -1}]"});
+  } catch (const contrail::Error& e) {
+    std::printf("refused: %s\n", e.what());
+  }
   return 0;
 }
 ]=])
@@ -59,7 +82,8 @@ if(NOT rc EQUAL 0)
   message(FATAL_ERROR "building the downstream contrail::contrail project failed: ${rc}")
 endif()
 execute_process(COMMAND ${WORK_DIR}/full/build/full RESULT_VARIABLE rc OUTPUT_VARIABLE out)
-if(NOT rc EQUAL 0 OR NOT out MATCHES "loaded paper_cart_pendulum")
+if(NOT rc EQUAL 0 OR NOT out MATCHES "loaded paper_cart_pendulum\nregistered downstream_pd\n"
+   OR NOT out MATCHES "refused: --set controllers: controllers\\.pd\\.k: must be > 0\n")
   message(FATAL_ERROR "the downstream contrail::contrail project did not run: ${rc}\n${out}")
 endif()
 file(REMOVE_RECURSE ${WORK_DIR})
