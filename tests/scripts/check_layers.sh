@@ -7,7 +7,10 @@
 #  2. is in no layer itself (every folder and top-level file must be listed);
 #  3. in core or synthesis, includes yaml-cpp, nlohmann-json or muParser (the
 #     app layer's private dependencies); in core, also DSDP, <filesystem> or
-#     <fstream> (the core does no file I/O).
+#     <fstream> (the core does no file I/O);
+#  4. is an installed header (include/contrail/) and includes yaml-cpp,
+#     nlohmann-json or muParser: they are private to the app layer, so the
+#     public API (e.g. io/config.hpp, io/registry.hpp) never exposes them.
 #
 # Usage: check_layers.sh [ROOT] (default: the repository holding this script).
 # Needs bash, find, grep and awk. Test: Layers.NoLowerLayerIncludesAHigherOne.
@@ -98,6 +101,14 @@ while IFS= read -r -d '' file; do
       case "$header" in
         yaml-cpp/* | nlohmann/* | muParser*)
           complain "$file:$line: a $mine file includes $header (an app-layer dependency)"
+          continue
+          ;;
+      esac
+    fi
+    if [[ "$file" == include/* ]]; then
+      case "$header" in
+        yaml-cpp/* | nlohmann/* | muParser*)
+          complain "$file:$line: an installed header includes $header (private to the app layer: keep it in src/)"
           ;;
       esac
     fi

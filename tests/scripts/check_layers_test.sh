@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Test of tests/scripts/check_layers.sh: on a scratch copy of the library
-# (include/, src/, cmake/), one core header given an app-layer include, and one
-# core source given <fstream>, must each make it fail, naming the file and line.
+# (include/, src/, cmake/), one core header given an app-layer include, one core
+# source given <fstream> and one installed app-layer header given yaml-cpp must
+# each make it fail, naming the file and line.
 set -uo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
 check="$root/tests/scripts/check_layers.sh"
@@ -29,4 +30,14 @@ expect_failure() {
 }
 expect_failure include/contrail/models/model.hpp '#include "contrail/io/scenario.hpp"' contrail/io/scenario.hpp
 expect_failure src/analysis/metrics.cpp '#include <fstream>' '<fstream>'
+
+# An installed header of the app layer may not expose yaml-cpp.
+copy
+printf '%s\n' '#include <yaml-cpp/yaml.h>' >>"$work/tree/include/contrail/io/config.hpp"
+"$check" "$work/tree" >"$work/bad.out" 2>&1
+rc=$?
+cat "$work/bad.out"
+[ "$rc" -eq 1 ] || fail "exits $rc on an installed header including yaml-cpp (expected 1)"
+grep -q "^include/contrail/io/config.hpp:[0-9]*: an installed header includes yaml-cpp/yaml.h" "$work/bad.out" ||
+  fail "does not name include/contrail/io/config.hpp"
 echo "PASS"
