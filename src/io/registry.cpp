@@ -103,9 +103,10 @@ std::string join(const std::vector<std::string>& v, const std::string& sep) {
 
 template <class Entry>
 void check_named(const Entry& e, const char* kind) {
-  if (e.name.empty()) throw Error(ErrorKind::kInternal, std::string("register_") + kind + "_type: empty name");
-  if (!e.build)
-    throw Error(ErrorKind::kInternal, "register_" + std::string(kind) + "_type(" + e.name + "): no builder");
+  // (std::string first, not "literal" + std::string: GCC 12's false -Wrestrict)
+  const std::string fn = std::string("register_") + kind + "_type";
+  if (e.name.empty()) throw Error(ErrorKind::kInternal, fn + ": empty name");
+  if (!e.build) throw Error(ErrorKind::kInternal, fn + "(" + e.name + "): no builder");
 }
 
 /// Reads the `type` of a reference or disturbance entry and finds it, failing
@@ -116,13 +117,15 @@ Entry find_entry_type(const Registry<Entry>& reg, const ConfigNode& node, const 
   node.require_map();
   const auto names = reg.names();
   const ConfigNode type_node = node.child_or_self("type");
-  if (!node.has("type")) type_node.fail("missing (expected " + join_or(names) + ")");
+  const std::string expected = std::string("expected ") + join_or(names);
+  if (!node.has("type")) type_node.fail(std::string("missing (") + expected + ")");
   const std::string type = type_node.string();
   Entry entry;
   if (!reg.find(type, &entry)) {
     const std::string near = closest_match(type, names);
-    type_node.fail("unknown " + kind + " '" + type + "' (" +
-                   (near.empty() ? "expected " + join_or(names) : "did you mean '" + near + "'?") + ")");
+    std::string what = std::string("unknown ") + kind + " '" + type + "' (";
+    what += near.empty() ? expected : std::string("did you mean '") + near + "'?";
+    type_node.fail(what + ")");
   }
   std::vector<std::string> keys = {"type"};
   keys.insert(keys.end(), entry.keys.begin(), entry.keys.end());

@@ -173,6 +173,18 @@ TEST(RegistryExtension, RegisteredTypesFailWithLocatedMessages) {
   }
 }
 
+// A type needs a name and a builder.
+TEST(RegistryExtension, ATypeWithoutNameOrBuilderIsRefused) {
+  const auto build = [](const ConfigNode&, const ReferenceBuildContext&) -> std::unique_ptr<Reference> {
+    return nullptr;
+  };
+  EXPECT_THROW(register_reference_type({"", "no name", {}, build}), Error);
+  EXPECT_THROW(register_disturbance_type({"test_nobuilder", "no builder", {}, {}}), Error);
+  EXPECT_THROW(register_controller_type({"test_nobuilder", "no builder", {}, {}}), Error);
+  EXPECT_FALSE(find_controller_type("test_nobuilder", nullptr));
+  EXPECT_FALSE(find_disturbance_type("test_nobuilder", nullptr));
+}
+
 // ConfigNode's navigation: paths of children and entries, absent keys, with_path.
 TEST(RegistryExtension, ConfigNodePathsAndPresence) {
   register_test_types();  // kScenario uses them (each test may run in a process of its own)
