@@ -19,6 +19,7 @@
 #include "contrail/io/montecarlo.hpp"
 #include "contrail/io/progress.hpp"
 #include "contrail/io/rate.hpp"
+#include "contrail/io/registry.hpp"
 #include "contrail/io/reproduce.hpp"
 #include "contrail/io/run.hpp"
 #include "contrail/io/scenario.hpp"
@@ -375,6 +376,22 @@ void add_reproduce_command(CLI::App& app, std::function<int()>& action) {
   cmd->callback([args, &action] { action = [args] { return reproduce_command(*args); }; });
 }
 
+// --- contrail types ------------------------------------------------------------------
+
+void add_types_command(CLI::App& app, std::function<int()>& action) {
+  auto json = std::make_shared<bool>(false);
+  auto* cmd = app.add_subcommand(
+      "types", "List the registered model, reference, disturbance and controller types with their keys");
+  cmd->add_flag("--json", *json, "Print JSON instead of text");
+  cmd->footer(kExitCodes);
+  cmd->callback([json, &action] {
+    action = [json] {
+      std::cout << (*json ? contrail::registered_types_json() : contrail::registered_types_text()) << std::flush;
+      return 0;
+    };
+  });
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -383,7 +400,9 @@ int main(int argc, char** argv) {
       "Runs scenarios (YAML: model, true plant, reference, controllers) and writes trajectories and metrics.",
       "contrail"};
   app.require_subcommand(1);
-  app.footer(std::string("Run `contrail COMMAND --help` for a command's options.\n\n") + kExitCodes);
+  app.footer(std::string("Run `contrail COMMAND --help` for a command's options.\n\nRegistered types (their keys: "
+                         "`contrail types`):\n") +
+             contrail::registered_types_summary() + "\n" + kExitCodes);
 
   std::function<int()> action;
   add_run_command(app, action);
@@ -394,6 +413,7 @@ int main(int argc, char** argv) {
   add_montecarlo_command(app, action);
   add_merge_command(app, action);
   add_rate_command(app, action);
+  add_types_command(app, action);
 
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
