@@ -20,6 +20,7 @@ namespace contrail {
 namespace {
 
 std::string node_kind(const YAML::Node& n) {
+  if (!n.IsDefined()) return "nothing";  // an absent key (Type() would throw on it)
   switch (n.Type()) {
     case YAML::NodeType::Null:
       return "nothing";

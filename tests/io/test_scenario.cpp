@@ -452,3 +452,24 @@ INSTANTIATE_TEST_SUITE_P(Cases, BrokenScenario, ::testing::ValuesIn(kBroken),
 
 }  // namespace
 }  // namespace contrail
+
+namespace contrail {
+namespace {
+
+TEST(Scenario, AMissingRequiredKeyIsNamed) {
+  // An absent required key of a registered type is named with its path (it
+  // used to surface as yaml-cpp's "invalid node" exception).
+  const std::string yaml =
+      "name: missing\n"
+      "model: {type: cart_pendulum, parameters: {M: 10, m: 1, l: 1, g: 9.8}}\n"
+      "reference: {type: point_to_point, to: [1, 1], t0: 0, t1: 1}\n"
+      "controllers:\n"
+      "  - {name: ct, type: computed_torque}\n";
+  const std::string m = error_of([&] { load_scenario_string(yaml, "missing.yaml"); });
+  EXPECT_EQ(m.rfind("missing.yaml", 0), 0u) << m;
+  EXPECT_NE(m.find("reference.from: got nothing (expected"), std::string::npos) << m;
+  EXPECT_EQ(m.find("invalid node"), std::string::npos) << m;
+}
+
+}  // namespace
+}  // namespace contrail
