@@ -14,6 +14,7 @@
 #include <sstream>
 
 #include "contrail/core/error.hpp"
+#include "contrail/core/format.hpp"
 #include "contrail/expr/expression.hpp"
 #include "contrail/io/registry.hpp"
 #include "io/config_reader.hpp"
@@ -162,6 +163,7 @@ class Loader {
     load_simulation();
     load_plant();
     load_uncertainty();
+    check_plant_in_declared_set();
     load_reference();
     check_disturbance_expressions();
     load_initial_state();
@@ -200,6 +202,67 @@ class Loader {
       if (timed) os << " at t = " << t;
       os << " (" << info.description << " [" << info.unit << "])";
       r_.fail(node, path, os.str());
+    }
+  }
+
+  /// The one reading of the declared set (docs/scenario-format.md, uncertainty):
+  /// it says what the true plant may be. A declared range must hold the true
+  /// plant's value over the whole horizon, a declared constant or expression
+  /// must equal it, and an undeclared parameter is known: the true plant has
+  /// its nominal value. Monte Carlo, the certificates and LBR's automatic
+  /// bound then describe the plant that is simulated. `uncertainty.allow_outside:
+  /// true` accepts a true plant outside the set (a robustness test on
+  /// purpose); the studies still read the set as declared.
+  void check_plant_in_declared_set() {
+    const YAML::Node& u = root_["uncertainty"];
+    if (!u.IsDefined() || u.IsNull() || allow_outside_) return;
+    const auto& info = s_.model->parameters();
+    const ParameterSchedule& truth = s_.true_plant_prototype->schedule();
+    const YAML::Node plant = root_["plant"].IsDefined() ? root_["plant"]["parameters"] : YAML::Node();
+    const double t0 = s_.simulation.t0, t1 = t0 + s_.simulation.horizon;
+    constexpr int kSamples = 1001;
+    const auto fmt = [](double v) { return format_double(v); };
+    for (std::size_t i = 0; i < info.size(); ++i) {
+      const std::string& name = info[i].name;
+      const ParameterSource& src = truth.sources()[i];
+      const ParameterRange* d = nullptr;
+      for (const auto& r : s_.uncertainty)
+        if (r.name == name) d = &r;
+      // Where to point: the true plant's value when given, else the declaration.
+      const bool given = plant.IsDefined() && plant.IsMap() && plant[name].IsDefined();
+      const YAML::Node at = given ? plant[name] : (d ? u[name] : (plant.IsDefined() ? plant : root_));
+      const std::string path = given || !d ? "plant.parameters." + name : "uncertainty." + name;
+      const std::string hint = " (widen uncertainty." + name +
+                               ", or set uncertainty.allow_outside: true to test a plant outside the set on purpose)";
+      for (int j = 0; j < kSamples; ++j) {
+        const double t = t0 + (t1 - t0) * j / (kSamples - 1);
+        const double v = src.fn ? src.fn(t) : src.value;
+        const std::string when = src.fn ? " at t = " + fmt(t) : std::string();
+        if (!d) {
+          const double nominal = s_.nominal_parameters[static_cast<Eigen::Index>(i)];
+          if (std::abs(v - nominal) > 1e-12 * (1.0 + std::abs(nominal)))
+            r_.fail(at, path,
+                    "the true plant's " + name + " = " + fmt(v) + when + " differs from the nominal " + fmt(nominal) +
+                        ", but uncertainty does not declare " + name +
+                        " (an undeclared parameter is known exactly; declare its range, or set "
+                        "uncertainty.allow_outside: true)");
+          continue;
+        }
+        const double want = d->fn ? d->fn(t) : d->lo;
+        if (d->fn || !(d->lo < d->hi)) {
+          if (std::abs(v - want) > 1e-9 * (1.0 + std::abs(want)))
+            r_.fail(at, path,
+                    "the true plant's " + name + " = " + fmt(v) + when + " differs from the declared " +
+                        (d->fn ? "uncertainty." + name + " = " + d->expression + " = " + fmt(want)
+                               : "uncertainty." + name + " = " + fmt(want)) +
+                        hint);
+        } else if (v < d->lo || v > d->hi) {
+          r_.fail(at, path,
+                  "the true plant's " + name + " = " + fmt(v) + when + " lies outside the declared uncertainty." +
+                      name + " = [" + fmt(d->lo) + ", " + fmt(d->hi) + "]" + hint);
+        }
+        if (!src.fn && !d->fn) break;  // constants: one comparison
+      }
     }
   }
 
@@ -420,9 +483,17 @@ class Loader {
   void load_uncertainty() {
     const YAML::Node& m = section("uncertainty", false);
     if (!m.IsDefined() || m.IsNull()) return;
-    r_.check_keys(m, "uncertainty", parameter_names());
+    std::vector<std::string> keys = parameter_names();
+    keys.emplace_back("allow_outside");
+    r_.check_keys(m, "uncertainty", keys);
     for (auto it = m.begin(); it != m.end(); ++it) {
       const std::string name = it->first.Scalar();
+      if (name == "allow_outside") {
+        const std::string v = r_.string(it->second, "uncertainty.allow_outside");
+        if (v != "true" && v != "false") r_.fail(it->second, "uncertainty.allow_outside", "expected true or false");
+        allow_outside_ = v == "true";
+        continue;
+      }
       const std::string path = "uncertainty." + name;
       const YAML::Node v = it->second;
       ParameterRange u;
@@ -618,6 +689,7 @@ class Loader {
     StateFunction f;
   };
   std::vector<DisturbanceCheck> disturbance_checks_;
+  bool allow_outside_ = false;  ///< uncertainty.allow_outside
   int n_ = 0;
 };
 

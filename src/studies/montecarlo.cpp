@@ -94,6 +94,8 @@ SampleDraw draw_sample(const Problem& p, const MonteCarloStudyOptions& o, long i
   d.state = stream_state(o.seed, static_cast<std::uint64_t>(index));
   RandomStream rng(d.state);
   d.theta = p.true_plant_prototype->schedule().at(p.simulation.t0);
+  for (const auto& u : p.uncertainty)  // declared constants: their declared value (see sample_problem)
+    if (!u.fn && !u.is_range()) d.theta[p.model->parameter_index(u.name)] = u.lo;
   for (const auto& [i, u] : p.ranged_parameters()) {
     double v;
     if (o.distribution == Distribution::kUniform) {
@@ -117,9 +119,18 @@ Problem sample_problem(const Problem& p, const SampleDraw& d) {
   Problem out = p;
   const TruePlant& proto = *p.true_plant_prototype;
   std::vector<ParameterSource> src = proto.schedule().sources();
-  for (const auto& [i, u] : p.ranged_parameters()) {
-    src[static_cast<std::size_t>(i)].fn = nullptr;
-    src[static_cast<std::size_t>(i)].value = d.theta[i];
+  // The declared set says what the plants are: ranged parameters take the
+  // draw, declared constants and functions of t their declared value
+  // (undeclared ones stay the true plant's).
+  for (const auto& u : p.uncertainty) {
+    const int i = p.model->parameter_index(u.name);
+    ParameterSource& s = src[static_cast<std::size_t>(i)];
+    if (u.fn) {
+      s.fn = u.fn;
+    } else {
+      s.fn = nullptr;
+      s.value = u.is_range() ? d.theta[i] : u.lo;
+    }
   }
   std::vector<std::unique_ptr<Disturbance>> dist;
   for (const auto& x : proto.disturbances()) dist.push_back(x->clone());

@@ -170,7 +170,8 @@ TEST(MonteCarlo, BadInputIsRefused) {
   o.samples = 3;
   EXPECT_THROW(replay_sample(s, o, 3, scratch("r").string()), Error);
   const Scenario none =
-      load_scenario_string(default_scenario_yaml(), "<built-in>", {"uncertainty={m: 1.1}", "simulation.horizon=0.5"});
+      load_scenario_string(default_scenario_yaml(), "<built-in>",
+                           {"uncertainty={M: 11, m: 1.1, l: 0.9, g: '9.8 + sin(t)'}", "simulation.horizon=0.5"});
   try {
     run_montecarlo(none, "", MonteCarloOptions{}, scratch("bad").string());
     ADD_FAILURE() << "expected an error: no uncertainty ranges";

@@ -13,6 +13,7 @@
 #include "contrail/core/error.hpp"
 #include "contrail/io/registry.hpp"
 #include "contrail/io/scenario.hpp"
+#include "contrail/studies/montecarlo.hpp"
 #include "io/config_reader.hpp"
 #include "support/text.hpp"
 
@@ -469,6 +470,60 @@ TEST(Scenario, AMissingRequiredKeyIsNamed) {
   EXPECT_EQ(m.rfind("missing.yaml", 0), 0u) << m;
   EXPECT_NE(m.find("reference.from: got nothing (expected"), std::string::npos) << m;
   EXPECT_EQ(m.find("invalid node"), std::string::npos) << m;
+}
+
+}  // namespace
+}  // namespace contrail
+
+namespace contrail {
+namespace {
+
+TEST(Scenario, TheTruePlantMustLieInTheDeclaredSet) {
+  const auto error = [](std::vector<std::string> sets) { return error_of([&] { load_scenario_file(kPaper, sets); }); };
+  // Outside a declared range: located at the true plant's value.
+  std::string m = error({"plant.parameters.M=13"});
+  EXPECT_NE(m.find("--set plant.parameters.M: plant.parameters.M: the true plant's M = 13 lies outside the declared "
+                   "uncertainty.M = [10, 12]"),
+            std::string::npos)
+      << m;
+  // A declared constant or expression that the true plant does not have.
+  m = error({"uncertainty.m=1.2"});
+  EXPECT_NE(m.find("plant.parameters.m: the true plant's m = 1.1 differs from the declared uncertainty.m = 1.2"),
+            std::string::npos)
+      << m;
+  m = error({"uncertainty.g=9.8 + cos(t)"});
+  EXPECT_NE(m.find("the true plant's g = 9.8 at t = 0 differs from the declared uncertainty.g = 9.8 + cos(t)"),
+            std::string::npos)
+      << m;
+  // An expression range check runs over the whole horizon.
+  m = error({"uncertainty.g=[9, 10.5]"});
+  EXPECT_NE(m.find("lies outside the declared uncertainty.g = [9, 10.5]"), std::string::npos) << m;
+  EXPECT_NE(m.find(" at t = "), std::string::npos) << m;
+  // An undeclared parameter is known: the true plant must have the nominal value.
+  m = error({"uncertainty={M: [10, 12]}"});
+  EXPECT_NE(m.find("plant.parameters.m: the true plant's m = 1.1 differs from the nominal 1, but uncertainty does "
+                   "not declare m"),
+            std::string::npos)
+      << m;
+  // On purpose: allowed, and the studies then read the set as declared.
+  const Scenario s = load_scenario_file(kPaper, {"plant.parameters.M=13", "uncertainty.allow_outside=true"});
+  EXPECT_EQ(s.uncertainty.size(), 4u);
+  EXPECT_EQ(s.make_true_plant().schedule().at(0.0)[0], 13.0);
+  EXPECT_NE(error({"uncertainty.allow_outside=maybe"}).find("uncertainty.allow_outside: expected true or false"),
+            std::string::npos);
+}
+
+TEST(Scenario, MonteCarloReadsTheDeclaredSetAsDeclared) {
+  // With allow_outside, a declared constant differs from the true plant: the
+  // samples take the declared value (the one reading of the set).
+  const Scenario s = load_scenario_file(
+      kPaper, {"plant.parameters.m=1.3", "uncertainty.allow_outside=true", "simulation.horizon=0.2"});
+  MonteCarloStudyOptions o;
+  const SampleDraw d = draw_sample(s, o, 0);
+  EXPECT_EQ(d.theta[1], 1.1);  // declared m = 1.1, not the true plant's 1.3
+  const Problem p = sample_problem(s, d);
+  EXPECT_EQ(p.make_true_plant().schedule().at(0.1)[1], 1.1);
+  EXPECT_NEAR(p.make_true_plant().schedule().at(0.1)[3], 9.8 + std::sin(0.1), 1e-15);  // declared g(t)
 }
 
 }  // namespace

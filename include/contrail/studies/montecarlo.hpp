@@ -56,7 +56,10 @@ struct SampleDraw {
 /// The draw of sample `index` (deterministic in (options, index)): the ranged
 /// parameters in declaration order, then the q0 and dq0 spreads.
 SampleDraw draw_sample(const Problem& problem, const MonteCarloStudyOptions& options, long index);
-/// A copy of the problem whose true plant and initial state are the draw's.
+/// A copy of the problem whose true plant and initial state are the draw's:
+/// the declared set says what the plants are, so ranged parameters take the
+/// draw, declared constants and functions of t their declared values, and
+/// undeclared parameters stay the true plant's.
 Problem sample_problem(const Problem& problem, const SampleDraw& draw);
 
 /// Names of the metric values of one run: per coordinate i = 1..n
