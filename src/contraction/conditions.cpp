@@ -9,11 +9,6 @@ namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-double lambda_max_sym(CMatRef S) {
-  Eigen::SelfAdjointEigenSolver<Mat> es(0.5 * (S + S.transpose()), Eigen::EigenvaluesOnly);
-  return es.eigenvalues().maxCoeff();
-}
-
 Mat abar(CMatRef dfn, CMatRef dft) {
   const Eigen::Index n = dfn.rows();
   Mat A = Mat::Zero(2 * n, 2 * n);
@@ -45,14 +40,19 @@ Mat paper_dual_condition_matrix(CMatRef dfn, CMatRef dft, CMatRef Ninv, CMatRef 
   return W * A.transpose() + A * W + BKW.transpose() + BKW + beta * W;
 }
 
+double symmetric_lambda_max(CMatRef S) {
+  Eigen::SelfAdjointEigenSolver<Mat> es(0.5 * (S + S.transpose()), Eigen::EigenvaluesOnly);
+  return es.eigenvalues().maxCoeff();
+}
+
 double schur_condition(CMatRef S) {
   const Eigen::Index n = S.rows() / 2;
   const Mat S11 = 0.5 * (S.topLeftCorner(n, n) + S.topLeftCorner(n, n).transpose());
-  if (!(lambda_max_sym(S11) < 0.0)) return kNaN;
+  if (!(symmetric_lambda_max(S11) < 0.0)) return kNaN;
   const Mat S12 = S.topRightCorner(n, n);
   const Mat S22 = S.bottomRightCorner(n, n);
   // S22 - S12' S11^-1 S12 = S22 + S12' (-S11)^-1 S12, with -S11 positive definite.
-  return lambda_max_sym(S22 + S12.transpose() * (-S11).llt().solve(S12));
+  return symmetric_lambda_max(S22 + S12.transpose() * (-S11).llt().solve(S12));
 }
 
 }  // namespace contrail

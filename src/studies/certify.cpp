@@ -16,11 +16,6 @@ namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-double lambda_max_sym(CMatRef S) {
-  Eigen::SelfAdjointEigenSolver<Mat> es(0.5 * (S + S.transpose()), Eigen::EigenvaluesOnly);
-  return es.eigenvalues().maxCoeff();
-}
-
 /// One sampled point of the region check.
 struct RegionPoint {
   double t = 0.0;
@@ -74,7 +69,7 @@ class AlongRun final : public Observer {
       } else {
         S = paper_dual_condition_matrix(dfn, dft, Ninv, Ntinv, pb_.nominal->R(), K, dual_metric_, dual_beta_);
       }
-      out_.condition.push_back(lambda_max_sym(S));
+      out_.condition.push_back(symmetric_lambda_max(S));
       out_.schur.push_back(schur_condition(S));
     }
   }

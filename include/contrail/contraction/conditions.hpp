@@ -17,6 +17,8 @@ Mat paper_condition_matrix(CMatRef dfn_dx, CMatRef dft_dx, CMatRef Ninv, CMatRef
 /// The dual form (22): W Abar' + Abar W + W K' Bbar' + Bbar K W + beta W.
 Mat paper_dual_condition_matrix(CMatRef dfn_dx, CMatRef dft_dx, CMatRef Ninv, CMatRef Ntinv, CMatRef R, CMatRef K,
                                 CMatRef W, double beta);
+/// lambda_max((S + S') / 2): the condition holds (strictly) when this is < 0.
+double symmetric_lambda_max(CMatRef S);
 /// lambda_max(S22 - S12' S11^-1 S12) for S = [[S11, S12], [S12', S22]] (n x n
 /// blocks), the paper's Schur form; NaN when S11 is not negative definite.
 double schur_condition(CMatRef S);
