@@ -20,6 +20,8 @@ InertiaRatioRecorder::InertiaRatioRecorder(const TruePlant& plant, const Plant& 
     : plant_(plant),
       nominal_(nominal),
       stride_(std::max(1, stride)),
+      true_data_(plant.model().make_data()),
+      nominal_data_(nominal.model().make_data()),
       theta_(plant.schedule().size()),
       h_(plant.dof()),
       zero_(Vec::Zero(plant.dof())),
@@ -28,9 +30,9 @@ InertiaRatioRecorder::InertiaRatioRecorder(const TruePlant& plant, const Plant& 
 void InertiaRatioRecorder::on_sample(const Sample& s) {
   if (index_++ % stride_ != 0) return;
   plant_.schedule().eval(s.t, theta_);
-  plant_.model().inertia_bias(theta_, s.q, zero_, N_, h_);
+  plant_.model().inertia_bias(*true_data_, theta_, s.q, zero_, N_, h_);
   const double nt = symmetric_norm(N_);
-  nominal_.model().inertia_bias(nominal_.theta(), s.q, zero_, N_, h_);
+  nominal_.model().inertia_bias(*nominal_data_, nominal_.theta(), s.q, zero_, N_, h_);
   const double nn = symmetric_norm(N_);
   const double ratio = nt / nn;
   samples_.push_back({s.t, nt, nn, ratio});

@@ -57,28 +57,25 @@ void check_eps(double eps, const std::string& where) {
 
 // --- IncrementalController ----------------------------------------------------
 
-IncrementalController::Workspace::Workspace(int n)
-    : e(n),
-      ed(n),
-      v(n),
-      q(n),
-      qd(n),
-      N(n),
-      h(n),
-      dN(n),
-      dh(n),
-      a(n),
-      w(n),
-      ustar(n),
-      uj(n),
-      k1(n),
-      k2(n),
-      k3(n),
-      k4(n),
-      tmp(n),
-      Nm(n, n),
-      dNm(n, n),
-      llt(n) {}
+IncrementalController::Workspace::Workspace(const Plant& plant)
+    : data(plant.model().make_data()),
+      e(plant.dof()),
+      ed(plant.dof()),
+      v(plant.dof()),
+      ustar(plant.dof()),
+      uj(plant.dof()),
+      h(plant.dof()),
+      tmp(plant.dof()),
+      Nm(plant.dof(), plant.dof()),
+      geodesic(plant.dof()),
+      geodesic_dual(plant.dof()),
+      e_dual(plant.dof()),
+      ed_dual(plant.dof()),
+      v_dual(plant.dof()),
+      u_dual(plant.dof()),
+      de(plant.dof()),
+      ded(plant.dof()),
+      dv(plant.dof()) {}
 
 IncrementalController::IncrementalController(std::shared_ptr<const Plant> nominal, double eps, GeodesicOptions geodesic)
     : plant_(std::move(nominal)), eps_(eps), geodesic_(geodesic) {
@@ -86,106 +83,124 @@ IncrementalController::IncrementalController(std::shared_ptr<const Plant> nomina
   if (geodesic_.steps < 1 || geodesic_.steps > kMaxGeodesicSteps)
     throw_usage("geodesic.steps: is " + std::to_string(geodesic_.steps) + " (expected an integer in [1, " +
                 std::to_string(kMaxGeodesicSteps) + "])");
-  if (plant_->dof() > kMaxDof) throw_usage("model: at most " + std::to_string(kMaxDof) + " degrees of freedom");
 }
 
 std::unique_ptr<ControllerWorkspace> IncrementalController::make_workspace() const {
-  return std::make_unique<Workspace>(dof());
+  return std::make_unique<Workspace>(*plant_);
 }
 
 template <class T, int N>
-void IncrementalController::integrate_n(const double* qr, const double* qrd, const T* e, const T* ed, const T* v,
-                                        const double* ustar, T* u) const {
+void IncrementalController::integrate_n(Workspace& ws, const double* qr, const double* qrd, const T* e, const T* ed,
+                                        const T* v, const double* ustar, T* u) const {
   // The geodesic ODE du/ds = (1 + eps) R^-1 w(s, u), w = dN[e] a + dh[x] - N v
-  // (= -N (df2/dx x + v)), from u(0) = u* along q = qr + s e, qd = qrd + s ed.
-  const Plant& p = *plant_;
+  // (= -N (df2/dx x + v)), from u(0) = u* along q = qr + s e, qd = qrd + s ed:
+  // the integral (24) of the gains (16) and (21), docs/method.md §5.1-§5.3.
   // N: the number of degrees of freedom when known at compile time (loops
-  // unroll), else Eigen::Dynamic with stack storage up to kMaxDof.
+  // unroll, the scratch is local), else Eigen::Dynamic (the workspace's).
+  const Plant& p = *plant_;
   const int n = N == Eigen::Dynamic ? p.dof() : N;
   const double c = 1.0 + eps_;
-  using Vn = Eigen::Matrix<T, N, 1, 0, N == Eigen::Dynamic ? kMaxDof : N, 1>;
-  Vn q(n), qd(n), Ru(n), w(n), uj(n), tmp(n), k1(n), k2(n), k3(n), k4(n);
-  for (int i = 0; i < n; ++i) uj[i] = T(ustar[i]);
-  const auto node = [&](double s, const Vn& uin, Vn& du) {
-    for (int i = 0; i < n; ++i) {
-      q[i] = qr[i] + s * e[i];
-      qd[i] = qrd[i] + s * ed[i];
-    }
-    if (p.R_is_identity()) {
-      Ru = uin;
-    } else {
-      for (int i = 0; i < n; ++i) {
-        T r(0.0);
-        for (int j = 0; j < n; ++j) r += p.R()(i, j) * uin[j];
-        Ru[i] = r;
-      }
-    }
-    bool ok;
-    if constexpr (std::is_same_v<T, double>) {
-      ok = p.model().incremental_kernel(p.theta().data(), q.data(), qd.data(), e, ed, Ru.data(), v, w.data());
-    } else {
-      ok = p.model().incremental_kernel_dual(p.theta().data(), q.data(), qd.data(), e, ed, Ru.data(), v, w.data());
-    }
-    if (!ok) w.setConstant(T(std::numeric_limits<double>::quiet_NaN()));
-    if (p.R_is_identity()) {
-      for (int i = 0; i < n; ++i) du[i] = c * w[i];
-    } else {
-      for (int i = 0; i < n; ++i) {
-        T r(0.0);
-        for (int j = 0; j < n; ++j) r += p.R_inv()(i, j) * w[j];
-        du[i] = c * r;
-      }
-    }
-  };
+  const Model& model = p.model();
+  ModelData& data = *ws.data;
+  const double* theta = p.theta().data();
+  const bool R_identity = p.R_is_identity();
+  const Mat& R = p.R();
+  const Mat& R_inv = p.R_inv();
   const int ng = geodesic_.steps;
-  const double hs = 1.0 / ng;
-  for (int j = 0; j < ng; ++j) {
-    const double s = j * hs;
-    switch (geodesic_.rule) {
-      case GeodesicRule::kEuler:
-        node(s, uj, k1);
-        for (int i = 0; i < n; ++i) uj[i] += hs * k1[i];
-        break;
-      case GeodesicRule::kMidpoint:
-        node(s, uj, k1);
-        for (int i = 0; i < n; ++i) tmp[i] = uj[i] + (0.5 * hs) * k1[i];
-        node(s + 0.5 * hs, tmp, k2);
-        for (int i = 0; i < n; ++i) uj[i] += hs * k2[i];
-        break;
-      case GeodesicRule::kRk4:
-        node(s, uj, k1);
-        for (int i = 0; i < n; ++i) tmp[i] = uj[i] + (0.5 * hs) * k1[i];
-        node(s + 0.5 * hs, tmp, k2);
-        for (int i = 0; i < n; ++i) tmp[i] = uj[i] + (0.5 * hs) * k2[i];
-        node(s + 0.5 * hs, tmp, k3);
-        for (int i = 0; i < n; ++i) tmp[i] = uj[i] + hs * k3[i];
-        node(s + hs, tmp, k4);
-        for (int i = 0; i < n; ++i) uj[i] += (hs / 6.0) * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
-        break;
+  const GeodesicRule rule = geodesic_.rule;
+  const auto run = [&](auto& g) {
+    auto &q = g.q, &qd = g.qd, &Ru = g.Ru, &w = g.w, &uj = g.u, &tmp = g.tmp;
+    auto &k1 = g.k1, &k2 = g.k2, &k3 = g.k3, &k4 = g.k4;
+    using Vn = std::remove_reference_t<decltype(q)>;
+    for (int i = 0; i < n; ++i) uj[i] = T(ustar[i]);
+    const auto node = [&](double s, const Vn& uin, Vn& du) {
+      for (int i = 0; i < n; ++i) {
+        q[i] = qr[i] + s * e[i];
+        qd[i] = qrd[i] + s * ed[i];
+      }
+      if (R_identity) {
+        Ru = uin;
+      } else {
+        for (int i = 0; i < n; ++i) {
+          T r(0.0);
+          for (int j = 0; j < n; ++j) r += R(i, j) * uin[j];
+          Ru[i] = r;
+        }
+      }
+      bool ok;
+      if constexpr (std::is_same_v<T, double>) {
+        ok = model.incremental_kernel(data, theta, q.data(), qd.data(), e, ed, Ru.data(), v, w.data());
+      } else {
+        ok = model.incremental_kernel_dual(data, theta, q.data(), qd.data(), e, ed, Ru.data(), v, w.data());
+      }
+      if (!ok) w.setConstant(T(std::numeric_limits<double>::quiet_NaN()));
+      if (R_identity) {
+        for (int i = 0; i < n; ++i) du[i] = c * w[i];
+      } else {
+        for (int i = 0; i < n; ++i) {
+          T r(0.0);
+          for (int j = 0; j < n; ++j) r += R_inv(i, j) * w[j];
+          du[i] = c * r;
+        }
+      }
+    };
+    const double hs = 1.0 / ng;
+    for (int j = 0; j < ng; ++j) {
+      const double s = j * hs;
+      switch (rule) {
+        case GeodesicRule::kEuler:
+          node(s, uj, k1);
+          for (int i = 0; i < n; ++i) uj[i] += hs * k1[i];
+          break;
+        case GeodesicRule::kMidpoint:
+          node(s, uj, k1);
+          for (int i = 0; i < n; ++i) tmp[i] = uj[i] + (0.5 * hs) * k1[i];
+          node(s + 0.5 * hs, tmp, k2);
+          for (int i = 0; i < n; ++i) uj[i] += hs * k2[i];
+          break;
+        case GeodesicRule::kRk4:
+          node(s, uj, k1);
+          for (int i = 0; i < n; ++i) tmp[i] = uj[i] + (0.5 * hs) * k1[i];
+          node(s + 0.5 * hs, tmp, k2);
+          for (int i = 0; i < n; ++i) tmp[i] = uj[i] + (0.5 * hs) * k2[i];
+          node(s + 0.5 * hs, tmp, k3);
+          for (int i = 0; i < n; ++i) tmp[i] = uj[i] + hs * k3[i];
+          node(s + hs, tmp, k4);
+          for (int i = 0; i < n; ++i) uj[i] += (hs / 6.0) * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+          break;
+      }
     }
+    for (int i = 0; i < n; ++i) u[i] = uj[i];
+  };
+  if constexpr (N != Eigen::Dynamic) {
+    GeodesicScratch<T, N> local(N);
+    run(local);
+  } else if constexpr (std::is_same_v<T, double>) {
+    run(ws.geodesic);
+  } else {
+    run(ws.geodesic_dual);
   }
-  for (int i = 0; i < n; ++i) u[i] = uj[i];
 }
 
 template <class T>
-void IncrementalController::integrate(const double* qr, const double* qrd, const T* e, const T* ed, const T* v,
-                                      const double* ustar, T* u) const {
+void IncrementalController::integrate(Workspace& ws, const double* qr, const double* qrd, const T* e, const T* ed,
+                                      const T* v, const double* ustar, T* u) const {
   switch (plant_->dof()) {
     case 1:
-      return integrate_n<T, 1>(qr, qrd, e, ed, v, ustar, u);
+      return integrate_n<T, 1>(ws, qr, qrd, e, ed, v, ustar, u);
     case 2:
-      return integrate_n<T, 2>(qr, qrd, e, ed, v, ustar, u);
+      return integrate_n<T, 2>(ws, qr, qrd, e, ed, v, ustar, u);
     case 3:
-      return integrate_n<T, 3>(qr, qrd, e, ed, v, ustar, u);
+      return integrate_n<T, 3>(ws, qr, qrd, e, ed, v, ustar, u);
     default:
-      return integrate_n<T, Eigen::Dynamic>(qr, qrd, e, ed, v, ustar, u);
+      return integrate_n<T, Eigen::Dynamic>(ws, qr, qrd, e, ed, v, ustar, u);
   }
 }
 
 void IncrementalController::target_input(const ReferenceSample& ref, Workspace& w) const {
   // u* = ID(qr, qrd, qrdd): the start of the geodesic (the target solution).
   const Plant& p = *plant_;
-  p.model().inertia_bias(p.theta(), ref.qr, ref.qrd, w.Nm, w.h);
+  p.model().inertia_bias(*w.data, p.theta(), ref.qr, ref.qrd, w.Nm, w.h);
   const Eigen::Index n = w.h.size();
   for (Eigen::Index i = 0; i < n; ++i) {
     double ti = w.h[i];
@@ -225,7 +240,7 @@ void IncrementalController::compute(double, CVecRef q, CVecRef qd, const Referen
   w.ed = qd - ref.qrd;
   gain_term(w.e, w.ed, w.v);
   target_input(ref, w);
-  integrate<double>(ref.qr.data(), ref.qrd.data(), w.e.data(), w.ed.data(), w.v.data(), w.ustar.data(), w.uj.data());
+  integrate<double>(w, ref.qr.data(), ref.qrd.data(), w.e.data(), w.ed.data(), w.v.data(), w.ustar.data(), w.uj.data());
   u = w.uj;
 }
 
@@ -240,22 +255,21 @@ bool IncrementalController::input_jacobian(double t, CVecRef q, CVecRef qd, cons
   target_input(ref, w);
   // One forward-mode pass per direction of x = [e; ed]: v is linear in x, so
   // its derivative along a unit direction is v(direction) itself.
-  SVec<Dual> e(n), ed(n), v(n), ud(n);
-  SVec<double> de(n), ded(n), dv(n);
   for (int k = 0; k < 2 * n; ++k) {
-    de.setZero();
-    ded.setZero();
-    (k < n ? de[k] : ded[k - n]) = 1.0;
-    gain_term(de, ded, dv);
+    w.de.setZero();
+    w.ded.setZero();
+    (k < n ? w.de[k] : w.ded[k - n]) = 1.0;
+    gain_term(w.de, w.ded, w.dv);
     for (int i = 0; i < n; ++i) {
-      e[i] = Dual(w.e[i], de[i]);
-      ed[i] = Dual(w.ed[i], ded[i]);
-      v[i] = Dual(w.v[i], dv[i]);
+      w.e_dual[i] = Dual(w.e[i], w.de[i]);
+      w.ed_dual[i] = Dual(w.ed[i], w.ded[i]);
+      w.v_dual[i] = Dual(w.v[i], w.dv[i]);
     }
-    integrate<Dual>(ref.qr.data(), ref.qrd.data(), e.data(), ed.data(), v.data(), w.ustar.data(), ud.data());
-    for (int i = 0; i < n; ++i) (k < n ? du_dq(i, k) : du_dqd(i, k - n)) = ud[i].d;
+    integrate<Dual>(w, ref.qr.data(), ref.qrd.data(), w.e_dual.data(), w.ed_dual.data(), w.v_dual.data(),
+                    w.ustar.data(), w.u_dual.data());
+    for (int i = 0; i < n; ++i) (k < n ? du_dq(i, k) : du_dqd(i, k - n)) = w.u_dual[i].d;
     if (k == 0)
-      for (int i = 0; i < n; ++i) u[i] = ud[i].v;
+      for (int i = 0; i < n; ++i) u[i] = w.u_dual[i].v;
   }
   return true;
 }
@@ -363,7 +377,15 @@ Mat CbrDual::gain(CVecRef q, CVecRef qd, CVecRef u) const {
 
 // --- CbrLinear ------------------------------------------------------------------
 
-CbrLinear::Workspace::Workspace(int n) : e(n), ed(n), v(n), ustar(n), h(n), tmp(n), N(n, n) {}
+CbrLinear::Workspace::Workspace(const Plant& plant)
+    : data(plant.model().make_data()),
+      e(plant.dof()),
+      ed(plant.dof()),
+      v(plant.dof()),
+      ustar(plant.dof()),
+      h(plant.dof()),
+      tmp(plant.dof()),
+      N(plant.dof(), plant.dof()) {}
 
 CbrLinear::CbrLinear(std::shared_ptr<const Plant> nominal, Mat J, Mat P, Mat Ph, double eps)
     : plant_(std::move(nominal)), J_(std::move(J)), P_(std::move(P)), Ph_(std::move(Ph)), eps_(eps) {
@@ -375,7 +397,7 @@ CbrLinear::CbrLinear(std::shared_ptr<const Plant> nominal, Mat J, Mat P, Mat Ph,
   check_eps(eps_, "eps");
 }
 
-std::unique_ptr<ControllerWorkspace> CbrLinear::make_workspace() const { return std::make_unique<Workspace>(dof()); }
+std::unique_ptr<ControllerWorkspace> CbrLinear::make_workspace() const { return std::make_unique<Workspace>(*plant_); }
 
 void CbrLinear::compute(double, CVecRef q, CVecRef qd, const ReferenceSample& ref, ControllerWorkspace& wsb,
                         VecRef u) const {
@@ -383,7 +405,7 @@ void CbrLinear::compute(double, CVecRef q, CVecRef qd, const ReferenceSample& re
   const Plant& p = *plant_;
   w.e = q - ref.qr;
   w.ed = qd - ref.qrd;
-  p.model().inertia_bias(p.theta(), ref.qr, ref.qrd, w.N, w.h);
+  p.model().inertia_bias(*w.data, p.theta(), ref.qr, ref.qrd, w.N, w.h);
   // u* + K x = R^-1 (N qrdd + h + (1 + eps) N (-J e - (Ph + P) ed))
   w.v.noalias() = J_ * w.e;
   w.v.noalias() += P_ * w.ed;

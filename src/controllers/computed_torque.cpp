@@ -23,7 +23,7 @@ void ComputedTorque::compute(double, CVecRef q, CVecRef qd, const ReferenceSampl
   const Plant& p = *plant_;
   w.e = q - ref.qr;
   w.ed = qd - ref.qrd;
-  p.model().inertia_bias(p.theta(), q, qd, w.N, w.h);
+  p.model().inertia_bias(*w.data, p.theta(), q, qd, w.N, w.h);
   w.a = ref.qrdd;
   w.a.noalias() -= Kd_ * w.ed;
   w.a.noalias() -= Kp_ * w.e;

@@ -8,22 +8,23 @@
 
 namespace contrail {
 
-LbrController::Workspace::Workspace(int n, int p, const UncertaintySet& s)
-    : e(n),
-      ed(n),
-      beta(n),
-      b(n),
-      p1(n),
-      h(n),
-      Pib(n),
-      mu(n),
-      tmp(n),
-      theta(p),
-      hv(n),
-      phi(n),
-      N(n, n),
-      Nv(n, n),
-      llt(n),
+LbrController::Workspace::Workspace(const Plant& plant, const UncertaintySet& s)
+    : data(plant.model().make_data()),
+      e(plant.dof()),
+      ed(plant.dof()),
+      beta(plant.dof()),
+      b(plant.dof()),
+      p1(plant.dof()),
+      h(plant.dof()),
+      Pib(plant.dof()),
+      mu(plant.dof()),
+      tmp(plant.dof()),
+      theta(plant.theta().size()),
+      hv(plant.dof()),
+      phi(plant.dof()),
+      N(plant.dof(), plant.dof()),
+      Nv(plant.dof(), plant.dof()),
+      llt(plant.dof()),
       set(s) {}
 
 LbrController::LbrController(std::shared_ptr<const Plant> nominal, LbrGains gains, LbrBound bound, UncertaintySet set)
@@ -61,7 +62,7 @@ LbrController::LbrController(std::shared_ptr<const Plant> nominal, LbrGains gain
 }
 
 std::unique_ptr<ControllerWorkspace> LbrController::make_workspace() const {
-  return std::make_unique<Workspace>(dof(), static_cast<int>(plant_->theta().size()), set_);
+  return std::make_unique<Workspace>(*plant_, set_);
 }
 
 ControllerTraits LbrController::traits() const {
@@ -107,7 +108,7 @@ double LbrController::rho_of(double t, CVecRef qd, Workspace& w) const {
   const long nv = w.set.vertex_count();
   for (long k = 0; k < nv; ++k) {
     w.set.vertex(k, t, w.theta);
-    m.inertia_bias(w.theta, w.tmp, qd, w.Nv, w.hv);
+    m.inertia_bias(*w.data, w.theta, w.tmp, qd, w.Nv, w.hv);
     w.llt.compute(w.Nv);
     w.phi = w.p1 - w.hv;
     w.llt.solveInPlace(w.phi);
@@ -123,7 +124,7 @@ double LbrController::rho(double t, CVecRef q, CVecRef qd, const ReferenceSample
   w.e = q - ref.qr;
   w.ed = qd - ref.qrd;
   w.b = ref.qrdd - g_.lambda * w.ed;
-  p.model().inertia_bias(p.theta(), q, qd, w.N, w.h);
+  p.model().inertia_bias(*w.data, p.theta(), q, qd, w.N, w.h);
   w.p1 = w.h;
   w.p1.noalias() += w.N * w.b;
   w.tmp = q;

@@ -1,5 +1,9 @@
 #include "contrail/expr/expression_disturbance.hpp"
 
+#include <string>
+
+#include "contrail/core/error.hpp"
+
 namespace contrail {
 
 std::vector<std::string> ExpressionDisturbance::variable_names(int n) {
@@ -12,7 +16,13 @@ std::vector<std::string> ExpressionDisturbance::variable_names(int n) {
 
 void ExpressionDisturbance::add(double t, CVecRef q, CVecRef qd, VecRef F) const {
   const Eigen::Index n = F.size();
-  double vals[1 + 2 * kMaxDof];
+  if (static_cast<std::size_t>(n) != f_.size())
+    throw Error(ErrorKind::kInternal, std::string("ExpressionDisturbance: ")
+                                          .append(std::to_string(f_.size()))
+                                          .append(" components for a plant with ")
+                                          .append(std::to_string(n))
+                                          .append(" degrees of freedom"));
+  double* vals = vals_.data();
   vals[0] = t;
   for (Eigen::Index i = 0; i < n; ++i) {
     vals[1 + i] = q[i];

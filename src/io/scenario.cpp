@@ -260,7 +260,10 @@ class Loader {
     long dof = 0;
     if (model_type.takes_dof) {
       if (!m["dof"].IsDefined()) r_.fail(m, "model.dof", "missing (the " + type + " model needs dof)");
-      dof = r_.integer(m["dof"], "model.dof", 1, kMaxDof);
+      // The scenario reader's guard against absurd input (a typo, an overflow),
+      // not a limit of the library, which takes any number of degrees of freedom.
+      constexpr long kScenarioMaxDof = 10000;
+      dof = r_.integer(m["dof"], "model.dof", 1, kScenarioMaxDof);
     } else if (m["dof"].IsDefined()) {
       r_.fail(m["dof"], "model.dof", "only the linear model takes dof (" + type + " has a fixed size)");
     }

@@ -45,39 +45,92 @@ void Model::validate_parameters(CVecRef theta, const std::string& where) const {
   }
 }
 
-void Model::inertia_bias_jvp(CVecRef theta, CVecRef q, CVecRef qd, CVecRef dq, CVecRef dqd, MatRef N, VecRef h,
-                             MatRef dN, VecRef dh) const {
-  // Central differences with a step scaled to the direction's size.
-  const int n = dof();
-  const double scale = std::max(1.0, std::sqrt(dq.squaredNorm() + dqd.squaredNorm()));
-  const double eps = 1e-6 / scale;
-  Vec qp = q + eps * dq, qm = q - eps * dq, qdp = qd + eps * dqd, qdm = qd - eps * dqd;
-  Mat Np(n, n), Nm(n, n);
-  Vec hp(n), hm(n);
-  inertia_bias(theta, qp, qdp, Np, hp);
-  inertia_bias(theta, qm, qdm, Nm, hm);
-  inertia_bias(theta, q, qd, N, h);
-  dN = (Np - Nm) / (2.0 * eps);
-  dh = (hp - hm) / (2.0 * eps);
+// --- model data -----------------------------------------------------------------
+
+/// Scratch of Model's default (central-difference) implementations.
+struct ModelData::Defaults {
+  explicit Defaults(int n)
+      : n(n),
+        qp(n),
+        qm(n),
+        qdp(n),
+        qdm(n),
+        hp(n),
+        hm(n),
+        h(n),
+        dh(n),
+        a(n),
+        Np(n, n),
+        Nm(n, n),
+        N(n, n),
+        dN(n, n),
+        llt(n) {}
+  int n;
+  Vec qp, qm, qdp, qdm, hp, hm;  // inertia_bias_jvp
+  Vec h, dh, a;                  // incremental_kernel
+  Mat Np, Nm;                    // inertia_bias_jvp
+  Mat N, dN;                     // incremental_kernel
+  Eigen::LLT<Mat> llt;           // incremental_kernel
+};
+
+ModelData::ModelData(int default_dof) {
+  if (default_dof > 0) defaults_ = std::make_unique<Defaults>(default_dof);
 }
 
-bool Model::incremental_kernel(const double* theta, const double* q, const double* qd, const double* dq,
-                               const double* dqd, const double* Ru, const double* v, double* w) const {
-  const int n = dof();
+ModelData::~ModelData() = default;
+
+void throw_foreign_model_data(const Model& model) {
+  throw Error(ErrorKind::kInternal, std::string("model '").append(model.name()) +
+                                        "': an evaluation was given a data made by another model "
+                                        "(use this model's make_data())");
+}
+
+std::unique_ptr<ModelData> Model::make_data() const { return std::make_unique<ModelData>(dof()); }
+
+ModelData::Defaults& Model::defaults(ModelData& data) const {
+  if (!data.defaults_ || data.defaults_->n != dof()) [[unlikely]]
+    throw_foreign_model_data(*this);
+  return *data.defaults_;
+}
+
+void Model::inertia_bias_jvp(ModelData& data, CVecRef theta, CVecRef q, CVecRef qd, CVecRef dq, CVecRef dqd, MatRef N,
+                             VecRef h, MatRef dN, VecRef dh) const {
+  // Central differences with a step scaled to the direction's size.
+  ModelData::Defaults& s = defaults(data);
+  const double scale = std::max(1.0, std::sqrt(dq.squaredNorm() + dqd.squaredNorm()));
+  const double eps = 1e-6 / scale;
+  s.qp = q + eps * dq;
+  s.qm = q - eps * dq;
+  s.qdp = qd + eps * dqd;
+  s.qdm = qd - eps * dqd;
+  inertia_bias(data, theta, s.qp, s.qdp, s.Np, s.hp);
+  inertia_bias(data, theta, s.qm, s.qdm, s.Nm, s.hm);
+  inertia_bias(data, theta, q, qd, N, h);
+  dN = (s.Np - s.Nm) / (2.0 * eps);
+  dh = (s.hp - s.hm) / (2.0 * eps);
+}
+
+bool Model::incremental_kernel(ModelData& data, const double* theta, const double* q, const double* qd,
+                               const double* dq, const double* dqd, const double* Ru, const double* v,
+                               double* w) const {
+  ModelData::Defaults& s = defaults(data);
+  const int n = s.n;
   const auto p = static_cast<Eigen::Index>(parameters().size());
   using CMap = Eigen::Map<const Vec>;
-  SMat<double> N(n, n), dN(n, n);
-  SVec<double> h(n), dh(n);
-  inertia_bias_jvp(CMap(theta, p), CMap(q, n), CMap(qd, n), CMap(dq, n), CMap(dqd, n), N, h, dN, dh);
-  Eigen::LLT<SMat<double>> llt(N);
-  if (llt.info() != Eigen::Success) return false;
-  const SVec<double> a = llt.solve(CMap(Ru, n) - h);
-  Eigen::Map<Vec>(w, n) = dh + dN * a - N * CMap(v, n);
+  inertia_bias_jvp(data, CMap(theta, p), CMap(q, n), CMap(qd, n), CMap(dq, n), CMap(dqd, n), s.N, s.h, s.dN, s.dh);
+  s.llt.compute(s.N);
+  if (s.llt.info() != Eigen::Success) return false;
+  s.a = CMap(Ru, n) - s.h;
+  s.llt.solveInPlace(s.a);
+  Eigen::Map<Vec> wm(w, n);
+  wm = s.dh;
+  wm.noalias() += s.dN * s.a;
+  wm.noalias() -= s.N * CMap(v, n);
   return true;
 }
 
-bool Model::incremental_kernel_dual(const double*, const Dual*, const Dual*, const Dual*, const Dual*, const Dual*,
-                                    const Dual*, Dual*) const {
+bool Model::incremental_kernel_dual(ModelData&, const double*, const Dual*, const Dual*, const Dual*, const Dual*,
+                                    const Dual*, const Dual*, Dual*) const {
   return false;
 }
 
@@ -93,7 +146,10 @@ const std::vector<ParameterInfo>& CartPendulum::parameters() const {
   return p;
 }
 
-double CartPendulum::potential_energy(CVecRef th, CVecRef q) const { return th[km] * th[kg] * th[kl] * std::sin(q[1]); }
+double CartPendulum::potential_energy(ModelData& data, CVecRef th, CVecRef q) const {
+  data_of(data);  // checks that the data is this model's
+  return th[km] * th[kg] * th[kl] * std::sin(q[1]);
+}
 
 const std::vector<ParameterInfo>& TwoLinkArm::parameters() const {
   static const std::vector<ParameterInfo> p = {
@@ -110,15 +166,14 @@ const std::vector<ParameterInfo>& TwoLinkArm::parameters() const {
   return p;
 }
 
-double TwoLinkArm::potential_energy(CVecRef th, CVecRef q) const {
+double TwoLinkArm::potential_energy(ModelData& data, CVecRef th, CVecRef q) const {
+  data_of(data);  // checks that the data is this model's
   const double m1 = th[km1], m2 = th[km2], l1 = th[kl1], lc1 = th[klc1], lc2 = th[klc2], g = th[kg];
   return (m1 * lc1 + m2 * l1) * g * std::sin(q[0]) + m2 * lc2 * g * std::sin(q[0] + q[1]);
 }
 
 LinearModel::LinearModel(int n) : n_(n) {
-  if (n < 1 || n > kMaxDof)
-    throw_usage("model.dof: the linear model needs 1 <= dof <= " + std::to_string(kMaxDof) + " (got " +
-                std::to_string(n) + ")");
+  if (n < 1) throw_usage("model.dof: the linear model needs dof >= 1 (got " + std::to_string(n) + ")");
   // Appended, not `"m" + std::to_string(i)`: see coordinate_names (GCC bug 105329).
   const auto indexed = [](const char* prefix, int i) { return std::string(prefix).append(std::to_string(i)); };
   for (int i = 1; i <= n; ++i) params_.push_back({indexed("m", i), "kg", true, indexed("mass of coordinate ", i)});
@@ -128,7 +183,8 @@ LinearModel::LinearModel(int n) : n_(n) {
     params_.push_back({indexed("k", i), "N/m", false, indexed("stiffness of coordinate ", i)});
 }
 
-double LinearModel::potential_energy(CVecRef th, CVecRef q) const {
+double LinearModel::potential_energy(ModelData& data, CVecRef th, CVecRef q) const {
+  data_of(data);  // checks that the data is this model's
   double v = 0.0;
   for (int i = 0; i < n_; ++i) v += 0.5 * th[2 * n_ + i] * q[i] * q[i];
   return v;

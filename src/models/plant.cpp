@@ -34,64 +34,75 @@ Plant::Plant(std::shared_ptr<const Model> model, Vec theta, Mat R)
 Plant::Plant(std::shared_ptr<const Model> model, Vec theta)
     : Plant(model, std::move(theta), Mat::Identity(model->dof(), model->dof())) {}
 
+// The convenience evaluations below allocate (documented in plant.hpp): each
+// makes a temporary ModelData; hot paths keep one made once instead.
+
 Mat Plant::N(CVecRef q) const {
+  const auto data = model_->make_data();
   Mat Nm(n_, n_);
   Vec hv(n_);
-  model_->inertia_bias(theta_, q, Vec::Zero(n_), Nm, hv);
+  model_->inertia_bias(*data, theta_, q, Vec::Zero(n_), Nm, hv);
   return Nm;
 }
 
 Mat Plant::C(CVecRef q, CVecRef qd) const {
+  const auto data = model_->make_data();
   Mat Cm(n_, n_);
-  model_->coriolis(theta_, q, qd, Cm);
+  model_->coriolis(*data, theta_, q, qd, Cm);
   return Cm;
 }
 
 Vec Plant::G(CVecRef q) const {
+  const auto data = model_->make_data();
   Vec g(n_);
-  model_->gravity(theta_, q, g);
+  model_->gravity(*data, theta_, q, g);
   return g;
 }
 
 Vec Plant::h(CVecRef q, CVecRef qd) const {
+  const auto data = model_->make_data();
   Mat Nm(n_, n_);
   Vec hv(n_);
-  model_->inertia_bias(theta_, q, qd, Nm, hv);
+  model_->inertia_bias(*data, theta_, q, qd, Nm, hv);
   return hv;
 }
 
 Vec Plant::forward_dynamics(CVecRef q, CVecRef qd, CVecRef u) const {
+  const auto data = model_->make_data();
   Mat Nm(n_, n_);
   Vec hv(n_);
-  model_->inertia_bias(theta_, q, qd, Nm, hv);
+  model_->inertia_bias(*data, theta_, q, qd, Nm, hv);
   return Nm.llt().solve(R_ * u - hv);
 }
 
 Vec Plant::inverse_dynamics(CVecRef q, CVecRef qd, CVecRef qdd) const {
+  const auto data = model_->make_data();
   Mat Nm(n_, n_);
   Vec hv(n_);
-  model_->inertia_bias(theta_, q, qd, Nm, hv);
+  model_->inertia_bias(*data, theta_, q, qd, Nm, hv);
   return R_inv_ * (Nm * qdd + hv);
 }
 
 void Plant::forward_dynamics_derivatives(CVecRef q, CVecRef qd, CVecRef u, MatRef dfd_dq, MatRef dfd_dqd) const {
+  const auto data = model_->make_data();
   Mat Nm(n_, n_), dN(n_, n_);
   Vec hv(n_), dh(n_), zero = Vec::Zero(n_), ek = Vec::Zero(n_);
-  model_->inertia_bias(theta_, q, qd, Nm, hv);
+  model_->inertia_bias(*data, theta_, q, qd, Nm, hv);
   Eigen::LLT<Mat> llt(Nm);
   const Vec a = llt.solve(R_ * u - hv);
   for (int k = 0; k < n_; ++k) {
     ek.setZero();
     ek[k] = 1.0;
-    model_->inertia_bias_jvp(theta_, q, qd, ek, zero, Nm, hv, dN, dh);
+    model_->inertia_bias_jvp(*data, theta_, q, qd, ek, zero, Nm, hv, dN, dh);
     dfd_dq.col(k) = -llt.solve(dN * a + dh);
-    model_->inertia_bias_jvp(theta_, q, qd, zero, ek, Nm, hv, dN, dh);
+    model_->inertia_bias_jvp(*data, theta_, q, qd, zero, ek, Nm, hv, dN, dh);
     dfd_dqd.col(k) = -llt.solve(dN * a + dh);
   }
 }
 
 double Plant::energy(CVecRef q, CVecRef qd) const {
-  return 0.5 * qd.dot(N(q) * qd) + model_->potential_energy(theta_, q);
+  const auto data = model_->make_data();
+  return 0.5 * qd.dot(N(q) * qd) + model_->potential_energy(*data, theta_, q);
 }
 
 }  // namespace contrail

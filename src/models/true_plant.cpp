@@ -60,6 +60,15 @@ void FrictionDisturbance::add(double, CVecRef, CVecRef qd, VecRef F) const {
   for (Eigen::Index i = 0; i < F.size(); ++i) F[i] += b_[i] * qd[i] + fc_[i] * std::tanh(qd[i] / vs_);
 }
 
+TruePlantWorkspace::TruePlantWorkspace(const Model& model, int p)
+    : data(model.make_data()),
+      theta(p),
+      N(model.dof(), model.dof()),
+      h(model.dof()),
+      F(model.dof()),
+      rhs(model.dof()),
+      llt(model.dof()) {}
+
 TruePlant::TruePlant(std::shared_ptr<const Model> model, Mat R, ParameterSchedule schedule,
                      std::vector<std::unique_ptr<Disturbance>> disturbances)
     : model_(std::move(model)),
@@ -70,7 +79,6 @@ TruePlant::TruePlant(std::shared_ptr<const Model> model, Mat R, ParameterSchedul
   if (schedule_.size() != static_cast<int>(model_->parameters().size()))
     throw_usage("plant.parameters: expected " + std::to_string(model_->parameters().size()) + " values, got " +
                 std::to_string(schedule_.size()));
-  if (model_->dof() > kMaxDof) throw_usage("model: at most " + std::to_string(kMaxDof) + " degrees of freedom");
 }
 
 TruePlant::TruePlant(const TruePlant& o) : model_(o.model_), R_(o.R_), schedule_(o.schedule_) {
@@ -87,7 +95,7 @@ TruePlant& TruePlant::operator=(const TruePlant& o) {
 
 bool TruePlant::acceleration(double t, CVecRef q, CVecRef qd, CVecRef u, TruePlantWorkspace& ws, VecRef qdd) const {
   schedule_.eval(t, ws.theta);
-  model_->inertia_bias(ws.theta, q, qd, ws.N, ws.h);
+  model_->inertia_bias(*ws.data, ws.theta, q, qd, ws.N, ws.h);
   ws.F.setZero();
   for (const auto& d : disturbances_) d->add(t, q, qd, ws.F);
   ws.llt.compute(ws.N);
@@ -102,9 +110,10 @@ bool TruePlant::acceleration(double t, CVecRef q, CVecRef qd, CVecRef u, TruePla
 
 Mat TruePlant::inertia(double t, CVecRef q) const {
   const int n = dof();
+  const auto data = model_->make_data();
   Mat N(n, n);
   Vec h(n);
-  model_->inertia_bias(schedule_.at(t), q, Vec::Zero(n), N, h);
+  model_->inertia_bias(*data, schedule_.at(t), q, Vec::Zero(n), N, h);
   return N;
 }
 

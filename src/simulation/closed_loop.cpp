@@ -79,7 +79,7 @@ bool ClosedLoop::plant_jacobian(double t, CVecRef q, CVecRef qd, CVecRef u, MatR
   plant_.schedule().eval(t, pws_.theta);
   Mat N(n, n), dN(n, n);
   Vec h(n), dh(n), ek = Vec::Zero(n), zero = Vec::Zero(n), F = plant_.disturbance(t, q, qd);
-  m.inertia_bias(pws_.theta, q, qd, N, h);
+  m.inertia_bias(*pws_.data, pws_.theta, q, qd, N, h);
   Eigen::LLT<Mat> llt(N);
   if (llt.info() != Eigen::Success) return false;
   const Vec a = llt.solve(plant_.R() * u - h - F);
@@ -98,11 +98,11 @@ bool ClosedLoop::plant_jacobian(double t, CVecRef q, CVecRef qd, CVecRef u, MatR
   for (int k = 0; k < n; ++k) {
     ek.setZero();
     ek[k] = 1.0;
-    m.inertia_bias_jvp(pws_.theta, q, qd, ek, zero, N, h, dN, dh);
+    m.inertia_bias_jvp(*pws_.data, pws_.theta, q, qd, ek, zero, N, h, dN, dh);
     Vec col = dN * a + dh;
     if (disturbed) col += dist_diff(0, k);
     dFdq.col(k) = -llt.solve(col);
-    m.inertia_bias_jvp(pws_.theta, q, qd, zero, ek, N, h, dN, dh);
+    m.inertia_bias_jvp(*pws_.data, pws_.theta, q, qd, zero, ek, N, h, dN, dh);
     col = dN * a + dh;
     if (disturbed) col += dist_diff(1, k);
     dFdqd.col(k) = -llt.solve(col);

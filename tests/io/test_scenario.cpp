@@ -356,11 +356,15 @@ TEST(Scenario, IntegerKeysStateTheirRange) {
               load_scenario_file(kPaper, {"metrics.contraction_stride=2.5"});
             }).find("metrics.contraction_stride: is 2.5 (expected an integer in [0, 2147483647])"),
             std::string::npos);
-  const std::string lin =
-      "model: {type: linear, dof: 13, parameters: {}}\nreference: {type: sinusoid}\ncontrollers: [{type: "
-      "computed_torque}]\n";
-  EXPECT_EQ(error_of([&] { load_scenario_string(lin, "lin.yaml"); }),
-            "lin.yaml:1:28: model.dof: is 13 (expected an integer in [1, 12])");
+  // model.dof: the reader's guard against absurd input (the library itself has no cap).
+  const auto lin = [](const std::string& dof) {
+    return "model: {type: linear, dof: " + dof +
+           ", parameters: {}}\nreference: {type: sinusoid}\ncontrollers: [{type: computed_torque}]\n";
+  };
+  for (const std::string dof : {"0", "-3", "10001", "1000000000000"}) {
+    EXPECT_EQ(error_of([&] { load_scenario_string(lin(dof), "lin.yaml"); }),
+              "lin.yaml:1:28: model.dof: is " + dof + " (expected an integer in [1, 10000])");
+  }
 }
 
 TEST(Scenario, HorizonsOutOfRangeAreRefusedAtLoad) {

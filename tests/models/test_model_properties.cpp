@@ -50,21 +50,39 @@ std::vector<ModelCase> all_models() {
 
 /// A model that forwards the evaluations of another one but does NOT override
 /// inertia_bias_jvp or incremental_kernel: it exercises the finite-difference
-/// fallbacks of the Model base class.
+/// fallbacks of the Model base class. Its data is the base data sized for the
+/// fallbacks plus the inner model's data.
 class FallbackModel final : public Model {
  public:
+  struct Data final : ModelData {
+    Data(int n, std::unique_ptr<ModelData> in) : ModelData(n), n(n), inner(std::move(in)) {}
+    int n;
+    std::unique_ptr<ModelData> inner;
+  };
   explicit FallbackModel(std::shared_ptr<const Model> inner) : inner_(std::move(inner)) {}
   std::string name() const override { return "fallback_" + inner_->name(); }
   int dof() const override { return inner_->dof(); }
   const std::vector<ParameterInfo>& parameters() const override { return inner_->parameters(); }
-  void inertia_bias(CVecRef theta, CVecRef q, CVecRef qd, MatRef N, VecRef h) const override {
-    inner_->inertia_bias(theta, q, qd, N, h);
+  std::unique_ptr<ModelData> make_data() const override { return std::make_unique<Data>(dof(), inner_->make_data()); }
+  void inertia_bias(ModelData& data, CVecRef theta, CVecRef q, CVecRef qd, MatRef N, VecRef h) const override {
+    inner_->inertia_bias(inner(data), theta, q, qd, N, h);
   }
-  void coriolis(CVecRef theta, CVecRef q, CVecRef qd, MatRef C) const override { inner_->coriolis(theta, q, qd, C); }
-  void gravity(CVecRef theta, CVecRef q, VecRef G) const override { inner_->gravity(theta, q, G); }
-  double potential_energy(CVecRef theta, CVecRef q) const override { return inner_->potential_energy(theta, q); }
+  void coriolis(ModelData& data, CVecRef theta, CVecRef q, CVecRef qd, MatRef C) const override {
+    inner_->coriolis(inner(data), theta, q, qd, C);
+  }
+  void gravity(ModelData& data, CVecRef theta, CVecRef q, VecRef G) const override {
+    inner_->gravity(inner(data), theta, q, G);
+  }
+  double potential_energy(ModelData& data, CVecRef theta, CVecRef q) const override {
+    return inner_->potential_energy(inner(data), theta, q);
+  }
 
  private:
+  ModelData& inner(ModelData& data) const {
+    Data& d = model_data_cast<Data>(data, *this);
+    if (d.n != dof()) throw_foreign_model_data(*this);
+    return *d.inner;
+  }
   std::shared_ptr<const Model> inner_;
 };
 
@@ -77,6 +95,7 @@ class ModelProperties : public ::testing::TestWithParam<ModelCase> {
     const auto& c = GetParam();
     plant_ = std::make_shared<Plant>(c.model, c.theta);
     n_ = plant_->dof();
+    data_ = c.model->make_data();
   }
   /// Random state: angles/positions in [-pi, pi], velocities in [-2, 2].
   void random_state(std::mt19937& rng, Vec& q, Vec& qd) const {
@@ -99,6 +118,7 @@ class ModelProperties : public ::testing::TestWithParam<ModelCase> {
 
   std::shared_ptr<Plant> plant_;
   int n_ = 0;
+  std::unique_ptr<ModelData> data_;  // the model's, for the direct evaluations
 };
 
 TEST_P(ModelProperties, InertiaIsSymmetricPositiveDefinite) {
@@ -122,7 +142,7 @@ TEST_P(ModelProperties, NdotMinusTwoCIsSkewSymmetric) {
   for (int k = 0; k < kStates; ++k) {
     random_state(rng, q, qd);
     // Ndot = dN/dq [qd]: the directional derivative along dq = qd.
-    model().inertia_bias_jvp(theta(), q, qd, qd, Vec::Zero(n_), N, h, dN, dh);
+    model().inertia_bias_jvp(*data_, theta(), q, qd, qd, Vec::Zero(n_), N, h, dN, dh);
     const Mat C = plant_->C(q, qd);
     const Mat S = dN - 2.0 * C;
     // Algebraic identity; the entries are products of O(10) numbers, so a few
@@ -161,7 +181,8 @@ TEST_P(ModelProperties, EnergyIsConservedWithZeroInput) {
     y << q, qd;
     const double E0 = plant_->energy(q, qd);
     // Scale: kinetic energy plus |potential| (E0 itself may be close to 0).
-    const double scale = 0.5 * qd.dot(plant_->N(q) * qd) + std::abs(model().potential_energy(theta(), q)) + 1e-3;
+    const double scale =
+        0.5 * qd.dot(plant_->N(q) * qd) + std::abs(model().potential_energy(*data_, theta(), q)) + 1e-3;
     double worst = 0.0;
     for (int s = 0; s < steps; ++s) {
       const Vec k1 = free_rhs(*plant_, y);
@@ -224,15 +245,15 @@ TEST_P(ModelProperties, InertiaBiasJvpMatchesCentralDifferences) {
   for (int k = 0; k < kStates; ++k) {
     random_state(rng, q, qd);
     const Vec dq = random_vec(rng, 1.0), dqd = random_vec(rng, 1.0);
-    model().inertia_bias_jvp(theta(), q, qd, dq, dqd, N, hv, dN, dh);
-    model().inertia_bias(theta(), q + h * dq, qd + h * dqd, Np, hp);
-    model().inertia_bias(theta(), q - h * dq, qd - h * dqd, Nm, hm);
+    model().inertia_bias_jvp(*data_, theta(), q, qd, dq, dqd, N, hv, dN, dh);
+    model().inertia_bias(*data_, theta(), q + h * dq, qd + h * dqd, Np, hp);
+    model().inertia_bias(*data_, theta(), q - h * dq, qd - h * dqd, Nm, hm);
     const Mat dN_fd = (Np - Nm) / (2 * h);
     const Vec dh_fd = (hp - hm) / (2 * h);
     // The value part must be exactly the plain evaluation's (same arithmetic).
     Mat N0(n_, n_);
     Vec h0(n_);
-    model().inertia_bias(theta(), q, qd, N0, h0);
+    model().inertia_bias(*data_, theta(), q, qd, N0, h0);
     EXPECT_LT((N - N0).norm(), 1e-14 * (1.0 + N0.norm()));
     EXPECT_LT((hv - h0).norm(), 1e-13 * (1.0 + h0.norm()));
     EXPECT_LT((dN - dN_fd).norm(), 1e-6 * (1.0 + dN_fd.norm()));
@@ -250,7 +271,7 @@ TEST_P(ModelProperties, IncrementalKernelMatchesItsDefinition) {
     const Vec u = random_vec(rng, 20.0), dq = random_vec(rng, 1.0), dqd = random_vec(rng, 1.0),
               v = random_vec(rng, 5.0);
     Vec w(n_);
-    ASSERT_TRUE(model().incremental_kernel(theta().data(), q.data(), qd.data(), dq.data(), dqd.data(), u.data(),
+    ASSERT_TRUE(model().incremental_kernel(*data_, theta().data(), q.data(), qd.data(), dq.data(), dqd.data(), u.data(),
                                            v.data(), w.data()));
     const Vec dfd = (plant_->forward_dynamics(q + h * dq, qd + h * dqd, u) -
                      plant_->forward_dynamics(q - h * dq, qd - h * dqd, u)) /
@@ -266,6 +287,7 @@ TEST_P(ModelProperties, FiniteDifferenceFallbackAgreesWithExactDerivatives) {
   // error is ~1e-12 truncation + ~1e-10 rounding relative, so 1e-7 is safe.
   const FallbackModel fb(GetParam().model);
   EXPECT_FALSE(fb.exact_derivatives());
+  const auto fb_data = fb.make_data();
   std::mt19937 rng(kSeed + 7);
   Vec q, qd;
   Mat N1(n_, n_), dN1(n_, n_), N2(n_, n_), dN2(n_, n_);
@@ -274,17 +296,17 @@ TEST_P(ModelProperties, FiniteDifferenceFallbackAgreesWithExactDerivatives) {
     random_state(rng, q, qd);
     const Vec dq = random_vec(rng, 1.0), dqd = random_vec(rng, 1.0), u = random_vec(rng, 20.0),
               v = random_vec(rng, 5.0);
-    model().inertia_bias_jvp(theta(), q, qd, dq, dqd, N1, h1, dN1, dh1);
-    fb.inertia_bias_jvp(theta(), q, qd, dq, dqd, N2, h2, dN2, dh2);
+    model().inertia_bias_jvp(*data_, theta(), q, qd, dq, dqd, N1, h1, dN1, dh1);
+    fb.inertia_bias_jvp(*fb_data, theta(), q, qd, dq, dqd, N2, h2, dN2, dh2);
     EXPECT_LT((N1 - N2).norm(), 1e-14 * (1.0 + N1.norm()));
     EXPECT_LT((h1 - h2).norm(), 1e-13 * (1.0 + h1.norm()));
     EXPECT_LT((dN1 - dN2).norm(), 1e-7 * (1.0 + dN1.norm()));
     EXPECT_LT((dh1 - dh2).norm(), 1e-7 * (1.0 + dh1.norm()));
     // The default incremental_kernel (built on the fallback jvp) too.
-    ASSERT_TRUE(model().incremental_kernel(theta().data(), q.data(), qd.data(), dq.data(), dqd.data(), u.data(),
+    ASSERT_TRUE(model().incremental_kernel(*data_, theta().data(), q.data(), qd.data(), dq.data(), dqd.data(), u.data(),
                                            v.data(), w1.data()));
-    ASSERT_TRUE(fb.incremental_kernel(theta().data(), q.data(), qd.data(), dq.data(), dqd.data(), u.data(), v.data(),
-                                      w2.data()));
+    ASSERT_TRUE(fb.incremental_kernel(*fb_data, theta().data(), q.data(), qd.data(), dq.data(), dqd.data(), u.data(),
+                                      v.data(), w2.data()));
     EXPECT_LT((w1 - w2).norm(), 1e-7 * (1.0 + w1.norm()));
   }
 }

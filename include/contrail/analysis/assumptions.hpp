@@ -6,6 +6,7 @@
 /// (spectral norms; N and N^ are SPD, so the norm is the largest eigenvalue).
 /// The ratio along the run is the paper's Fig. 6.
 
+#include <memory>
 #include <vector>
 
 #include "contrail/models/plant.hpp"
@@ -37,6 +38,7 @@ class InertiaRatioRecorder final : public Observer {
   const Plant& nominal_;
   int stride_;
   long index_ = 0;
+  std::unique_ptr<ModelData> true_data_, nominal_data_;  // made once, for the true and the nominal model
   Vec theta_, h_, zero_;
   Mat N_;
   std::vector<InertiaRatioSample> samples_;

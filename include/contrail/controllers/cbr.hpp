@@ -45,11 +45,27 @@ struct GeodesicOptions {
 /// q = qr + s e, qd = qrd + s ed with the input accumulated so far.
 class IncrementalController : public Controller {
  public:
+  /// Scratch of the geodesic integration over T (double: the control step;
+  /// Dual: its derivative along one direction of x): n-vectors, of size N
+  /// (Eigen::Dynamic: in the workspace, sized once; 1, 2, 3: fixed-size locals
+  /// of the integration, kept in registers).
+  template <class T, int N = Eigen::Dynamic>
+  struct GeodesicScratch {
+    explicit GeodesicScratch(int n) {
+      for (auto* x : {&q, &qd, &Ru, &w, &u, &tmp, &k1, &k2, &k3, &k4}) x->resize(n);
+    }
+    Eigen::Matrix<T, N, 1> q, qd, Ru, w, u, tmp, k1, k2, k3, k4;
+  };
   struct Workspace final : ControllerWorkspace {
-    explicit Workspace(int n);
-    Vec e, ed, v, q, qd, N, h, dN, dh, a, w, ustar, uj, k1, k2, k3, k4, tmp;
-    Mat Nm, dNm;
-    Eigen::LLT<Mat> llt;
+    explicit Workspace(const Plant& plant);
+    std::unique_ptr<ModelData> data;  ///< the nominal model's
+    Vec e, ed, v, ustar, uj, h, tmp;
+    Mat Nm;
+    GeodesicScratch<double> geodesic;  // dof() > 3
+    // input_jacobian: x, v and u as duals along one direction of x, the direction itself and v's derivative.
+    GeodesicScratch<Dual> geodesic_dual;  // dof() > 3
+    Eigen::Matrix<Dual, Eigen::Dynamic, 1> e_dual, ed_dual, v_dual, u_dual;
+    Vec de, ded, dv;
   };
 
   IncrementalController(std::shared_ptr<const Plant> nominal, double eps, GeodesicOptions geodesic);
@@ -85,13 +101,15 @@ class IncrementalController : public Controller {
   /// Integrates du/ds = (1 + eps) R^-1 (dN[e] a + dh - N v), a = FD(q_s, qd_s, u),
   /// from u* over s in [0, 1] with the geodesic rule. T = double (the control
   /// step) or Dual (its derivative along one direction of x). n-arrays.
+  /// The scratch is the workspace's (w.geodesic or w.geodesic_dual), the
+  /// model's data w.data.
   template <class T>
-  void integrate(const double* qr, const double* qrd, const T* e, const T* ed, const T* v, const double* ustar,
-                 T* u) const;
+  void integrate(Workspace& w, const double* qr, const double* qrd, const T* e, const T* ed, const T* v,
+                 const double* ustar, T* u) const;
   /// integrate() for N degrees of freedom known at compile time (1, 2, 3) or Eigen::Dynamic.
   template <class T, int N>
-  void integrate_n(const double* qr, const double* qrd, const T* e, const T* ed, const T* v, const double* ustar,
-                   T* u) const;
+  void integrate_n(Workspace& w, const double* qr, const double* qrd, const T* e, const T* ed, const T* v,
+                   const double* ustar, T* u) const;
   /// w.ustar = ID(qr, qrd, qrdd).
   void target_input(const ReferenceSample& ref, Workspace& w) const;
 
@@ -157,7 +175,8 @@ class CbrDual final : public IncrementalController {
 class CbrLinear final : public Controller {
  public:
   struct Workspace final : ControllerWorkspace {
-    explicit Workspace(int n);
+    explicit Workspace(const Plant& plant);
+    std::unique_ptr<ModelData> data;  ///< the nominal model's
     Vec e, ed, v, ustar, h, tmp;
     Mat N;
   };

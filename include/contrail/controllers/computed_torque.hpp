@@ -11,7 +11,15 @@ namespace contrail {
 class ComputedTorque final : public Controller {
  public:
   struct Workspace final : ControllerWorkspace {
-    explicit Workspace(int n) : e(n), ed(n), a(n), h(n), tmp(n), N(n, n) {}
+    explicit Workspace(const Plant& p)
+        : data(p.model().make_data()),
+          e(p.dof()),
+          ed(p.dof()),
+          a(p.dof()),
+          h(p.dof()),
+          tmp(p.dof()),
+          N(p.dof(), p.dof()) {}
+    std::unique_ptr<ModelData> data;  ///< the nominal model's
     Vec e, ed, a, h, tmp;
     Mat N;
   };
@@ -19,7 +27,7 @@ class ComputedTorque final : public Controller {
   ComputedTorque(std::shared_ptr<const Plant> nominal, Mat Kp, Mat Kd);
   std::string type() const override { return "computed_torque"; }
   int dof() const override { return plant_->dof(); }
-  std::unique_ptr<ControllerWorkspace> make_workspace() const override { return std::make_unique<Workspace>(dof()); }
+  std::unique_ptr<ControllerWorkspace> make_workspace() const override { return std::make_unique<Workspace>(*plant_); }
   void compute(double t, CVecRef q, CVecRef qd, const ReferenceSample& ref, ControllerWorkspace& ws,
                VecRef u) const override;
   ControllerTraits traits() const override;

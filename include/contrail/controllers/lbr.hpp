@@ -58,7 +58,8 @@ struct LbrGains {
 class LbrController final : public Controller {
  public:
   struct Workspace final : ControllerWorkspace {
-    Workspace(int n, int p, const UncertaintySet& set);
+    Workspace(const Plant& plant, const UncertaintySet& set);
+    std::unique_ptr<ModelData> data;  // the nominal model's (also at the set's vertices)
     Vec e, ed, beta, b, p1, h, Pib, mu, tmp, theta, hv, phi;
     Mat N, Nv;
     Eigen::LLT<Mat> llt;

@@ -13,11 +13,13 @@
 
 namespace contrail {
 
-/// F_i = expr_i(t, q1..qn, dq1..dqn) (user expressions). Copies re-compile (one per thread).
+/// F_i = expr_i(t, q1..qn, dq1..dqn) (user expressions). Not thread-safe (the
+/// expressions and the argument buffer): copies re-compile, one per thread.
 class ExpressionDisturbance final : public Disturbance {
  public:
-  /// Variable order of each expression: t, q1..qn, dq1..dqn.
-  explicit ExpressionDisturbance(std::vector<Expression> components) : f_(std::move(components)) {}
+  /// Variable order of each expression: t, q1..qn, dq1..dqn; n = components.size().
+  explicit ExpressionDisturbance(std::vector<Expression> components)
+      : f_(std::move(components)), vals_(1 + 2 * f_.size()) {}
   static std::vector<std::string> variable_names(int n);
   void add(double t, CVecRef q, CVecRef qd, VecRef F) const override;
   std::unique_ptr<Disturbance> clone() const override { return std::make_unique<ExpressionDisturbance>(*this); }
@@ -25,6 +27,7 @@ class ExpressionDisturbance final : public Disturbance {
 
  private:
   std::vector<Expression> f_;
+  mutable std::vector<double> vals_;  // t, q, qd: the expressions' arguments, sized once
 };
 
 }  // namespace contrail

@@ -21,7 +21,7 @@ class CartPendulum final : public LagrangianModel<CartPendulum, 2> {
   const std::vector<ParameterInfo>& parameters() const override;
   std::vector<std::string> coordinate_names() const override { return {"chi", "theta"}; }
   std::vector<std::string> coordinate_units() const override { return {"m", "rad"}; }
-  double potential_energy(CVecRef theta, CVecRef q) const override;
+  double potential_energy(ModelData& data, CVecRef theta, CVecRef q) const override;
 
   template <class Vt, class Mt>
   void eval(const double* th, const Vt& q, const Vt& qd, Mt& N, Mt& C, Vt& G) const {
@@ -53,7 +53,7 @@ class TwoLinkArm final : public LagrangianModel<TwoLinkArm, 2> {
   const std::vector<ParameterInfo>& parameters() const override;
   std::vector<std::string> coordinate_names() const override { return {"q1", "q2"}; }
   std::vector<std::string> coordinate_units() const override { return {"rad", "rad"}; }
-  double potential_energy(CVecRef theta, CVecRef q) const override;
+  double potential_energy(ModelData& data, CVecRef theta, CVecRef q) const override;
 
   template <class Vt, class Mt>
   void eval(const double* th, const Vt& q, const Vt& qd, Mt& N, Mt& C, Vt& G) const {
@@ -90,7 +90,7 @@ class LinearModel final : public LagrangianModel<LinearModel, Eigen::Dynamic> {
   std::string name() const override { return "linear"; }
   int dof() const override { return n_; }
   const std::vector<ParameterInfo>& parameters() const override { return params_; }
-  double potential_energy(CVecRef theta, CVecRef q) const override;
+  double potential_energy(ModelData& data, CVecRef theta, CVecRef q) const override;
 
   template <class Vt, class Mt>
   void eval(const double* th, const Vt& q, const Vt& qd, Mt& N, Mt& C, Vt& G) const {

@@ -7,13 +7,20 @@
 ///     void eval(const double* theta, const Vt& q, const Vt& qd, Mt& N, Mt& C, Vt& G) const;
 ///
 /// (Vt, Mt: Eigen vector/matrix types with scalar S = Vt::Scalar, indexed with () and [])
-/// and `double potential_energy(theta, q)`. S is double or Dual; evaluation
+/// and `double potential_energy(data, theta, q)`. S is double or Dual; evaluation
 /// with Dual gives the exact directional derivatives (forward-mode automatic
 /// differentiation) used by inertia_bias_jvp and the CBR kernel. `Dof` is the
-/// compile-time number of degrees of freedom, or Eigen::Dynamic (then at most
-/// kMaxDof, stored on the stack): no evaluation allocates.
+/// compile-time number of degrees of freedom, or Eigen::Dynamic (any dof()).
+/// No evaluation allocates: with Eigen::Dynamic the scratch is heap storage in
+/// the model's Data, sized once by make_data(); with a fixed Dof it is
+/// fixed-size Eigen storage local to each evaluation (a compile-time size, so
+/// no cap and nothing to size; kept in registers across the model's sin/cos
+/// calls, where storage in the data cost the 2-DoF control step 11% more
+/// instructions, bench/RESULTS.md).
 
 #include <Eigen/Cholesky>
+#include <type_traits>
+#include <utility>
 
 #include "contrail/core/dual.hpp"
 #include "contrail/core/error.hpp"
@@ -23,98 +30,181 @@ namespace contrail {
 
 template <class Derived, int Dof>
 class LagrangianModel : public Model {
-  static constexpr int kCap = Dof == Eigen::Dynamic ? kMaxDof : Dof;
-
  public:
   template <class S>
-  using V = Eigen::Matrix<S, Dof, 1, 0, kCap, 1>;
+  using V = Eigen::Matrix<S, Dof, 1>;
   template <class S>
-  using M = Eigen::Matrix<S, Dof, Dof, 0, kCap, kCap>;
+  using M = Eigen::Matrix<S, Dof, Dof>;
 
-  void inertia_bias(CVecRef theta, CVecRef q, CVecRef qd, MatRef N, VecRef h) const override {
-    const int n = dof();
-    V<double> qs = q, qds = qd, G(n);
-    M<double> Ns(n, n), Cs(n, n);
-    derived().eval(theta.data(), qs, qds, Ns, Cs, G);
-    N = Ns;
-    h.noalias() = Cs * qds;
-    h += G;
+  /// The arguments and results of one call of eval() over the scalar S.
+  template <class S>
+  struct Eval {
+    explicit Eval(int n) {
+      q.resize(n);
+      qd.resize(n);
+      G.resize(n);
+      N.resize(n, n);
+      C.resize(n, n);
+    }
+    V<S> q, qd, G;
+    M<S> N, C;
+  };
+
+  /// Scratch of the CBR kernel over T (double: the control step; Dual: its
+  /// derivative): the model evaluated over DualT<T>, N's value, its factor,
+  /// Ru - h (then a = N^-1 (Ru - h)) and dh.
+  template <class T>
+  struct Kernel {
+    explicit Kernel(int n) : eval(n) {
+      N.resize(n, n);
+      L.resize(n, n);
+      r.resize(n);
+      dh.resize(n);
+    }
+    Eval<DualT<T>> eval;
+    M<T> N, L;
+    V<T> r, dh;
+  };
+
+  /// The scratch of every evaluation, for n degrees of freedom.
+  struct Scratch {
+    explicit Scratch(int n) : plain(n), kernel(n), kernel_dual(n) {}
+    Eval<double> plain;        ///< inertia_bias, coriolis, gravity
+    Kernel<double> kernel;     ///< incremental_kernel; kernel.eval also serves inertia_bias_jvp
+    Kernel<Dual> kernel_dual;  ///< incremental_kernel_dual
+  };
+  /// A fixed Dof keeps its scratch local to each evaluation (see the file comment).
+  struct NoScratch {
+    explicit NoScratch(int) {}
+  };
+
+  /// The per-thread data of every evaluation, made once for n = dof().
+  struct Data final : ModelData {
+    explicit Data(int n) : n(n), scratch(n) {}
+    int n;  ///< the dof() it was made for
+    /// Eigen::Dynamic: the evaluations' heap scratch, sized here once.
+    std::conditional_t<Dof == Eigen::Dynamic, Scratch, NoScratch> scratch;
+  };
+
+  std::unique_ptr<ModelData> make_data() const override {
+    return std::make_unique<Data>(Dof == Eigen::Dynamic ? dof() : Dof);
   }
 
-  void inertia_bias_jvp(CVecRef theta, CVecRef q, CVecRef qd, CVecRef dq, CVecRef dqd, MatRef N, VecRef h, MatRef dN,
-                        VecRef dh) const override {
-    const int n = dof();
-    V<double> hv(n), dhv(n);
-    M<double> Nv(n, n), dNv(n, n);
-    dual_eval(theta, q, qd, dq, dqd, Nv, dNv, hv, dhv);
-    N = Nv;
-    dN = dNv;
-    h = hv;
-    dh = dhv;
+  void inertia_bias(ModelData& data, CVecRef theta, CVecRef q, CVecRef qd, MatRef N, VecRef h) const override {
+    with_scratch<&Scratch::plain>(data_of(data), [&](Eval<double>& s) {
+      s.q = q;
+      s.qd = qd;
+      derived().eval(theta.data(), s.q, s.qd, s.N, s.C, s.G);
+      N = s.N;
+      h.noalias() = s.C * s.qd;
+      h += s.G;
+    });
   }
 
-  bool incremental_kernel(const double* theta, const double* q, const double* qd, const double* dq, const double* dqd,
-                          const double* Ru, const double* v, double* w) const override {
-    return kernel<double>(theta, q, qd, dq, dqd, Ru, v, w);
+  void inertia_bias_jvp(ModelData& data, CVecRef theta, CVecRef q, CVecRef qd, CVecRef dq, CVecRef dqd, MatRef N,
+                        VecRef h, MatRef dN, VecRef dh) const override {
+    // One forward-mode pass: N, dN[dq], h, dh[dq, dqd].
+    Data& d = data_of(data);
+    const int n = Dof == Eigen::Dynamic ? d.n : Dof;
+    with_scratch<&Scratch::kernel>(d, [&](Kernel<double>& k) {
+      Eval<Dual>& s = k.eval;
+      for (int i = 0; i < n; ++i) {
+        s.q[i] = Dual(q[i], dq[i]);
+        s.qd[i] = Dual(qd[i], dqd[i]);
+      }
+      derived().eval(theta.data(), s.q, s.qd, s.N, s.C, s.G);
+      for (int j = 0; j < n; ++j) {
+        for (int i = 0; i < n; ++i) {
+          N(i, j) = s.N(i, j).v;
+          dN(i, j) = s.N(i, j).d;
+        }
+      }
+      for (int i = 0; i < n; ++i) {
+        Dual hi = s.G[i];
+        for (int j = 0; j < n; ++j) hi += s.C(i, j) * s.qd[j];
+        h[i] = hi.v;
+        dh[i] = hi.d;
+      }
+    });
   }
 
-  bool incremental_kernel_dual(const double* theta, const Dual* q, const Dual* qd, const Dual* dq, const Dual* dqd,
-                               const Dual* Ru, const Dual* v, Dual* w) const override {
-    return kernel<Dual>(theta, q, qd, dq, dqd, Ru, v, w);
+  bool incremental_kernel(ModelData& data, const double* theta, const double* q, const double* qd, const double* dq,
+                          const double* dqd, const double* Ru, const double* v, double* w) const override {
+    Data& d = data_of(data);
+    return with_scratch<&Scratch::kernel>(
+        d, [&](Kernel<double>& s) { return kernel<double>(s, d.n, theta, q, qd, dq, dqd, Ru, v, w); });
+  }
+
+  bool incremental_kernel_dual(ModelData& data, const double* theta, const Dual* q, const Dual* qd, const Dual* dq,
+                               const Dual* dqd, const Dual* Ru, const Dual* v, Dual* w) const override {
+    Data& d = data_of(data);
+    return with_scratch<&Scratch::kernel_dual>(
+        d, [&](Kernel<Dual>& s) { return kernel<Dual>(s, d.n, theta, q, qd, dq, dqd, Ru, v, w); });
   }
   bool has_dual_kernel() const override { return true; }
 
-  void coriolis(CVecRef theta, CVecRef q, CVecRef qd, MatRef C) const override {
-    const int n = dof();
-    V<double> qs = q, qds = qd, G(n);
-    M<double> Ns(n, n), Cs(n, n);
-    derived().eval(theta.data(), qs, qds, Ns, Cs, G);
-    C = Cs;
+  void coriolis(ModelData& data, CVecRef theta, CVecRef q, CVecRef qd, MatRef C) const override {
+    with_scratch<&Scratch::plain>(data_of(data), [&](Eval<double>& s) {
+      s.q = q;
+      s.qd = qd;
+      derived().eval(theta.data(), s.q, s.qd, s.N, s.C, s.G);
+      C = s.C;
+    });
   }
 
-  void gravity(CVecRef theta, CVecRef q, VecRef G) const override {
-    const int n = dof();
-    V<double> qs = q, qds = V<double>::Zero(n), Gs(n);
-    M<double> Ns(n, n), Cs(n, n);
-    derived().eval(theta.data(), qs, qds, Ns, Cs, Gs);
-    G = Gs;
+  void gravity(ModelData& data, CVecRef theta, CVecRef q, VecRef G) const override {
+    with_scratch<&Scratch::plain>(data_of(data), [&](Eval<double>& s) {
+      s.q = q;
+      s.qd.setZero();
+      derived().eval(theta.data(), s.q, s.qd, s.N, s.C, s.G);
+      G = s.G;
+    });
   }
 
   bool exact_derivatives() const override { return true; }
 
+ protected:
+  /// `data` as this model's Data, checked (type, and size for Eigen::Dynamic):
+  /// another model's data throws an internal Error (throw_foreign_model_data).
+  /// Derived classes call it in potential_energy.
+  Data& data_of(ModelData& data) const {
+    Data& d = model_data_cast<Data>(data, *this);
+    if constexpr (Dof == Eigen::Dynamic) {
+      if (d.n != dof()) [[unlikely]]
+        throw_foreign_model_data(*this);
+    }
+    return d;
+  }
+
  private:
   /// The CBR kernel (see Model::incremental_kernel) over the scalar T: the
   /// model is evaluated once with DualT<T>, whose inner derivative is the
-  /// direction (dq, dqd) of the kernel.
+  /// direction (dq, dqd) of the kernel. `n_dynamic`: the Data's n.
   template <class T>
-  bool kernel(const double* theta, const T* q, const T* qd, const T* dq, const T* dqd, const T* Ru, const T* v,
-              T* w) const {
+  bool kernel(Kernel<T>& s, int n_dynamic, const double* theta, const T* q, const T* qd, const T* dq, const T* dqd,
+              const T* Ru, const T* v, T* w) const {
     using D = DualT<T>;
-    const int n = Dof == Eigen::Dynamic ? dof() : Dof;
-    V<D> qs(n), qds(n), G(n);
-    M<D> Ns(n, n), Cs(n, n);
+    const int n = Dof == Eigen::Dynamic ? n_dynamic : Dof;
+    Eval<D>& e = s.eval;
     for (int i = 0; i < n; ++i) {
-      qs[i] = D(q[i], dq[i]);
-      qds[i] = D(qd[i], dqd[i]);
+      e.q[i] = D(q[i], dq[i]);
+      e.qd[i] = D(qd[i], dqd[i]);
     }
-    derived().eval(theta, qs, qds, Ns, Cs, G);
-    M<T> Nv(n, n);
-    V<T> r(n);  // first Ru - h, then a = N^-1 (Ru - h)
-    V<T> dh(n);
+    derived().eval(theta, e.q, e.qd, e.N, e.C, e.G);
     for (int i = 0; i < n; ++i) {
-      D hi = G[i];
+      D hi = e.G[i];
       for (int j = 0; j < n; ++j) {
-        hi += Cs(i, j) * qds[j];
-        Nv(i, j) = Ns(i, j).v;
+        hi += e.C(i, j) * e.qd[j];
+        s.N(i, j) = e.N(i, j).v;
       }
-      r[i] = Ru[i] - hi.v;
-      dh[i] = hi.d;
+      s.r[i] = Ru[i] - hi.v;  // first Ru - h, then a = N^-1 (Ru - h)
+      s.dh[i] = hi.d;
     }
-    M<T> L = Nv;  // factorised in place
-    if (!spd_solve<T>(L, r)) return false;
+    s.L = s.N;  // factorised in place
+    if (!spd_solve<T>(s.L, s.r, n)) return false;
     for (int i = 0; i < n; ++i) {
-      T wi = dh[i];
-      for (int j = 0; j < n; ++j) wi += Ns(i, j).d * r[j] - Nv(i, j) * v[j];
+      T wi = s.dh[i];
+      for (int j = 0; j < n; ++j) wi += e.N(i, j).d * s.r[j] - s.N(i, j) * v[j];
       w[i] = wi;
     }
     return true;
@@ -124,7 +214,7 @@ class LagrangianModel : public Model {
   /// otherwise, which overwrites N with its factor); false if N is not
   /// positive definite.
   template <class T>
-  static bool spd_solve(M<T>& N, V<T>& r) {
+  static bool spd_solve(M<T>& N, V<T>& r, [[maybe_unused]] int n) {
     using std::sqrt;
     if constexpr (Dof == 2) {
       const T det = N(0, 0) * N(1, 1) - N(0, 1) * N(1, 0);
@@ -134,7 +224,6 @@ class LagrangianModel : public Model {
       r[1] = (N(0, 0) * r1 - N(1, 0) * r0) * inv;
       return true;
     } else {
-      const int n = static_cast<int>(N.rows());
       for (int j = 0; j < n; ++j) {  // N = L L' in place (lower triangle)
         T d = N(j, j);
         for (int k = 0; k < j; ++k) d -= N(j, k) * N(j, k);
@@ -158,32 +247,19 @@ class LagrangianModel : public Model {
     }
   }
 
-  const Derived& derived() const { return static_cast<const Derived&>(*this); }
-
-  /// One forward-mode pass: N, dN[dq], h, dh[dq, dqd].
-  void dual_eval(CVecRef theta, CVecRef q, CVecRef qd, CVecRef dq, CVecRef dqd, M<double>& Nv, M<double>& dNv,
-                 V<double>& hv, V<double>& dhv) const {
-    const int n = dof();
-    V<Dual> qs(n), qds(n), G(n);
-    M<Dual> Ns(n, n), Cs(n, n);
-    for (int i = 0; i < n; ++i) {
-      qs[i] = Dual(q[i], dq[i]);
-      qds[i] = Dual(qd[i], dqd[i]);
-    }
-    derived().eval(theta.data(), qs, qds, Ns, Cs, G);
-    for (int j = 0; j < n; ++j) {
-      for (int i = 0; i < n; ++i) {
-        Nv(i, j) = Ns(i, j).v;
-        dNv(i, j) = Ns(i, j).d;
-      }
-    }
-    for (int i = 0; i < n; ++i) {
-      Dual hi = G[i];
-      for (int j = 0; j < n; ++j) hi += Cs(i, j) * qds[j];
-      hv[i] = hi.v;
-      dhv[i] = hi.d;
+  /// f(scratch) with the scratch `Member` of Scratch: the data's for
+  /// Eigen::Dynamic, a fixed-size local of the same type for a fixed Dof.
+  template <auto Member, class F>
+  static decltype(auto) with_scratch([[maybe_unused]] Data& d, F&& f) {
+    if constexpr (Dof == Eigen::Dynamic) {
+      return std::forward<F>(f)(d.scratch.*Member);
+    } else {
+      std::remove_reference_t<decltype(std::declval<Scratch&>().*Member)> local(Dof);
+      return std::forward<F>(f)(local);
     }
   }
+
+  const Derived& derived() const { return static_cast<const Derived&>(*this); }
 };
 
 }  // namespace contrail

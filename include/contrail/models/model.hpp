@@ -8,12 +8,16 @@
 /// function of a parameter vector `theta` (masses, lengths, gravity ...). The
 /// same Model serves the nominal model (theta fixed, see Plant) and the true
 /// plant (theta possibly time-varying, see TruePlant), and it is shared
-/// read-only across threads. Every evaluation takes theta explicitly.
+/// read-only across threads. Every evaluation takes theta explicitly, and a
+/// ModelData, the per-thread scratch made once by make_data() (the model/data
+/// split of Pinocchio): no evaluation allocates, whatever the number of
+/// degrees of freedom.
 
 #include <functional>
 #include <memory>
 #include <string>
 #include <string_view>
+#include <typeinfo>
 #include <vector>
 
 #include "contrail/core/dual.hpp"
@@ -29,7 +33,40 @@ struct ParameterInfo {
   std::string description;  ///< one line for help texts
 };
 
+class Model;
+
+/// Per-thread scratch of one model's evaluations. A Model is immutable and
+/// shared; each thread (each controller workspace, true-plant workspace,
+/// closed loop, recorder) keeps the data that Model::make_data() returned and
+/// passes it to every evaluation, which writes nothing else. A data belongs to
+/// the model that made it (any model of the same type and size may share it:
+/// it is scratch only); an evaluation given a data of another type or size
+/// throws an internal Error (model_data_cast) instead of reading foreign storage.
+///
+/// The base class holds the scratch of Model's default implementations of
+/// inertia_bias_jvp and incremental_kernel (central differences), sized for
+/// `default_dof` degrees of freedom: what Model::make_data() returns. A model
+/// with its own data derives from ModelData (LagrangianModel::Data) and passes
+/// 0, or its number of degrees of freedom when it keeps those defaults.
+class ModelData {
+ public:
+  explicit ModelData(int default_dof = 0);
+  virtual ~ModelData();
+  ModelData(const ModelData&) = delete;
+  ModelData& operator=(const ModelData&) = delete;
+
+ private:
+  friend class Model;
+  struct Defaults;  // src/models/model.cpp
+  std::unique_ptr<Defaults> defaults_;
+};
+
+/// Throws the internal Error "model 'NAME': an evaluation was given a data
+/// made by another model (...)". For model_data_cast and size checks.
+[[noreturn]] void throw_foreign_model_data(const Model& model);
+
 /// Abstract model of (4). Dimensions: q, qd in R^n, theta in R^p, N is n x n.
+/// Every evaluation takes the caller's ModelData first (see ModelData).
 class Model {
  public:
   virtual ~Model() = default;
@@ -52,46 +89,71 @@ class Model {
   /// `where` prefixes the message (e.g. "model.parameters").
   void validate_parameters(CVecRef theta, const std::string& where) const;
 
+  /// The scratch every evaluation takes, made once per thread (it allocates;
+  /// the evaluations do not). The default is a ModelData sized for the
+  /// default implementations below; a model overriding them returns its own.
+  virtual std::unique_ptr<ModelData> make_data() const;
+
   /// Inertia N(q) (n x n, SPD) and bias h(q, qd) = C(q, qd) qd + G(q) (n).
-  virtual void inertia_bias(CVecRef theta, CVecRef q, CVecRef qd, MatRef N, VecRef h) const = 0;
+  virtual void inertia_bias(ModelData& data, CVecRef theta, CVecRef q, CVecRef qd, MatRef N, VecRef h) const = 0;
 
   /// N, h and their directional derivatives along (dq, dqd):
   /// dN = sum_k dN/dq_k dq_k,  dh = dh/dq dq + dh/dqd dqd.
   /// The default implementation uses central finite differences (a fallback
-  /// for models that cannot do better); LagrangianModel overrides it with exact
-  /// forward-mode automatic differentiation.
-  virtual void inertia_bias_jvp(CVecRef theta, CVecRef q, CVecRef qd, CVecRef dq, CVecRef dqd, MatRef N, VecRef h,
-                                MatRef dN, VecRef dh) const;
+  /// for models that cannot do better) with its scratch in the base part of
+  /// `data`; LagrangianModel overrides it with exact forward-mode automatic
+  /// differentiation.
+  virtual void inertia_bias_jvp(ModelData& data, CVecRef theta, CVecRef q, CVecRef qd, CVecRef dq, CVecRef dqd,
+                                MatRef N, VecRef h, MatRef dN, VecRef dh) const;
 
   /// The CBR kernel at one geodesic node (docs/method.md §5.2): with
   /// a = N(q)^-1 (Ru - h(q, qd)), sets w = dN[dq] a + dh[dq, dqd] - N(q) v,
-  /// i.e. -N (dFD/dx [dq; dqd] + v) at fixed u. Returns false when N(q) is not
-  /// positive definite. Raw arrays of length n (theta: p) because this is the
-  /// innermost call of every CBR control step; it must not allocate for
-  /// n <= kMaxDof (the default uses inertia_bias_jvp and stack storage;
-  /// LagrangianModel fuses it into one forward-mode pass).
-  virtual bool incremental_kernel(const double* theta, const double* q, const double* qd, const double* dq,
-                                  const double* dqd, const double* Ru, const double* v, double* w) const;
+  /// i.e. -N (dFD/dx [dq; dqd] + v) at fixed u; (1 + eps) R^-1 w is K(x, u) x
+  /// of (16) and (21), the integrand of the geodesic integral (24). Returns
+  /// false when N(q) is not positive definite.
+  /// Raw arrays of length n (theta: p) because this is the innermost call of
+  /// every CBR control step; it does not allocate (the default uses
+  /// inertia_bias_jvp and the base part of `data`; LagrangianModel fuses it
+  /// into one forward-mode pass).
+  virtual bool incremental_kernel(ModelData& data, const double* theta, const double* q, const double* qd,
+                                  const double* dq, const double* dqd, const double* Ru, const double* v,
+                                  double* w) const;
 
   /// incremental_kernel with every input carrying a derivative along one
   /// direction (nested forward mode): the derivative of the CBR controller
   /// itself, for the closed-loop Jacobian. Models that cannot provide it
   /// return false (has_dual_kernel() == false) and callers fall back to
   /// finite differences.
-  virtual bool incremental_kernel_dual(const double* theta, const Dual* q, const Dual* qd, const Dual* dq,
-                                       const Dual* dqd, const Dual* Ru, const Dual* v, Dual* w) const;
+  virtual bool incremental_kernel_dual(ModelData& data, const double* theta, const Dual* q, const Dual* qd,
+                                       const Dual* dq, const Dual* dqd, const Dual* Ru, const Dual* v, Dual* w) const;
   virtual bool has_dual_kernel() const { return false; }
 
   /// Coriolis/centripetal matrix C(q, qd) with Ndot - 2C skew-symmetric.
-  virtual void coriolis(CVecRef theta, CVecRef q, CVecRef qd, MatRef C) const = 0;
+  virtual void coriolis(ModelData& data, CVecRef theta, CVecRef q, CVecRef qd, MatRef C) const = 0;
   /// Gravity vector G(q) = dV/dq.
-  virtual void gravity(CVecRef theta, CVecRef q, VecRef G) const = 0;
+  virtual void gravity(ModelData& data, CVecRef theta, CVecRef q, VecRef G) const = 0;
   /// Potential energy V(q) with G = dV/dq (for energy checks).
-  virtual double potential_energy(CVecRef theta, CVecRef q) const = 0;
+  virtual double potential_energy(ModelData& data, CVecRef theta, CVecRef q) const = 0;
 
   /// True when inertia_bias_jvp is exact (analytic or automatic differentiation).
   virtual bool exact_derivatives() const { return false; }
+
+ private:
+  /// The base part of `data`, checked: sized for this model's dof() (else the
+  /// internal Error of throw_foreign_model_data).
+  ModelData::Defaults& defaults(ModelData& data) const;
 };
+
+/// `data` as the model's own data type D, for a model whose make_data()
+/// returns a D: one type comparison, like workspace_cast for controllers
+/// (controllers/controller.hpp). A data of another type throws the internal
+/// Error of throw_foreign_model_data instead of reaching an unchecked cast.
+template <class D>
+D& model_data_cast(ModelData& data, const Model& model) {
+  if (typeid(data) != typeid(D)) [[unlikely]]
+    throw_foreign_model_data(model);
+  return static_cast<D&>(data);
+}
 
 /// One entry of the model registry: what `model.type: NAME` in a scenario builds.
 struct ModelType {

@@ -32,8 +32,9 @@ class Plant {
   /// True when R is exactly the identity (multiplications by R are skipped).
   bool R_is_identity() const { return R_identity_; }
 
-  // Convenience evaluations (they allocate their results; hot paths use the
-  // Model interface with preallocated storage instead).
+  // Convenience evaluations (they allocate their results and a temporary
+  // ModelData per call; hot paths use the Model interface with a data made
+  // once by model().make_data() and preallocated storage instead).
   Mat N(CVecRef q) const;
   Mat C(CVecRef q, CVecRef qd) const;
   Vec G(CVecRef q) const;

@@ -98,9 +98,12 @@ class FrictionDisturbance final : public Disturbance {
   double vs_;
 };
 
-/// Scratch for TruePlant::acceleration (preallocated, reused every call).
+/// Scratch for TruePlant::acceleration (preallocated, reused every call),
+/// including the model's data (Model::make_data()): one per thread.
 struct TruePlantWorkspace {
-  explicit TruePlantWorkspace(int n, int p) : theta(p), N(n, n), h(n), F(n), rhs(n), llt(n) {}
+  /// For `model` with p parameters.
+  TruePlantWorkspace(const Model& model, int p);
+  std::unique_ptr<ModelData> data;
   Vec theta;
   Mat N;
   Vec h, F, rhs;
@@ -122,12 +125,13 @@ class TruePlant {
   const Mat& R() const { return R_; }
   const ParameterSchedule& schedule() const { return schedule_; }
   const std::vector<std::unique_ptr<Disturbance>>& disturbances() const { return disturbances_; }
-  TruePlantWorkspace make_workspace() const { return TruePlantWorkspace(dof(), schedule_.size()); }
+  TruePlantWorkspace make_workspace() const { return TruePlantWorkspace(*model_, schedule_.size()); }
 
   /// qdd = N^(q)^-1 (R u - h^(q, qd) - F^(t, q, qd)). Returns false (qdd left
   /// unspecified) when N^ is not positive definite at this state and time.
   bool acceleration(double t, CVecRef q, CVecRef qd, CVecRef u, TruePlantWorkspace& ws, VecRef qdd) const;
-  /// The true plant's inertia N^(q) at time t.
+  /// The true plant's inertia N^(q) at time t. Allocates (its result and a
+  /// temporary ModelData); for analysis and tests.
   Mat inertia(double t, CVecRef q) const;
   /// The disturbance F^(t, q, qd) (sum of all terms).
   Vec disturbance(double t, CVecRef q, CVecRef qd) const;

@@ -18,7 +18,8 @@ namespace contrail {
 /// d/dt (dx' M dx) <= -beta dx' M dx (docs/method.md §10.2, Definition 1 of the paper).
 double contraction_rate(CMatRef A, CMatRef M);
 
-/// Evaluates F and its Jacobian. Holds its own workspaces: one per thread.
+/// Evaluates F and its Jacobian. Holds its own workspaces (the controller's
+/// and the true plant's, with its model data): one per thread.
 class ClosedLoop {
  public:
   ClosedLoop(const TruePlant& plant, const Reference& ref, const Controller& controller);
@@ -45,7 +46,7 @@ class ClosedLoop {
   const Reference& ref_;
   const Controller& ctrl_;
   int n_;
-  TruePlantWorkspace pws_;
+  TruePlantWorkspace pws_;  // with the true plant's model data, for every model evaluation here
   std::unique_ptr<ControllerWorkspace> cws_;
   Vec qr_, qrd_, qrdd_, q_, qd_, u_, qdd_, xp_, xm_, fp_, fm_;
   Mat du_dq_, du_dqd_;
