@@ -381,7 +381,6 @@ CbrLinear::Workspace::Workspace(const Plant& plant)
     : data(plant.model().make_data()),
       e(plant.dof()),
       ed(plant.dof()),
-      v(plant.dof()),
       ustar(plant.dof()),
       h(plant.dof()),
       tmp(plant.dof()),
@@ -406,13 +405,21 @@ void CbrLinear::compute(double, CVecRef q, CVecRef qd, const ReferenceSample& re
   w.e = q - ref.qr;
   w.ed = qd - ref.qrd;
   p.model().inertia_bias(*w.data, p.theta(), ref.qr, ref.qrd, w.N, w.h);
-  // u* + K x = R^-1 (N qrdd + h + (1 + eps) N (-J e - (Ph + P) ed))
-  w.v.noalias() = J_ * w.e;
-  w.v.noalias() += P_ * w.ed;
-  w.v.noalias() += Ph_ * w.ed;
-  w.tmp = ref.qrdd - (1.0 + eps_) * w.v;
-  w.ustar = w.h;
-  w.ustar.noalias() += w.N * w.tmp;
+  // u* + K x = R^-1 (N qrdd + h + (1 + eps) N (-J e - (Ph + P) ed)). Plain
+  // loops: for small n they beat Eigen's dynamic-size GEMV kernels (as in
+  // CbrDirect::gain_term).
+  const Eigen::Index n = w.e.size();
+  const double c = 1.0 + eps_;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    double vi = 0.0;
+    for (Eigen::Index j = 0; j < n; ++j) vi += J_(i, j) * w.e[j] + (P_(i, j) + Ph_(i, j)) * w.ed[j];
+    w.tmp[i] = ref.qrdd[i] - c * vi;
+  }
+  for (Eigen::Index i = 0; i < n; ++i) {
+    double ui = w.h[i];
+    for (Eigen::Index j = 0; j < n; ++j) ui += w.N(i, j) * w.tmp[j];
+    w.ustar[i] = ui;
+  }
   if (p.R_is_identity()) {
     u = w.ustar;
   } else {

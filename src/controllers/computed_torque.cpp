@@ -24,11 +24,18 @@ void ComputedTorque::compute(double, CVecRef q, CVecRef qd, const ReferenceSampl
   w.e = q - ref.qr;
   w.ed = qd - ref.qrd;
   p.model().inertia_bias(*w.data, p.theta(), q, qd, w.N, w.h);
-  w.a = ref.qrdd;
-  w.a.noalias() -= Kd_ * w.ed;
-  w.a.noalias() -= Kp_ * w.e;
-  w.tmp = w.h;
-  w.tmp.noalias() += w.N * w.a;
+  // Plain loops: for small n they beat Eigen's dynamic-size GEMV kernels.
+  const Eigen::Index n = w.e.size();
+  for (Eigen::Index i = 0; i < n; ++i) {
+    double ai = ref.qrdd[i];
+    for (Eigen::Index j = 0; j < n; ++j) ai -= Kd_(i, j) * w.ed[j] + Kp_(i, j) * w.e[j];
+    w.a[i] = ai;
+  }
+  for (Eigen::Index i = 0; i < n; ++i) {
+    double ti = w.h[i];
+    for (Eigen::Index j = 0; j < n; ++j) ti += w.N(i, j) * w.a[j];
+    w.tmp[i] = ti;
+  }
   if (p.R_is_identity()) {
     u = w.tmp;
   } else {

@@ -177,7 +177,7 @@ class CbrLinear final : public Controller {
   struct Workspace final : ControllerWorkspace {
     explicit Workspace(const Plant& plant);
     std::unique_ptr<ModelData> data;  ///< the nominal model's
-    Vec e, ed, v, ustar, h, tmp;
+    Vec e, ed, ustar, h, tmp;
     Mat N;
   };
   CbrLinear(std::shared_ptr<const Plant> nominal, Mat J, Mat P, Mat Ph, double eps);
