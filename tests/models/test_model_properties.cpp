@@ -12,7 +12,9 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Eigenvalues>
+#include <algorithm>
 #include <cmath>
+#include <functional>
 #include <memory>
 #include <random>
 #include <string>
@@ -39,12 +41,27 @@ Vec vec(std::initializer_list<double> v) {
   return r;
 }
 
+/// theta of LinearModel(n): distinct masses in [1, 3], d = 0 (energy is
+/// conserved), distinct stiffnesses in [4, 6] (frequencies below 2.5 rad/s).
+Vec linear_theta(int n) {
+  Vec th(3 * n);
+  for (int i = 0; i < n; ++i) {
+    const double f = n > 1 ? static_cast<double>(i) / (n - 1) : 0.0;
+    th[i] = 1.0 + 2.0 * f;
+    th[n + i] = 0.0;
+    th[2 * n + i] = 6.0 - 2.0 * f;
+  }
+  return th;
+}
+
 std::vector<ModelCase> all_models() {
   return {
       {"cart_pendulum", std::make_shared<CartPendulum>(), vec({10.0, 1.0, 1.0, 9.8})},
       {"two_link_arm", std::make_shared<TwoLinkArm>(), vec({1.0, 0.8, 1.0, 0.9, 0.5, 0.45, 0.1, 0.08, 9.81})},
       // n = 3, d = 0 (so that energy is conserved), distinct masses and stiffnesses.
       {"linear3", std::make_shared<LinearModel>(3), vec({1.0, 2.0, 3.0, 0.0, 0.0, 0.0, 4.0, 5.0, 6.0})},
+      // n = 20: more degrees of freedom than the former fixed-capacity storage (12) held.
+      {"linear20", std::make_shared<LinearModel>(20), linear_theta(20)},
   };
 }
 
@@ -351,9 +368,12 @@ TEST_P(ModelProperties, PlantRejectsSingularInputMatrixAndAcceptsFullRankOne) {
   EXPECT_THROW(check_input_matrix(Mat::Zero(n_, n_), n_, "R"), Error);
   EXPECT_THROW(check_input_matrix(Mat::Identity(n_ + 1, n_ + 1), n_, "R"), Error);
 
-  // A non-identity, well-conditioned full-rank R (diagonally dominant, non-symmetric).
+  // A non-identity, well-conditioned full-rank R (2 I plus a non-symmetric
+  // perturbation E). The entries of E shrink as 3 / n beyond n = 3, so that
+  // ||E|| <= n max|E_ij| <= 1.2 for every n, as for n <= 3.
   std::mt19937 rng(kSeed + 8);
-  std::uniform_real_distribution<double> d(-0.4, 0.4);
+  const double spread = 0.4 * std::min(1.0, 3.0 / n_);
+  std::uniform_real_distribution<double> d(-spread, spread);
   Mat R2 = 2.0 * Mat::Identity(n_, n_);
   for (int i = 0; i < n_; ++i)
     for (int j = 0; j < n_; ++j) R2(i, j) += d(rng);
@@ -375,6 +395,91 @@ TEST_P(ModelProperties, PlantRejectsSingularInputMatrixAndAcceptsFullRankOne) {
 
 INSTANTIATE_TEST_SUITE_P(BuiltinModels, ModelProperties, ::testing::ValuesIn(all_models()),
                          [](const ::testing::TestParamInfo<ModelCase>& info) { return info.param.label; });
+
+/// Runs every evaluation of `m` with `data`; each must throw the internal
+/// Error naming the model.
+void expect_every_evaluation_refuses(const Model& m, ModelData& data, const std::string& what) {
+  const int n = m.dof();
+  const Vec theta = Vec::Ones(static_cast<Eigen::Index>(m.parameters().size()));
+  const Vec z = Vec::Zero(n);
+  const std::vector<Dual> zd(static_cast<std::size_t>(n));
+  Mat N(n, n), dN(n, n), C(n, n);
+  Vec h(n), dh(n), G(n), w(n);
+  std::vector<Dual> wd(static_cast<std::size_t>(n));
+  const std::vector<std::pair<std::string, std::function<void()>>> calls = {
+      {"inertia_bias", [&] { m.inertia_bias(data, theta, z, z, N, h); }},
+      {"inertia_bias_jvp", [&] { m.inertia_bias_jvp(data, theta, z, z, z, z, N, h, dN, dh); }},
+      {"incremental_kernel",
+       [&] {
+         m.incremental_kernel(data, theta.data(), z.data(), z.data(), z.data(), z.data(), z.data(), z.data(), w.data());
+       }},
+      {"incremental_kernel_dual",
+       [&] {
+         m.incremental_kernel_dual(data, theta.data(), zd.data(), zd.data(), zd.data(), zd.data(), zd.data(), zd.data(),
+                                   wd.data());
+       }},
+      {"coriolis", [&] { m.coriolis(data, theta, z, z, C); }},
+      {"gravity", [&] { m.gravity(data, theta, z, G); }},
+      {"potential_energy", [&] { m.potential_energy(data, theta, z); }},
+  };
+  for (const auto& [name, call] : calls) {
+    // A model without a dual kernel returns false without touching the data.
+    if (name == "incremental_kernel_dual" && !m.has_dual_kernel()) continue;
+    try {
+      call();
+      ADD_FAILURE() << m.name() << "::" << name << " accepted " << what;
+    } catch (const Error& e) {
+      EXPECT_EQ(e.kind(), ErrorKind::kInternal) << name << ": " << e.what();
+      const std::string msg = e.what();
+      EXPECT_NE(msg.find("model '" + m.name() + "'"), std::string::npos) << msg;
+      EXPECT_NE(msg.find("make_data()"), std::string::npos) << msg;
+    }
+  }
+}
+
+TEST(ModelData, AForeignDataIsRefused) {
+  const CartPendulum cart;
+  const TwoLinkArm arm;
+  const LinearModel lin3(3), lin20(20);
+  const FallbackModel fb3(std::make_shared<LinearModel>(3)), fb4(std::make_shared<LinearModel>(4));
+  // Another model type's data.
+  auto arm_data = arm.make_data();
+  expect_every_evaluation_refuses(cart, *arm_data, "a two_link_arm data");
+  // The same model type made for another number of degrees of freedom.
+  auto lin3_data = lin3.make_data();
+  expect_every_evaluation_refuses(lin20, *lin3_data, "a data for 3 degrees of freedom");
+  // The base data (what Model::make_data() returns) given to a model with its own data type.
+  ModelData base(2);
+  expect_every_evaluation_refuses(arm, base, "a base ModelData");
+  // The default implementations check the base part: a data sized for 4 (their own check,
+  // before any evaluation of the wrapped model).
+  auto fb4_data = fb4.make_data();
+  expect_every_evaluation_refuses(fb3, *fb4_data, "a data for 4 degrees of freedom");
+  ModelData empty;  // no scratch for the defaults at all
+  Mat N(3, 3), dN(3, 3);
+  Vec h(3), dh(3);
+  EXPECT_THROW(
+      fb3.inertia_bias_jvp(empty, Vec::Ones(9), Vec::Zero(3), Vec::Zero(3), Vec::Zero(3), Vec::Zero(3), N, h, dN, dh),
+      Error);
+
+  // The checks can pass: each model's own data is accepted by every evaluation.
+  for (const Model* m : std::initializer_list<const Model*>{&cart, &arm, &lin3, &lin20, &fb3, &fb4}) {
+    auto own = m->make_data();
+    const int n = m->dof();
+    const Vec theta = Vec::Ones(static_cast<Eigen::Index>(m->parameters().size()));
+    const Vec z = Vec::Zero(n);
+    Mat Nm(n, n), dNm(n, n), Cm(n, n);
+    Vec hv(n), dhv(n), G(n), w(n);
+    EXPECT_NO_THROW(m->inertia_bias(*own, theta, z, z, Nm, hv)) << m->name();
+    EXPECT_NO_THROW(m->inertia_bias_jvp(*own, theta, z, z, z, z, Nm, hv, dNm, dhv)) << m->name();
+    EXPECT_NO_THROW(
+        m->incremental_kernel(*own, theta.data(), z.data(), z.data(), z.data(), z.data(), z.data(), z.data(), w.data()))
+        << m->name();
+    EXPECT_NO_THROW(m->coriolis(*own, theta, z, z, Cm)) << m->name();
+    EXPECT_NO_THROW(m->gravity(*own, theta, z, G)) << m->name();
+    EXPECT_NO_THROW(m->potential_energy(*own, theta, z)) << m->name();
+  }
+}
 
 // Every built-in model the registry knows is covered by the battery above.
 TEST(ModelRegistry, BatteryCoversEveryBuiltinModel) {
