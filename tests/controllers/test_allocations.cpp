@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cstdlib>
 #include <memory>
@@ -123,9 +124,26 @@ struct PlantCase {
   std::shared_ptr<const Plant> plant;
 };
 
+/// theta of LinearModel(n): masses 1..2, damping 0.1..0.3, stiffnesses 4..6.
+Vec linear_theta(int n) {
+  Vec th(3 * n);
+  for (int i = 0; i < n; ++i) {
+    const double f = static_cast<double>(i) / std::max(1, n - 1);
+    th[i] = 1.0 + f;
+    th[n + i] = 0.1 + 0.2 * f;
+    th[2 * n + i] = 4.0 + 2.0 * f;
+  }
+  return th;
+}
+
 std::vector<PlantCase> plants() {
   Mat R3(3, 3);
   R3 << 2.0, 0.1, 0.0, 0.0, 1.0, 0.2, 0.3, 0.0, 1.5;
+  // 20 degrees of freedom (beyond the former fixed capacity of 12): the
+  // Eigen::Dynamic paths of the model data and of the geodesic integration,
+  // with and without R (2 I plus a coupling to the next coordinate: full rank).
+  Mat R20 = 2.0 * Mat::Identity(20, 20);
+  for (int i = 0; i + 1 < 20; ++i) R20(i, i + 1) = 0.3;
   return {
       {"cart_pendulum", std::make_shared<Plant>(std::make_shared<CartPendulum>(), vec({10.0, 1.0, 1.0, 9.8}))},
       {"two_link_arm",
@@ -135,6 +153,8 @@ std::vector<PlantCase> plants() {
       // Non-identity R takes the R^-1 multiplication branches.
       {"linear3_R", std::make_shared<Plant>(std::make_shared<LinearModel>(3),
                                             vec({1.0, 2.0, 3.0, 0.1, 0.2, 0.3, 4.0, 5.0, 6.0}), R3)},
+      {"linear20", std::make_shared<Plant>(std::make_shared<LinearModel>(20), linear_theta(20))},
+      {"linear20_R", std::make_shared<Plant>(std::make_shared<LinearModel>(20), linear_theta(20), R20)},
   };
 }
 

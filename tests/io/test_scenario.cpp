@@ -10,6 +10,7 @@
 #include "contrail/controllers/cbr.hpp"
 #include "contrail/controllers/lbr.hpp"
 #include "contrail/core/error.hpp"
+#include "contrail/io/run.hpp"
 #include "contrail/io/scenario.hpp"
 #include "io/config_reader.hpp"
 #include "support/text.hpp"
@@ -365,6 +366,44 @@ TEST(Scenario, IntegerKeysStateTheirRange) {
     EXPECT_EQ(error_of([&] { load_scenario_string(lin(dof), "lin.yaml"); }),
               "lin.yaml:1:28: model.dof: is " + dof + " (expected an integer in [1, 10000])");
   }
+}
+
+TEST(Scenario, LinearModelWithTwentyDegreesOfFreedomRunsCbr) {
+  // More degrees of freedom than the former fixed capacity (12): the scenario
+  // loads and the direct CBR controller tracks, with the closed-loop
+  // contraction rate (exact 40 x 40 Jacobian) along the run.
+  constexpr int n = 20;
+  std::ostringstream yaml;
+  yaml << "name: linear20\nmodel:\n  type: linear\n  dof: " << n << "\n  parameters: {";
+  for (int i = 1; i <= n; ++i) yaml << (i > 1 ? ", " : "") << "m" << i << ": " << 1.0 + 0.1 * i << ", k" << i << ": 4";
+  std::string initial;  // q(0) = qr(0) + 0.3: an error of 0.3 in every coordinate
+  for (int i = 0; i < n; ++i) initial += i > 0 ? ", 0.3" : "0.3";
+  yaml << "}\nplant:\n  parameters: {m1: 1.3, m20: 2.6, k5: 5}\n"
+       << "reference: {type: sinusoid, sin: 0.5, omega: 2}\n"
+       << "initial_state: {q: [" << initial << "]}\n"
+       << "simulation: {horizon: 2, output_dt: 0.01}\n"
+       << "metrics: {contraction_stride: 10}\n"
+       << "controllers: [{name: cbr, type: cbr_direct, J: 100, P: 20, eps: 2}]\n";
+  const Scenario s = load_scenario_string(yaml.str(), "linear20.yaml");
+  ASSERT_EQ(s.model->dof(), n);
+  ASSERT_EQ(s.controllers.size(), 1u);
+  EXPECT_EQ(s.controllers[0].controller->dof(), n);
+  EXPECT_EQ(s.make_true_plant().dof(), n);
+  RunOptions options;
+  options.figures = false;
+  const ControllerRun run = run_controller(s, s.controllers[0], options);
+  ASSERT_TRUE(run.ok()) << run.summary.result.message;
+  const Metrics& m = run.summary.metrics;
+  ASSERT_EQ(m.max_abs_error.size(), n);
+  // With u = u* + K x exact here (constant N), the error obeys
+  // N e'' = eps K_s e - (1 + eps) N (J e + P e'): modes near -5.5 and -54 1/s,
+  // so the initial 0.3 is below 2e-3 after 1 s and over the window [1, 2] s
+  // the mismatch (m1, m20, k5) adds about 1e-3: 1e-2 leaves a margin and
+  // still fails for a controller that does not track.
+  EXPECT_LT(m.max_abs_error.maxCoeff(), 1e-2) << m.max_abs_error.transpose();
+  EXPECT_GT(m.settling_time, 0.0);  // ||e||_inf below 1e-2 for good: NaN (fails) otherwise
+  EXPECT_LT(m.settling_time, 1.5);
+  EXPECT_TRUE(std::isfinite(m.min_contraction_rate));
 }
 
 TEST(Scenario, HorizonsOutOfRangeAreRefusedAtLoad) {

@@ -17,16 +17,35 @@ namespace {
 struct Setup {
   std::shared_ptr<const Model> model;
   Vec nominal, truth;
+  Mat R;  ///< input matrix of the nominal and the true plant; empty: identity
 };
 
+/// theta of LinearModel(n): masses 1..2, damping 0.1..0.3, stiffnesses 1..2,
+/// each scaled by `scale` (the true plant's mismatch).
+Vec linear_theta(int n, double scale) {
+  Vec th(3 * n);
+  for (int i = 0; i < n; ++i) {
+    const double f = static_cast<double>(i) / (n - 1);
+    th[i] = scale * (1.0 + f);
+    th[n + i] = scale * (0.1 + 0.2 * f);
+    th[2 * n + i] = scale * (1.0 + f);
+  }
+  return th;
+}
+
 std::vector<Setup> setups() {
+  // 20 degrees of freedom (beyond the former fixed capacity of 12), with an R
+  // that couples each input to the next coordinate.
+  Mat R20 = 2.0 * Mat::Identity(20, 20);
+  for (int i = 0; i + 1 < 20; ++i) R20(i, i + 1) = 0.3;
   return {
       {std::make_shared<CartPendulum>(), (Vec(4) << 10, 1, 1, 9.8).finished(),
-       (Vec(4) << 11, 1.1, 0.9, 10.3).finished()},
+       (Vec(4) << 11, 1.1, 0.9, 10.3).finished(), Mat()},
       {std::make_shared<TwoLinkArm>(), (Vec(9) << 1, 0.8, 1, 0.8, 0.5, 0.4, 0.08, 0.05, 9.81).finished(),
-       (Vec(9) << 1.2, 0.7, 1, 0.8, 0.55, 0.35, 0.09, 0.04, 9.81).finished()},
+       (Vec(9) << 1.2, 0.7, 1, 0.8, 0.55, 0.35, 0.09, 0.04, 9.81).finished(), Mat()},
       {std::make_shared<LinearModel>(3), (Vec(9) << 1, 2, 3, 0.1, 0.2, 0, 1, 0, 2).finished(),
-       (Vec(9) << 1.1, 1.9, 3.2, 0.1, 0.3, 0.05, 1.2, 0, 2.1).finished()},
+       (Vec(9) << 1.1, 1.9, 3.2, 0.1, 0.3, 0.05, 1.2, 0, 2.1).finished(), Mat()},
+      {std::make_shared<LinearModel>(20), linear_theta(20, 1.0), linear_theta(20, 1.15), R20},
   };
 }
 
@@ -47,10 +66,11 @@ TEST(ClosedLoop, ExactJacobianMatchesCentralDifferences) {
   std::uniform_real_distribution<double> U(-1.0, 1.0);
   for (const auto& s : setups()) {
     const int n = s.model->dof();
-    auto nominal = std::make_shared<Plant>(s.model, s.nominal);
+    const Mat R = s.R.size() > 0 ? s.R : Mat::Identity(n, n);
+    auto nominal = std::make_shared<Plant>(s.model, s.nominal, R);
     std::vector<std::unique_ptr<Disturbance>> dist;
     dist.push_back(std::make_unique<FrictionDisturbance>(Vec::Constant(n, 0.3), Vec::Constant(n, 0.2), 0.05));
-    TruePlant plant(s.model, Mat::Identity(n, n), ParameterSchedule::constant(s.truth), std::move(dist));
+    TruePlant plant(s.model, R, ParameterSchedule::constant(s.truth), std::move(dist));
     SinusoidReference ref(Vec::Constant(n, 0.3), Vec::Constant(n, 0.5), Vec::Constant(n, -0.2), Vec::Constant(n, 1.3));
     for (const auto& c : controllers(nominal)) {
       ClosedLoop loop(plant, ref, *c);
