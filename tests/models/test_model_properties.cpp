@@ -12,7 +12,9 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Eigenvalues>
+#include <algorithm>
 #include <cmath>
+#include <functional>
 #include <memory>
 #include <random>
 #include <string>
@@ -39,32 +41,65 @@ Vec vec(std::initializer_list<double> v) {
   return r;
 }
 
+/// theta of LinearModel(n): distinct masses in [1, 3], d = 0 (energy is
+/// conserved), distinct stiffnesses in [4, 6] (frequencies below 2.5 rad/s).
+Vec linear_theta(int n) {
+  Vec th(3 * n);
+  for (int i = 0; i < n; ++i) {
+    const double f = n > 1 ? static_cast<double>(i) / (n - 1) : 0.0;
+    th[i] = 1.0 + 2.0 * f;
+    th[n + i] = 0.0;
+    th[2 * n + i] = 6.0 - 2.0 * f;
+  }
+  return th;
+}
+
 std::vector<ModelCase> all_models() {
   return {
       {"cart_pendulum", std::make_shared<CartPendulum>(), vec({10.0, 1.0, 1.0, 9.8})},
       {"two_link_arm", std::make_shared<TwoLinkArm>(), vec({1.0, 0.8, 1.0, 0.9, 0.5, 0.45, 0.1, 0.08, 9.81})},
       // n = 3, d = 0 (so that energy is conserved), distinct masses and stiffnesses.
       {"linear3", std::make_shared<LinearModel>(3), vec({1.0, 2.0, 3.0, 0.0, 0.0, 0.0, 4.0, 5.0, 6.0})},
+      // n = 20: more degrees of freedom than the former fixed-capacity storage (12) held.
+      {"linear20", std::make_shared<LinearModel>(20), linear_theta(20)},
   };
 }
 
 /// A model that forwards the evaluations of another one but does NOT override
 /// inertia_bias_jvp or incremental_kernel: it exercises the finite-difference
-/// fallbacks of the Model base class.
+/// fallbacks of the Model base class. Its data is the base data sized for the
+/// fallbacks plus the inner model's data.
 class FallbackModel final : public Model {
  public:
+  struct Data final : ModelData {
+    Data(int n, std::unique_ptr<ModelData> in) : ModelData(n), n(n), inner(std::move(in)) {}
+    int n;
+    std::unique_ptr<ModelData> inner;
+  };
   explicit FallbackModel(std::shared_ptr<const Model> inner) : inner_(std::move(inner)) {}
   std::string name() const override { return "fallback_" + inner_->name(); }
   int dof() const override { return inner_->dof(); }
   const std::vector<ParameterInfo>& parameters() const override { return inner_->parameters(); }
-  void inertia_bias(CVecRef theta, CVecRef q, CVecRef qd, MatRef N, VecRef h) const override {
-    inner_->inertia_bias(theta, q, qd, N, h);
+  std::unique_ptr<ModelData> make_data() const override { return std::make_unique<Data>(dof(), inner_->make_data()); }
+  void inertia_bias(ModelData& data, CVecRef theta, CVecRef q, CVecRef qd, MatRef N, VecRef h) const override {
+    inner_->inertia_bias(inner(data), theta, q, qd, N, h);
   }
-  void coriolis(CVecRef theta, CVecRef q, CVecRef qd, MatRef C) const override { inner_->coriolis(theta, q, qd, C); }
-  void gravity(CVecRef theta, CVecRef q, VecRef G) const override { inner_->gravity(theta, q, G); }
-  double potential_energy(CVecRef theta, CVecRef q) const override { return inner_->potential_energy(theta, q); }
+  void coriolis(ModelData& data, CVecRef theta, CVecRef q, CVecRef qd, MatRef C) const override {
+    inner_->coriolis(inner(data), theta, q, qd, C);
+  }
+  void gravity(ModelData& data, CVecRef theta, CVecRef q, VecRef G) const override {
+    inner_->gravity(inner(data), theta, q, G);
+  }
+  double potential_energy(ModelData& data, CVecRef theta, CVecRef q) const override {
+    return inner_->potential_energy(inner(data), theta, q);
+  }
 
  private:
+  ModelData& inner(ModelData& data) const {
+    Data& d = model_data_cast<Data>(data, *this);
+    if (d.n != dof()) throw_foreign_model_data(*this);
+    return *d.inner;
+  }
   std::shared_ptr<const Model> inner_;
 };
 
@@ -77,6 +112,7 @@ class ModelProperties : public ::testing::TestWithParam<ModelCase> {
     const auto& c = GetParam();
     plant_ = std::make_shared<Plant>(c.model, c.theta);
     n_ = plant_->dof();
+    data_ = c.model->make_data();
   }
   /// Random state: angles/positions in [-pi, pi], velocities in [-2, 2].
   void random_state(std::mt19937& rng, Vec& q, Vec& qd) const {
@@ -99,6 +135,7 @@ class ModelProperties : public ::testing::TestWithParam<ModelCase> {
 
   std::shared_ptr<Plant> plant_;
   int n_ = 0;
+  std::unique_ptr<ModelData> data_;  // the model's, for the direct evaluations
 };
 
 TEST_P(ModelProperties, InertiaIsSymmetricPositiveDefinite) {
@@ -122,7 +159,7 @@ TEST_P(ModelProperties, NdotMinusTwoCIsSkewSymmetric) {
   for (int k = 0; k < kStates; ++k) {
     random_state(rng, q, qd);
     // Ndot = dN/dq [qd]: the directional derivative along dq = qd.
-    model().inertia_bias_jvp(theta(), q, qd, qd, Vec::Zero(n_), N, h, dN, dh);
+    model().inertia_bias_jvp(*data_, theta(), q, qd, qd, Vec::Zero(n_), N, h, dN, dh);
     const Mat C = plant_->C(q, qd);
     const Mat S = dN - 2.0 * C;
     // Algebraic identity; the entries are products of O(10) numbers, so a few
@@ -161,7 +198,8 @@ TEST_P(ModelProperties, EnergyIsConservedWithZeroInput) {
     y << q, qd;
     const double E0 = plant_->energy(q, qd);
     // Scale: kinetic energy plus |potential| (E0 itself may be close to 0).
-    const double scale = 0.5 * qd.dot(plant_->N(q) * qd) + std::abs(model().potential_energy(theta(), q)) + 1e-3;
+    const double scale =
+        0.5 * qd.dot(plant_->N(q) * qd) + std::abs(model().potential_energy(*data_, theta(), q)) + 1e-3;
     double worst = 0.0;
     for (int s = 0; s < steps; ++s) {
       const Vec k1 = free_rhs(*plant_, y);
@@ -224,15 +262,15 @@ TEST_P(ModelProperties, InertiaBiasJvpMatchesCentralDifferences) {
   for (int k = 0; k < kStates; ++k) {
     random_state(rng, q, qd);
     const Vec dq = random_vec(rng, 1.0), dqd = random_vec(rng, 1.0);
-    model().inertia_bias_jvp(theta(), q, qd, dq, dqd, N, hv, dN, dh);
-    model().inertia_bias(theta(), q + h * dq, qd + h * dqd, Np, hp);
-    model().inertia_bias(theta(), q - h * dq, qd - h * dqd, Nm, hm);
+    model().inertia_bias_jvp(*data_, theta(), q, qd, dq, dqd, N, hv, dN, dh);
+    model().inertia_bias(*data_, theta(), q + h * dq, qd + h * dqd, Np, hp);
+    model().inertia_bias(*data_, theta(), q - h * dq, qd - h * dqd, Nm, hm);
     const Mat dN_fd = (Np - Nm) / (2 * h);
     const Vec dh_fd = (hp - hm) / (2 * h);
     // The value part must be exactly the plain evaluation's (same arithmetic).
     Mat N0(n_, n_);
     Vec h0(n_);
-    model().inertia_bias(theta(), q, qd, N0, h0);
+    model().inertia_bias(*data_, theta(), q, qd, N0, h0);
     EXPECT_LT((N - N0).norm(), 1e-14 * (1.0 + N0.norm()));
     EXPECT_LT((hv - h0).norm(), 1e-13 * (1.0 + h0.norm()));
     EXPECT_LT((dN - dN_fd).norm(), 1e-6 * (1.0 + dN_fd.norm()));
@@ -250,7 +288,7 @@ TEST_P(ModelProperties, IncrementalKernelMatchesItsDefinition) {
     const Vec u = random_vec(rng, 20.0), dq = random_vec(rng, 1.0), dqd = random_vec(rng, 1.0),
               v = random_vec(rng, 5.0);
     Vec w(n_);
-    ASSERT_TRUE(model().incremental_kernel(theta().data(), q.data(), qd.data(), dq.data(), dqd.data(), u.data(),
+    ASSERT_TRUE(model().incremental_kernel(*data_, theta().data(), q.data(), qd.data(), dq.data(), dqd.data(), u.data(),
                                            v.data(), w.data()));
     const Vec dfd = (plant_->forward_dynamics(q + h * dq, qd + h * dqd, u) -
                      plant_->forward_dynamics(q - h * dq, qd - h * dqd, u)) /
@@ -266,6 +304,7 @@ TEST_P(ModelProperties, FiniteDifferenceFallbackAgreesWithExactDerivatives) {
   // error is ~1e-12 truncation + ~1e-10 rounding relative, so 1e-7 is safe.
   const FallbackModel fb(GetParam().model);
   EXPECT_FALSE(fb.exact_derivatives());
+  const auto fb_data = fb.make_data();
   std::mt19937 rng(kSeed + 7);
   Vec q, qd;
   Mat N1(n_, n_), dN1(n_, n_), N2(n_, n_), dN2(n_, n_);
@@ -274,17 +313,17 @@ TEST_P(ModelProperties, FiniteDifferenceFallbackAgreesWithExactDerivatives) {
     random_state(rng, q, qd);
     const Vec dq = random_vec(rng, 1.0), dqd = random_vec(rng, 1.0), u = random_vec(rng, 20.0),
               v = random_vec(rng, 5.0);
-    model().inertia_bias_jvp(theta(), q, qd, dq, dqd, N1, h1, dN1, dh1);
-    fb.inertia_bias_jvp(theta(), q, qd, dq, dqd, N2, h2, dN2, dh2);
+    model().inertia_bias_jvp(*data_, theta(), q, qd, dq, dqd, N1, h1, dN1, dh1);
+    fb.inertia_bias_jvp(*fb_data, theta(), q, qd, dq, dqd, N2, h2, dN2, dh2);
     EXPECT_LT((N1 - N2).norm(), 1e-14 * (1.0 + N1.norm()));
     EXPECT_LT((h1 - h2).norm(), 1e-13 * (1.0 + h1.norm()));
     EXPECT_LT((dN1 - dN2).norm(), 1e-7 * (1.0 + dN1.norm()));
     EXPECT_LT((dh1 - dh2).norm(), 1e-7 * (1.0 + dh1.norm()));
     // The default incremental_kernel (built on the fallback jvp) too.
-    ASSERT_TRUE(model().incremental_kernel(theta().data(), q.data(), qd.data(), dq.data(), dqd.data(), u.data(),
+    ASSERT_TRUE(model().incremental_kernel(*data_, theta().data(), q.data(), qd.data(), dq.data(), dqd.data(), u.data(),
                                            v.data(), w1.data()));
-    ASSERT_TRUE(fb.incremental_kernel(theta().data(), q.data(), qd.data(), dq.data(), dqd.data(), u.data(), v.data(),
-                                      w2.data()));
+    ASSERT_TRUE(fb.incremental_kernel(*fb_data, theta().data(), q.data(), qd.data(), dq.data(), dqd.data(), u.data(),
+                                      v.data(), w2.data()));
     EXPECT_LT((w1 - w2).norm(), 1e-7 * (1.0 + w1.norm()));
   }
 }
@@ -329,9 +368,12 @@ TEST_P(ModelProperties, PlantRejectsSingularInputMatrixAndAcceptsFullRankOne) {
   EXPECT_THROW(check_input_matrix(Mat::Zero(n_, n_), n_, "R"), Error);
   EXPECT_THROW(check_input_matrix(Mat::Identity(n_ + 1, n_ + 1), n_, "R"), Error);
 
-  // A non-identity, well-conditioned full-rank R (diagonally dominant, non-symmetric).
+  // A non-identity, well-conditioned full-rank R (2 I plus a non-symmetric
+  // perturbation E). The entries of E shrink as 3 / n beyond n = 3, so that
+  // ||E|| <= n max|E_ij| <= 1.2 for every n, as for n <= 3.
   std::mt19937 rng(kSeed + 8);
-  std::uniform_real_distribution<double> d(-0.4, 0.4);
+  const double spread = 0.4 * std::min(1.0, 3.0 / n_);
+  std::uniform_real_distribution<double> d(-spread, spread);
   Mat R2 = 2.0 * Mat::Identity(n_, n_);
   for (int i = 0; i < n_; ++i)
     for (int j = 0; j < n_; ++j) R2(i, j) += d(rng);
@@ -353,6 +395,91 @@ TEST_P(ModelProperties, PlantRejectsSingularInputMatrixAndAcceptsFullRankOne) {
 
 INSTANTIATE_TEST_SUITE_P(BuiltinModels, ModelProperties, ::testing::ValuesIn(all_models()),
                          [](const ::testing::TestParamInfo<ModelCase>& info) { return info.param.label; });
+
+/// Runs every evaluation of `m` with `data`; each must throw the internal
+/// Error naming the model.
+void expect_every_evaluation_refuses(const Model& m, ModelData& data, const std::string& what) {
+  const int n = m.dof();
+  const Vec theta = Vec::Ones(static_cast<Eigen::Index>(m.parameters().size()));
+  const Vec z = Vec::Zero(n);
+  const std::vector<Dual> zd(static_cast<std::size_t>(n));
+  Mat N(n, n), dN(n, n), C(n, n);
+  Vec h(n), dh(n), G(n), w(n);
+  std::vector<Dual> wd(static_cast<std::size_t>(n));
+  const std::vector<std::pair<std::string, std::function<void()>>> calls = {
+      {"inertia_bias", [&] { m.inertia_bias(data, theta, z, z, N, h); }},
+      {"inertia_bias_jvp", [&] { m.inertia_bias_jvp(data, theta, z, z, z, z, N, h, dN, dh); }},
+      {"incremental_kernel",
+       [&] {
+         m.incremental_kernel(data, theta.data(), z.data(), z.data(), z.data(), z.data(), z.data(), z.data(), w.data());
+       }},
+      {"incremental_kernel_dual",
+       [&] {
+         m.incremental_kernel_dual(data, theta.data(), zd.data(), zd.data(), zd.data(), zd.data(), zd.data(), zd.data(),
+                                   wd.data());
+       }},
+      {"coriolis", [&] { m.coriolis(data, theta, z, z, C); }},
+      {"gravity", [&] { m.gravity(data, theta, z, G); }},
+      {"potential_energy", [&] { m.potential_energy(data, theta, z); }},
+  };
+  for (const auto& [name, call] : calls) {
+    // A model without a dual kernel returns false without touching the data.
+    if (name == "incremental_kernel_dual" && !m.has_dual_kernel()) continue;
+    try {
+      call();
+      ADD_FAILURE() << m.name() << "::" << name << " accepted " << what;
+    } catch (const Error& e) {
+      EXPECT_EQ(e.kind(), ErrorKind::kInternal) << name << ": " << e.what();
+      const std::string msg = e.what();
+      EXPECT_NE(msg.find("model '" + m.name() + "'"), std::string::npos) << msg;
+      EXPECT_NE(msg.find("make_data()"), std::string::npos) << msg;
+    }
+  }
+}
+
+TEST(ModelData, AForeignDataIsRefused) {
+  const CartPendulum cart;
+  const TwoLinkArm arm;
+  const LinearModel lin3(3), lin20(20);
+  const FallbackModel fb3(std::make_shared<LinearModel>(3)), fb4(std::make_shared<LinearModel>(4));
+  // Another model type's data.
+  auto arm_data = arm.make_data();
+  expect_every_evaluation_refuses(cart, *arm_data, "a two_link_arm data");
+  // The same model type made for another number of degrees of freedom.
+  auto lin3_data = lin3.make_data();
+  expect_every_evaluation_refuses(lin20, *lin3_data, "a data for 3 degrees of freedom");
+  // The base data (what Model::make_data() returns) given to a model with its own data type.
+  ModelData base(2);
+  expect_every_evaluation_refuses(arm, base, "a base ModelData");
+  // The default implementations check the base part: a data sized for 4 (their own check,
+  // before any evaluation of the wrapped model).
+  auto fb4_data = fb4.make_data();
+  expect_every_evaluation_refuses(fb3, *fb4_data, "a data for 4 degrees of freedom");
+  ModelData empty;  // no scratch for the defaults at all
+  Mat N(3, 3), dN(3, 3);
+  Vec h(3), dh(3);
+  EXPECT_THROW(
+      fb3.inertia_bias_jvp(empty, Vec::Ones(9), Vec::Zero(3), Vec::Zero(3), Vec::Zero(3), Vec::Zero(3), N, h, dN, dh),
+      Error);
+
+  // The checks can pass: each model's own data is accepted by every evaluation.
+  for (const Model* m : std::initializer_list<const Model*>{&cart, &arm, &lin3, &lin20, &fb3, &fb4}) {
+    auto own = m->make_data();
+    const int n = m->dof();
+    const Vec theta = Vec::Ones(static_cast<Eigen::Index>(m->parameters().size()));
+    const Vec z = Vec::Zero(n);
+    Mat Nm(n, n), dNm(n, n), Cm(n, n);
+    Vec hv(n), dhv(n), G(n), w(n);
+    EXPECT_NO_THROW(m->inertia_bias(*own, theta, z, z, Nm, hv)) << m->name();
+    EXPECT_NO_THROW(m->inertia_bias_jvp(*own, theta, z, z, z, z, Nm, hv, dNm, dhv)) << m->name();
+    EXPECT_NO_THROW(
+        m->incremental_kernel(*own, theta.data(), z.data(), z.data(), z.data(), z.data(), z.data(), z.data(), w.data()))
+        << m->name();
+    EXPECT_NO_THROW(m->coriolis(*own, theta, z, z, Cm)) << m->name();
+    EXPECT_NO_THROW(m->gravity(*own, theta, z, G)) << m->name();
+    EXPECT_NO_THROW(m->potential_energy(*own, theta, z)) << m->name();
+  }
+}
 
 // Every built-in model the registry knows is covered by the battery above.
 TEST(ModelRegistry, BatteryCoversEveryBuiltinModel) {
