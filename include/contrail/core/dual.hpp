@@ -133,14 +133,18 @@ bool operator!=(const DualT<T>& a, const DualT<T>& b) {
   return !(a == b);
 }
 
+// sin and cos always inline: a model's sin(x) and cos(x) of one argument then
+// fuse into one sincos at every nesting level. Left to the inliner, a large
+// caller (the nested kernel of the closed-loop Jacobian) kept one of them out of
+// line and paid two sincos calls per level (bench/RESULTS.md).
 template <class T>
-DualT<T> sin(const DualT<T>& a) {
+[[gnu::always_inline]] inline DualT<T> sin(const DualT<T>& a) {
   using std::cos;
   using std::sin;
   return {sin(a.v), cos(a.v) * a.d};
 }
 template <class T>
-DualT<T> cos(const DualT<T>& a) {
+[[gnu::always_inline]] inline DualT<T> cos(const DualT<T>& a) {
   using std::cos;
   using std::sin;
   return {cos(a.v), -sin(a.v) * a.d};

@@ -14,9 +14,9 @@
 /// No evaluation allocates: with Eigen::Dynamic the scratch is heap storage in
 /// the model's Data, sized once by make_data(); with a fixed Dof it is
 /// fixed-size Eigen storage local to each evaluation (a compile-time size, so
-/// no cap and nothing to size; kept in registers across the model's sin/cos
-/// calls, where storage in the data cost the 2-DoF control step 11% more
-/// instructions, bench/RESULTS.md).
+/// no cap and nothing to size): the compiler keeps it in registers across the
+/// model's sin/cos calls, where the kernel's scratch in the data cost the 2-DoF
+/// CBR control step 8% more instructions (bench/RESULTS.md).
 
 #include <Eigen/Cholesky>
 #include <type_traits>
@@ -131,15 +131,23 @@ class LagrangianModel : public Model {
   bool incremental_kernel(ModelData& data, const double* theta, const double* q, const double* qd, const double* dq,
                           const double* dqd, const double* Ru, const double* v, double* w) const override {
     Data& d = data_of(data);
-    return with_scratch<&Scratch::kernel>(
-        d, [&](Kernel<double>& s) { return kernel<double>(s, d.n, theta, q, qd, dq, dqd, Ru, v, w); });
+    if constexpr (Dof == Eigen::Dynamic) {
+      return kernel<double>(d.scratch.kernel, d.n, theta, q, qd, dq, dqd, Ru, v, w);
+    } else {
+      Kernel<double> s(Dof);
+      return kernel<double>(s, Dof, theta, q, qd, dq, dqd, Ru, v, w);
+    }
   }
 
   bool incremental_kernel_dual(ModelData& data, const double* theta, const Dual* q, const Dual* qd, const Dual* dq,
                                const Dual* dqd, const Dual* Ru, const Dual* v, Dual* w) const override {
     Data& d = data_of(data);
-    return with_scratch<&Scratch::kernel_dual>(
-        d, [&](Kernel<Dual>& s) { return kernel<Dual>(s, d.n, theta, q, qd, dq, dqd, Ru, v, w); });
+    if constexpr (Dof == Eigen::Dynamic) {
+      return kernel<Dual>(d.scratch.kernel_dual, d.n, theta, q, qd, dq, dqd, Ru, v, w);
+    } else {
+      Kernel<Dual> s(Dof);
+      return kernel<Dual>(s, Dof, theta, q, qd, dq, dqd, Ru, v, w);
+    }
   }
   bool has_dual_kernel() const override { return true; }
 
