@@ -19,28 +19,23 @@ copy
 "$check" "$work/tree" >"$work/clean.out" 2>&1 || { cat "$work/clean.out"; fail "fails on the unchanged tree"; }
 
 copy
-# expect_failure FILE LINE_TO_APPEND WHAT LAYER: the check must exit 1 and name FILE.
+# expect_failure FILE LINE_TO_APPEND MESSAGE: the check must exit 1 and report
+# "FILE:LINE: MESSAGE".
 expect_failure() {
   copy
   printf '%s\n' "$2" >>"$work/tree/$1"
   "$check" "$work/tree" >"$work/bad.out" 2>&1
   rc=$?
   cat "$work/bad.out"
-  [ "$rc" -eq 1 ] || fail "exits $rc on $1 including $3 (expected 1)"
-  grep -q "^$1:[0-9]*: a $4 file includes $3" "$work/bad.out" || fail "does not name $1"
+  [ "$rc" -eq 1 ] || fail "exits $rc on $1 given $2 (expected 1)"
+  grep -qF -- "$3" <(grep "^$1:[0-9]*: " "$work/bad.out") || fail "does not name $1 with: $3"
 }
-expect_failure include/contrail/models/model.hpp '#include "contrail/io/scenario.hpp"' contrail/io/scenario.hpp core
-expect_failure src/analysis/metrics.cpp '#include <fstream>' '<fstream>' core
-expect_failure include/contrail/studies/run.hpp '#include "contrail/io/output.hpp"' contrail/io/output.hpp studies
-expect_failure src/studies/montecarlo.cpp '#include <filesystem>' '<filesystem>' studies
-
+expect_failure include/contrail/models/model.hpp '#include "contrail/io/scenario.hpp"' \
+  'a core file includes contrail/io/scenario.hpp'
+expect_failure src/analysis/metrics.cpp '#include <fstream>' 'a core file includes <fstream>'
+expect_failure include/contrail/studies/run.hpp '#include "contrail/io/output.hpp"' \
+  'a studies file includes contrail/io/output.hpp'
+expect_failure src/studies/montecarlo.cpp '#include <filesystem>' 'a studies file includes <filesystem>'
 # An installed header of the app layer may not expose yaml-cpp.
-copy
-printf '%s\n' '#include <yaml-cpp/yaml.h>' >>"$work/tree/include/contrail/io/config.hpp"
-"$check" "$work/tree" >"$work/bad.out" 2>&1
-rc=$?
-cat "$work/bad.out"
-[ "$rc" -eq 1 ] || fail "exits $rc on an installed header including yaml-cpp (expected 1)"
-grep -q "^include/contrail/io/config.hpp:[0-9]*: an installed header includes yaml-cpp/yaml.h" "$work/bad.out" ||
-  fail "does not name include/contrail/io/config.hpp"
+expect_failure include/contrail/io/config.hpp '#include <yaml-cpp/yaml.h>' 'an installed header includes yaml-cpp/yaml.h'
 echo "PASS"
