@@ -176,13 +176,22 @@ struct CertifyArgs {
   std::string out = "results/certificate";
   int samples = 0;
   long long seed = -1;
+  bool find_region = false;
+  bool find_region_parameters = false;
+  double max_scale = 8.0;
 };
 
 int certify_command(const CertifyArgs& args) {
   contrail::Scenario scenario = load(args.scenario);
   if (args.samples != 0) scenario.certify.samples = args.samples;
   if (args.seed >= 0) scenario.certify.seed = static_cast<unsigned long long>(args.seed);
-  contrail::certify_scenario(scenario, scenario.certify, args.out, contrail::message_progress(nullptr, &g_cancel));
+  contrail::RegionSearchOptions search;
+  search.max_scale = args.max_scale;
+  if (args.find_region_parameters) scenario.certify.scale_parameters = true;
+  const bool find = args.find_region || args.find_region_parameters;
+  contrail::certify_scenario(scenario, scenario.certify, args.out,
+                             contrail::message_progress(find ? &std::cerr : nullptr, &g_cancel),
+                             args.find_region || args.find_region_parameters ? &search : nullptr);
   std::cerr << "certificate written to " << args.out << "/certificate.json\n";
   return 0;
 }
@@ -198,6 +207,14 @@ void add_certify_command(CLI::App& app, std::function<int()>& action) {
       ->check(CLI::PositiveNumber);
   cmd->add_option("--seed", args->seed, "Random seed of the region samples (overrides certify.seed)")
       ->check(CLI::NonNegativeNumber);
+  cmd->add_flag("--find-region", args->find_region,
+                "Also find, by bisection on a scale s of the e / de box, the largest region in which a metric "
+                "certifies each controller (find_region in certificate.json)");
+  cmd->add_flag("--find-region-parameters", args->find_region_parameters,
+                "As --find-region, scaling the declared parameter box about its centre by min(s, 1) too");
+  cmd->add_option("--max-scale", args->max_scale, "Largest scale --find-region tries")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
   cmd->footer(std::string("For every controller: lambda_max of the paper's (17)/(22) along the run (CBR only), the "
                           "closed loop's rate beta(t) in the metric, Assumptions 1 and 2 along the run and over the "
                           "samples, the worst rate over a sampled region (error box x uncertainty set x one period; "

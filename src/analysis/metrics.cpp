@@ -1,8 +1,13 @@
 #include "contrail/analysis/metrics.hpp"
 
+#include <Eigen/Eigenvalues>
 #include <cmath>
 
 namespace contrail {
+
+namespace {
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+}
 
 MetricsAccumulator::MetricsAccumulator(int n, double t0, double horizon, MetricsOptions options, ClosedLoop* loop)
     : n_(n), o_(std::move(options)), loop_(loop), sum_sq_(Vec::Zero(n)), u_prev_(n), x_(2 * n), A_(2 * n, 2 * n) {
@@ -12,6 +17,16 @@ MetricsAccumulator::MetricsAccumulator(int n, double t0, double horizon, Metrics
   m_.peak_abs_input = Vec::Zero(n);
   m_.total_variation_input = Vec::Zero(n);
   t_first_ = t0;
+  ContractionMetrics& c = m_.contraction;
+  c.sampled = o_.sampled_period > 0.0;
+  if (c.sampled) {
+    c.period = o_.sampled_period;
+    c.max_spectral_radius = kNaN;
+  }
+  if (o_.metric.size() != 0) {
+    c.metric_source = "user";
+    c.metric = o_.metric;
+  }
 }
 
 void MetricsAccumulator::on_sample(const Sample& s) {
@@ -39,17 +54,7 @@ void MetricsAccumulator::on_sample(const Sample& s) {
   } else if (!ever_violated_ && !have_prev_) {
     m_.settling_time = s.t;
   }
-  if (loop_ && o_.contraction_stride > 0 && index_ % o_.contraction_stride == 0) {
-    x_.head(n_) = s.q - s.qr;
-    x_.tail(n_) = s.qd - s.qrd;
-    if (loop_->jacobian(s.t, x_, A_)) {
-      const double beta = contraction_rate(A_, o_.metric);
-      if (std::isnan(m_.min_contraction_rate) || beta < m_.min_contraction_rate) {
-        m_.min_contraction_rate = beta;
-        m_.min_contraction_rate_time = s.t;
-      }
-    }
-  }
+  if (loop_ && o_.contraction_stride > 0 && index_ % o_.contraction_stride == 0) contraction_point(s);
   u_prev_ = s.u;
   u2_prev_ = u2;
   t_prev_ = s.t;
@@ -57,6 +62,44 @@ void MetricsAccumulator::on_sample(const Sample& s) {
   prev_in_window_ = in_window;
   ++index_;
   ++m_.samples;
+}
+
+void MetricsAccumulator::contraction_point(const Sample& s) {
+  ContractionMetrics& c = m_.contraction;
+  x_.head(n_) = s.q - s.qr;
+  x_.tail(n_) = s.qd - s.qrd;
+  const double h = o_.sampled_period;
+  const bool ok = h > 0.0 ? loop_->sampled_transition(s.t, x_, h, A_) : loop_->jacobian(s.t, x_, A_);
+  if (!ok) {
+    ++c.failed;
+    return;
+  }
+  const double abscissa = h > 0.0 ? std::log(spectral_radius(A_)) / h : spectral_abscissa(A_);
+  if (std::isnan(c.max_spectral_abscissa) || abscissa > c.max_spectral_abscissa) {
+    c.max_spectral_abscissa = abscissa;
+    c.max_spectral_abscissa_time = s.t;
+  }
+  if (o_.metric.size() != 0) {
+    const double beta = h > 0.0 ? discrete_contraction_rate(A_, o_.metric, h) : contraction_rate(A_, o_.metric);
+    if (std::isnan(c.rate) || beta < c.rate) c.rate = beta, c.rate_time = s.t;
+  }
+  if (c.evaluations % keep_stride_ == 0) {
+    if (static_cast<long>(kept_.size()) >= std::max(2, o_.max_kept)) {
+      std::size_t w = 0;
+      for (std::size_t r = 0; r < kept_.size(); r += 2, ++w) {
+        kept_[w] = std::move(kept_[r]);
+        kept_t_[w] = kept_t_[r];
+      }
+      kept_.resize(w);
+      kept_t_.resize(w);
+      keep_stride_ *= 2;
+    }
+    if (c.evaluations % keep_stride_ == 0) {
+      kept_.push_back(A_);
+      kept_t_.push_back(s.t);
+    }
+  }
+  ++c.evaluations;
 }
 
 Metrics MetricsAccumulator::result() const {
@@ -69,6 +112,12 @@ Metrics MetricsAccumulator::result() const {
     r.total_variation_input.setConstant(std::numeric_limits<double>::quiet_NaN());
   }
   if (last_violates_) r.settling_time = std::numeric_limits<double>::quiet_NaN();
+  ContractionMetrics& c = r.contraction;
+  if (c.sampled && !std::isnan(c.max_spectral_abscissa)) c.max_spectral_radius = std::exp(c.max_spectral_abscissa * c.period);
+  if (c.metric.size() != 0) {
+    Eigen::SelfAdjointEigenSolver<Mat> es(c.metric, Eigen::EigenvaluesOnly);
+    c.condition_number = es.eigenvalues().maxCoeff() / es.eigenvalues().minCoeff();
+  }
   return r;
 }
 

@@ -33,6 +33,10 @@ Mat paper_condition_matrix(CMatRef dfn, CMatRef dft, CMatRef Ninv, CMatRef Ntinv
   return A.transpose() * M + MBK.transpose() + M * A + MBK + beta * M;
 }
 
+Mat paper_closed_loop_matrix(CMatRef dfn, CMatRef dft, CMatRef Ninv, CMatRef Ntinv, CMatRef R, CMatRef K) {
+  return abar(dfn, dft) + bbar(Ninv, Ntinv, R) * K;
+}
+
 Mat paper_dual_condition_matrix(CMatRef dfn, CMatRef dft, CMatRef Ninv, CMatRef Ntinv, CMatRef R, CMatRef K, CMatRef W,
                                 double beta) {
   const Mat A = abar(dfn, dft), B = bbar(Ninv, Ntinv, R);

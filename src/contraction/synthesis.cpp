@@ -6,6 +6,7 @@
 #include "contrail/contraction/synthesis.hpp"
 
 #include <Eigen/Eigenvalues>
+#include <Eigen/LU>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -559,6 +560,91 @@ MetricSynthesisResult synthesize_metric(const std::vector<Mat>& A_in, const Metr
   if (res.beta > 0.0) return finish(SynthesisStatus::kOk, "contracting: " + msg);
   return finish(SynthesisStatus::kNotContracting, "not contracting: best rate is non-positive (spectral bound " +
                                                       fmt(res.beta_spectral_bound) + "); " + msg);
+}
+
+MetricSynthesisResult synthesize_discrete_metric(const std::vector<Mat>& Phi, double h,
+                                                 const MetricSynthesisOptions& opts) {
+  const auto t0 = Clock::now();
+  if (!(h > 0.0) || !std::isfinite(h)) throw_usage("synthesize_discrete_metric: the period must be > 0");
+  if (Phi.empty()) throw_usage("synthesize_discrete_metric: no samples");
+  const Eigen::Index m = Phi[0].rows();
+  for (const Mat& p : Phi)
+    if (p.rows() != m || p.cols() != m || !p.allFinite())
+      throw_usage("synthesize_discrete_metric: samples must be finite and all " + std::to_string(m) + " x " +
+                  std::to_string(m));
+  const Mat I = Mat::Identity(m, m);
+  // rate of the one-period map in M (closed_loop.cpp's discrete_contraction_rate, here to stay in this layer)
+  auto rate_in = [&](const Mat& M) {
+    Eigen::SelfAdjointEigenSolver<Mat> em(M);
+    const Mat Mih = em.operatorInverseSqrt();
+    double r = std::numeric_limits<double>::infinity();
+    for (const Mat& p : Phi) {
+      const Mat S = Mih * p.transpose() * M * p * Mih;
+      r = std::min(r, -std::log(lambda_max_sym(0.5 * (S + S.transpose()))) / h);
+    }
+    return r;
+  };
+  MetricSynthesisResult res;
+  double rho = 0.0;
+  for (const Mat& p : Phi) {
+    Eigen::EigenSolver<Mat> es(p, false);
+    rho = std::max(rho, es.eigenvalues().cwiseAbs().maxCoeff());
+  }
+  double lo = rate_in(I), hi = -2.0 * std::log(rho) / h;
+  hi = std::max(hi, lo);
+  res.beta_spectral_bound = hi;
+  Mat M_lo = I;
+  MetricSynthesisOptions inner = opts;
+  inner.min_beta = 0.0;
+  inner.max_bisections = 0;
+  std::vector<Mat> Ac(Phi.size());
+  while (hi - lo > opts.beta_tolerance && res.bisections < opts.max_bisections) {
+    const double mid = 0.5 * (lo + hi);
+    const double sc = std::exp(0.5 * mid * h);
+    bool ok = true;
+    for (std::size_t i = 0; i < Phi.size() && ok; ++i) {
+      const Mat P = sc * Phi[i];
+      Eigen::PartialPivLU<Mat> lu(P + I);
+      if (!(std::abs(lu.determinant()) > 1e-12)) ok = false;
+      else Ac[i] = lu.solve(P - I);
+    }
+    ++res.bisections;
+    bool feasible = false;
+    if (ok) {
+      const MetricSynthesisResult r = synthesize_metric(Ac, inner);
+      res.solver_calls += r.solver_calls;
+      res.unresolved_tests += r.unresolved_tests;
+      res.working_set_size = std::max(res.working_set_size, r.working_set_size);
+      if ((r.status == SynthesisStatus::kOk || r.status == SynthesisStatus::kNotContracting) && r.M.size() != 0) {
+        feasible = true;
+        M_lo = r.M;
+      }
+    }
+    if (feasible) lo = mid;
+    else hi = mid;
+  }
+  Eigen::SelfAdjointEigenSolver<Mat> esM(M_lo, Eigen::EigenvaluesOnly);
+  res.M = 0.5 * (M_lo + M_lo.transpose()) / esM.eigenvalues().minCoeff();
+  Eigen::SelfAdjointEigenSolver<Mat> es2(res.M, Eigen::EigenvaluesOnly);
+  res.min_eigenvalue_M = es2.eigenvalues().minCoeff();
+  res.condition_number = es2.eigenvalues().maxCoeff() / res.min_eigenvalue_M;
+  res.beta = rate_in(res.M) + 0.0;
+  res.beta_upper = hi;
+  double rmax = -std::numeric_limits<double>::infinity();
+  for (const Mat& p : Phi) {
+    const Mat S = p.transpose() * res.M * p - std::exp(-res.beta * h) * res.M;
+    rmax = std::max(rmax, lambda_max_sym(0.5 * (S + S.transpose())));
+  }
+  res.max_residual_eigenvalue = rmax;
+  const std::string msg = "beta_d = " + fmt(res.beta) + " (bracket [" + fmt(lo) + ", " + fmt(hi) +
+                          "]), cond(M) = " + fmt(res.condition_number) + " over " + std::to_string(Phi.size()) +
+                          " one-period maps, h = " + fmt(h) + " s";
+  res.status = res.beta > 0.0 ? SynthesisStatus::kOk : SynthesisStatus::kNotContracting;
+  res.message = (res.beta > 0.0 ? "contracting: " : "not contracting: best rate is non-positive (spectral bound " +
+                                                        fmt(res.beta_spectral_bound) + "); ") +
+                msg;
+  res.solve_time_s = std::chrono::duration<double>(Clock::now() - t0).count();
+  return res;
 }
 
 }  // namespace contrail

@@ -21,42 +21,59 @@ json vec(CVecRef v) { return json_values::vector(v); }
 json mat(CMatRef m) { return json_values::matrix(m); }
 json opt(const std::optional<bool>& b) { return b ? json(*b) : json(nullptr); }
 
+json point_json(const RegionPointReport& p) {
+  return {{"index", p.index}, {"t", p.t}, {"e", vec(p.e)}, {"de", vec(p.de)}, {"theta", vec(p.theta)}};
+}
+
+json condition_metric_json(const ConditionMetric& cm) {
+  return {{"source", cm.source},
+          {"metric", mat(cm.metric)},
+          {"best_beta_along_run", num(cm.best_beta_along_run)},
+          {"best_beta_region", num(cm.best_beta_region)},
+          {"holds_along_run", cm.holds_along_run()},
+          {"holds_over_region", cm.holds_over_region()}};
+}
+
 json controller_json(const ControllerCertificate& cc) {
   json cj;
   cj["controller"] = cc.controller;
   cj["type"] = cc.type;
   cj["run_status"] = to_string(cc.run_status);
-  cj["along_run"] = {{"metric", "settings.metric"},
-                     {"min_rate", num(cc.min_rate)},
+  cj["certified"] = cc.certified();
+  cj["metric_source"] = cc.metric_source;
+  cj["metric"] = mat(cc.metric);
+  cj["rate_of"] = "dx' M dx: d/dt (dx' M dx) <= -rate dx' M dx; distances in M shrink at rate / 2";
+  cj["along_run"] = {{"min_rate", num(cc.min_rate)},
                      {"time_of_min", num(cc.time_of_min)},
+                     {"max_spectral_abscissa", num(cc.max_spectral_abscissa)},
+                     {"time_of_max_spectral_abscissa", num(cc.time_of_max_abscissa)},
                      {"evaluations", cc.t.size()}};
   if (cc.paper_condition) {
     const PaperConditionResult& pc = *cc.paper_condition;
-    cj["paper_condition"] = {
-        {"theorem", pc.theorem},
-        {"equation", pc.equation()},
-        {"metric", mat(pc.metric)},
-        {"beta", pc.beta},
-        {"max_lambda", num(pc.max_lambda)},
-        {"negative_definite_along_run", pc.max_lambda < 0.0},
-        {"first_nonnegative_time", num(pc.first_nonnegative_time)},
-        {"schur_complement_max", num(pc.schur_complement_max)},
-        {"schur_note", "lambda_max(S22 - S12' S11^-1 S12); null where S11 is not negative definite"}};
+    json pj = {{"theorem", pc.theorem}, {"equation", pc.equation()}};
+    pj["metric"] = condition_metric_json(pc.used);
+    if (pc.synthesised) pj["synthesised_metric"] = condition_metric_json(*pc.synthesised);
+    if (pc.along_run_metric) pj["along_run_metric"] = condition_metric_json(*pc.along_run_metric);
+    pj["run_max_spectral_abscissa"] = num(pc.run_max_spectral_abscissa);
+    pj["region_max_spectral_abscissa"] = num(pc.region_max_spectral_abscissa);
+    pj["beta"] = num(pc.beta);
+    pj["max_lambda"] = num(pc.max_lambda);
+    pj["negative_definite_along_run"] = pc.max_lambda < 0.0;
+    pj["first_nonnegative_time"] = num(pc.first_nonnegative_time);
+    pj["schur_complement_max"] = num(pc.schur_complement_max);
+    pj["schur_note"] = "lambda_max(S22 - S12' S11^-1 S12) at beta; null where S11 is not negative definite";
+    cj["paper_condition"] = pj;
   }
   const RegionResult& rg = cc.region;
   cj["region"] = {{"label", "sampled, not proven"},
+                  {"scale", rg.scale},
                   {"samples", rg.samples},
                   {"failed_samples", rg.failed_samples},
                   {"worst_rate", num(rg.worst_rate)},
                   {"contracting", rg.contracting()},
-                  {"worst_sample",
-                   {{"index", rg.worst_index},
-                    {"t", rg.worst_t},
-                    {"e", vec(rg.worst_e)},
-                    {"de", vec(rg.worst_de)},
-                    {"theta", vec(rg.worst_theta)}}},
-                  {"lipschitz_margin", nullptr},
-                  {"lipschitz_note", "no margin added: no Lipschitz bound of the rate is derived for general models"}};
+                  {"worst_sample", point_json(rg.worst)},
+                  {"max_spectral_abscissa", num(rg.max_spectral_abscissa)},
+                  {"max_spectral_abscissa_sample", point_json(rg.abscissa_point)}};
   const AssumptionsResult& as = cc.assumptions;
   cj["assumptions"] = {{"eps", num(as.eps)},
                        {"xi", num(as.xi)},
@@ -72,11 +89,12 @@ json controller_json(const ControllerCertificate& cc) {
                        {"assumption1_holds", opt(as.assumption1_holds)},
                        {"assumption2_holds", opt(as.assumption2_holds)}};
   if (cc.synthesis) {
-    const MetricSynthesisResult& syn = cc.synthesis->result;
+    const SynthesisReport& sr = *cc.synthesis;
+    const MetricSynthesisResult& syn = sr.result;
     json sj = {{"status", to_string(syn.status)},
                {"message", syn.message},
                {"solver", syn.solver},
-               {"M", syn.M.size() ? mat(syn.M) : json(nullptr)},
+               {"min_rate", num(sr.min_rate)},
                {"beta", num(syn.beta)},
                {"beta_upper_bound", num(syn.beta_upper)},
                {"spectral_bound", num(syn.beta_spectral_bound)},
@@ -85,13 +103,17 @@ json controller_json(const ControllerCertificate& cc) {
                {"bisections", syn.bisections},
                {"solver_calls", syn.solver_calls},
                {"solve_time_s", syn.solve_time_s},
-               {"samples", cc.synthesis->samples}};
-    if (syn.status == SynthesisStatus::kOk) {
-      if (!std::isnan(cc.synthesis->tube_radius)) sj["tube_radius"] = num(cc.synthesis->tube_radius);
+               {"samples", sr.samples},
+               {"subset", sr.subset_size},
+               {"rounds", sr.rounds},
+               {"note",
+                "the synthesis sees a subset of the region's samples (the worst violators added per round); "
+                "min_rate is recomputed in M on every region sample"}};
+    if (sr.min_rate > 0.0) {
+      if (!std::isnan(sr.tube_radius)) sj["tube_radius"] = num(sr.tube_radius);
       sj["tube_note"] =
-          "steady error tube for a disturbance with |effect on xdot| <= d: 2 sqrt(cond(M)) d / beta (beta is the "
-          "rate of dx' M dx; the distance decays at beta / 2)";
-      sj["along_run_min_rate"] = num(cc.synthesis->along_run_min_rate);
+          "steady error tube for a disturbance with |effect on xdot| <= d: 2 sqrt(cond(M)) d / min_rate (the rate "
+          "of dx' M dx; the distance decays at half of it)";
     } else {
       sj["certificate"] = nullptr;
     }
@@ -141,16 +163,17 @@ OutputEstimate estimate_certificate_output(const Scenario& sc, const CertifyOpti
   return e;
 }
 
-std::string certificate_json(const Certificate& cert, const std::vector<std::string>& figure_notes) {
+std::string certificate_json(const Certificate& cert, const std::vector<std::string>& figure_notes,
+                             const std::vector<RegionSearchResult>* search) {
   const CertifyOptions& o = cert.options;
   json root;
   root["scenario"] = cert.problem;
   root["label"] =
       "Along-run values are evaluated on the simulated trajectory; the region check and the synthesis use random "
       "samples: sampled, not proven.";
-  json settings = {{"metric", mat(cert.metric)},
-                   {"paper_metric", mat(cert.paper_metric)},
-                   {"paper_beta", o.paper_beta},
+  json settings = {{"metric", o.metric.size() ? mat(o.metric) : json("synthesised per controller")},
+                   {"paper_metric", o.paper_metric.size() ? mat(o.paper_metric) : json("synthesised per controller")},
+                   {"paper_beta", o.paper_metric.size() ? json(o.paper_beta) : json(nullptr)},
                    {"samples", o.samples},
                    {"seed", o.seed},
                    {"stride", o.stride},
@@ -160,21 +183,51 @@ std::string certificate_json(const Certificate& cert, const std::vector<std::str
   settings["e_box"] = vec(cert.e_box);
   settings["de_box"] = vec(cert.de_box);
   settings["period"] = cert.period;
+  settings["region_scale"] = o.region_scale;
+  settings["scale_parameters"] = o.scale_parameters;
   root["settings"] = settings;
   json controllers = json::array();
   for (const auto& cc : cert.controllers) controllers.push_back(controller_json(cc));
   root["controllers"] = controllers;
   root["all_sampled_regions_contracting"] = cert.all_sampled_regions_contracting;
+  if (search) {
+    json fr = json::array();
+    for (const RegionSearchResult& rs : *search) {
+      json steps = json::array();
+      for (const RegionSearchStep& st : rs.steps)
+        steps.push_back({{"scale", st.scale}, {"certified", st.certified}, {"rate", num(st.rate)}});
+      json j = {{"controller", rs.controller},
+                {"scale", rs.scale},
+                {"failed_scale", num(rs.failed_scale)},
+                {"e_box", vec(rs.scale * cert.e_box)},
+                {"de_box", vec(rs.scale * cert.de_box)},
+                {"parameters_scaled", o.scale_parameters},
+                {"steps", steps}};
+      if (rs.certificate) {
+        const ControllerCertificate& cc = *rs.certificate;
+        j["rate"] = num(cc.region.worst_rate);
+        j["tube_radius"] = cc.synthesis ? num(cc.synthesis->tube_radius) : json(nullptr);
+        j["certificate"] = controller_json(cc);
+      } else {
+        j["rate"] = nullptr;
+        j["certificate"] = nullptr;
+      }
+      fr.push_back(j);
+    }
+    root["find_region"] = fr;
+  }
   root["figure_notes"] = figure_notes;
   root["wall_time_s"] = cert.wall_time_s;
   return root.dump(2) + "\n";
 }
 
 std::string certify_scenario(const Scenario& sc, const CertifyOptions& o, const std::string& out_dir,
-                             const StudyControl& control) {
+                             const StudyControl& control, const RegionSearchOptions* search) {
   validate(o, sc.model->dof());
   check_output_size(estimate_certificate_output(sc, o), out_dir, sc.max_output_bytes);  // before anything is written
   const Certificate cert = certify_problem(sc, o, control);
+  std::vector<RegionSearchResult> found;
+  if (search) found = find_certified_region(sc, o, *search, control);
   AtomicDirectory dir(out_dir);
   const std::string fd = dir.path() + "/figures";
   fs::create_directories(fd);
@@ -182,10 +235,10 @@ std::string certify_scenario(const Scenario& sc, const CertifyOptions& o, const 
   for (const auto& cc : cert.controllers) {
     const std::string rate_file = "rate_" + cc.controller + ".dat", cond_file = "condition_" + cc.controller + ".dat";
     std::ostringstream r, c;
-    r << "# t beta(t) in the metric\n";
+    r << "# t beta(t) in the controller's metric, max Re lambda(Acl(t))\n";
     c << "# t lambda_max(S) schur\n";
     for (std::size_t k = 0; k < cc.t.size(); ++k) {
-      r << format_double(cc.t[k]) << " " << format_double(cc.rate[k]) << "\n";
+      r << format_double(cc.t[k]) << " " << format_double(cc.rate[k]) << " " << format_double(cc.abscissa[k]) << "\n";
       if (cc.paper_condition)
         c << format_double(cc.t[k]) << " " << format_double(cc.condition[k]) << " " << format_double(cc.schur[k])
           << "\n";
@@ -207,7 +260,7 @@ std::string certify_scenario(const Scenario& sc, const CertifyOptions& o, const 
                       "lambda_max(S)", cond_series, 0.0, figs);
     if (!note.empty()) notes.push_back(note);
   }
-  const std::string text = certificate_json(cert, notes);
+  const std::string text = certificate_json(cert, notes, search ? &found : nullptr);
   write_text_file(dir.path() + "/certificate.json", text);
   dir.commit();
   return text;

@@ -46,6 +46,34 @@ namespace {
 nlohmann::ordered_json num(double v) { return json_values::number(v); }
 nlohmann::ordered_json vec(const Vec& v) { return json_values::vector(v); }
 
+nlohmann::ordered_json contraction_json(const RunSummary& s) {
+  using J = nlohmann::ordered_json;
+  const ContractionMetrics& c = s.metrics.contraction;
+  const int stride = s.metrics_options.contraction_stride;
+  J j = {
+      {"loop", c.sampled ? "sampled" : "continuous"},
+      {"period", num(c.period)},
+      {"stride", stride},
+      {"evaluations", c.evaluations},
+      {"failed_evaluations", c.failed},
+      {"max_spectral_abscissa", num(c.max_spectral_abscissa)},
+      {"max_spectral_abscissa_time", num(c.max_spectral_abscissa_time)},
+  };
+  if (c.sampled) j["max_spectral_radius"] = num(c.max_spectral_radius);
+  j["spectral_bound"] = num(c.evaluations > 0 ? c.spectral_bound() : std::nan(""));
+  j["metric_source"] = c.metric_source;
+  j["metric"] = c.metric.size() ? json_values::matrix(c.metric) : J(nullptr);
+  j["condition_number"] = num(c.condition_number);
+  j["rate"] = num(c.rate);
+  j["rate_time"] = num(c.rate_time);
+  j["distance_rate"] = num(0.5 * c.rate);
+  j["rate_of"] = c.sampled ? "dx' M dx over one period h of the zero-order-hold loop: dx+' M dx+ <= exp(-rate h) dx' M dx"
+                           : "dx' M dx: d/dt (dx' M dx) <= -rate dx' M dx; distances in M shrink at distance_rate = rate / 2";
+  if (!c.synthesis_status.empty())
+    j["synthesis"] = {{"status", c.synthesis_status}, {"message", c.synthesis_message}};
+  return j;
+}
+
 }  // namespace
 
 std::string summary_json(const RunSummary& s) {
@@ -58,8 +86,6 @@ std::string summary_json(const RunSummary& s) {
       {"peak_abs_input", vec(m.peak_abs_input)},
       {"total_variation_input", vec(m.total_variation_input)},
       {"control_energy", num(m.control_energy)},
-      {"min_contraction_rate", num(m.min_contraction_rate)},
-      {"min_contraction_rate_time", num(m.min_contraction_rate_time)},
       {"t_a", num(m.t_a)},
       {"settling_tolerance", num(s.metrics_options.settling_tolerance)},
       {"samples", m.samples},
@@ -111,6 +137,7 @@ std::string summary_json(const RunSummary& s) {
       {"eps", num(s.eps)},
       {"coordinates", coords},
       {"assumptions", assumptions},
+      {"contraction", contraction_json(s)},
       {"wall_time_s", num(s.wall_time_s)},
   };
   return j.dump(2) + "\n";

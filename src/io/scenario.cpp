@@ -572,7 +572,8 @@ class Loader {
     const YAML::Node& m = section("metrics", false);
     if (!m.IsDefined()) return;
     const std::string P = "metrics";
-    r_.check_keys(m, P, {"t_a", "settling_tolerance", "contraction_stride"});
+    r_.check_keys(m, P,
+                  {"t_a", "settling_tolerance", "contraction_stride", "metric", "synthesize_metric", "synthesis_max_dof"});
     MetricsOptions& o = s_.metrics;
     if (m["t_a"].IsDefined() && !m["t_a"].IsNull()) {
       o.t_a = r_.number(m["t_a"], P + ".t_a");
@@ -588,6 +589,16 @@ class Loader {
     // 0: the contraction rate is not computed.
     o.contraction_stride =
         static_cast<int>(r_.integer_or(m, "contraction_stride", P, o.contraction_stride, 0, kMaxInt));
+    // The metric of the contraction rate; without one it is synthesised along the run.
+    if (m["metric"].IsDefined()) o.metric = r_.spd_matrix_or(m, "metric", P, 2 * s_.model->dof(), 1.0);
+    if (m["synthesize_metric"].IsDefined()) {
+      const std::string v = r_.string(m["synthesize_metric"], P + ".synthesize_metric");
+      if (v != "true" && v != "false")
+        r_.fail(m["synthesize_metric"], P + ".synthesize_metric", "expected true or false");
+      o.synthesize_metric = v == "true";
+    }
+    o.synthesis_max_dof =
+        static_cast<int>(r_.integer_or(m, "synthesis_max_dof", P, o.synthesis_max_dof, 1, kMaxInt));
   }
 
   void load_certify() {

@@ -885,12 +885,12 @@ void write_comparison_csv(const std::string& results_dir) {
     const std::string s = std::to_string(i);
     out += ",rms_error_" + s + ",max_abs_error_" + s + ",peak_abs_input_" + s + ",total_variation_input_" + s;
   }
-  out += ",settling_time,control_energy,min_contraction_rate\n";
+  out += ",settling_time,control_energy,max_spectral_abscissa,contraction_rate\n";
   for (const auto& [name, summary] : runs) {
     out += csv_field(name);
     if (!summary) {
       out += ",,unreadable summary";
-      for (std::size_t i = 0; i < 4 * n + 3; ++i) out += ",";
+      for (std::size_t i = 0; i < 4 * n + 4; ++i) out += ",";
       out += "\n";
       continue;
     }
@@ -900,8 +900,9 @@ void write_comparison_csv(const std::string& results_dir) {
       for (const char* key : {"rms_error", "max_abs_error", "peak_abs_input", "total_variation_input"})
         out.append(",").append(format_number(json_entry(m, key, i)));
     }
-    for (const char* key : {"settling_time", "control_energy", "min_contraction_rate"})
-      out.append(",").append(format_number(json_field(m, key)));
+    for (const char* key : {"settling_time", "control_energy"}) out.append(",").append(format_number(json_field(m, key)));
+    const json c = summary->contains("contraction") ? (*summary)["contraction"] : json();
+    for (const char* key : {"max_spectral_abscissa", "rate"}) out.append(",").append(format_number(json_field(c, key)));
     out += "\n";
   }
   write_atomically(fs::path(results_dir) / "comparison.csv", out);

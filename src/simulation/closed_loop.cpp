@@ -3,6 +3,7 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 #include <algorithm>
+#include <unsupported/Eigen/MatrixFunctions>
 #include <cmath>
 
 #include "contrail/core/error.hpp"
@@ -22,6 +23,51 @@ double contraction_rate(CMatRef A, CMatRef M) {
   const Mat S = Mih * (A.transpose() * M + M * A) * Mih;
   Eigen::SelfAdjointEigenSolver<Mat> es(0.5 * (S + S.transpose()), Eigen::EigenvaluesOnly);
   return -es.eigenvalues().maxCoeff();
+}
+
+MetricRate::MetricRate(CMatRef M) : M_(M) {
+  Eigen::SelfAdjointEigenSolver<Mat> em(M_);
+  Mih_ = em.operatorInverseSqrt();
+}
+
+double MetricRate::continuous(CMatRef A) const {
+  const Mat MA = M_ * A;
+  const Mat S = Mih_ * (MA.transpose() + MA) * Mih_;
+  Eigen::SelfAdjointEigenSolver<Mat> es(0.5 * (S + S.transpose()), Eigen::EigenvaluesOnly);
+  return -es.eigenvalues().maxCoeff();
+}
+
+double MetricRate::discrete(CMatRef Phi, double h) const {
+  if (!(h > 0.0)) throw_usage("discrete_contraction_rate: the period must be > 0");
+  const Mat S = Mih_ * Phi.transpose() * M_ * Phi * Mih_;
+  Eigen::SelfAdjointEigenSolver<Mat> es(0.5 * (S + S.transpose()), Eigen::EigenvaluesOnly);
+  return -std::log(es.eigenvalues().maxCoeff()) / h;
+}
+
+double spectral_abscissa(CMatRef A) {
+  Eigen::EigenSolver<Mat> es(A, false);
+  return es.eigenvalues().real().maxCoeff();
+}
+
+double spectral_radius(CMatRef Phi) {
+  Eigen::EigenSolver<Mat> es(Phi, false);
+  return es.eigenvalues().cwiseAbs().maxCoeff();
+}
+
+double discrete_contraction_rate(CMatRef Phi, CMatRef M, double h) {
+  if (!(h > 0.0)) throw_usage("discrete_contraction_rate: the period must be > 0");
+  Mat S;
+  if (M.size() == 0) {
+    S = Phi.transpose() * Phi;
+  } else {
+    if (M.rows() != Phi.rows() || M.cols() != Phi.rows())
+      throw_usage("metric: must be " + std::to_string(Phi.rows()) + " x " + std::to_string(Phi.rows()));
+    Eigen::SelfAdjointEigenSolver<Mat> em(M);
+    const Mat Mih = em.operatorInverseSqrt();
+    S = Mih * Phi.transpose() * M * Phi * Mih;
+  }
+  Eigen::SelfAdjointEigenSolver<Mat> es(0.5 * (S + S.transpose()), Eigen::EigenvaluesOnly);
+  return -std::log(es.eigenvalues().maxCoeff()) / h;
 }
 
 ClosedLoop::ClosedLoop(const TruePlant& plant, const Reference& ref, const Controller& controller)
@@ -71,6 +117,28 @@ bool ClosedLoop::jacobian(double t, CVecRef x, MatRef A) {
   A.bottomLeftCorner(n, n) = dFdq + B * du_dq_;
   A.bottomRightCorner(n, n) = dFdqd + B * du_dqd_;
   return ok_u && A.allFinite();
+}
+
+bool ClosedLoop::sampled_transition(double t, CVecRef x, double h, MatRef Phi) {
+  const int n = n_;
+  ref_.eval(t, qr_, qrd_, qrdd_);
+  q_ = qr_ + x.head(n);
+  qd_ = qrd_ + x.tail(n);
+  const bool ok_u = ctrl_.input_jacobian(t, q_, qd_, ReferenceSample{qr_, qrd_, qrdd_}, *cws_, u_, du_dq_, du_dqd_);
+  controller_evals_ += 2 * n + 1;
+  Mat dFdq(n, n), dFdqd(n, n), B(n, n);
+  if (!plant_jacobian(t, q_, qd_, u_, dFdq, dFdqd, B)) return false;
+  // Augmented generator [[Ap, Bp K], [0, 0]] (4n x 4n); its exponential holds
+  // exp(Ap h) top left and (integral exp(Ap s) ds) Bp K top right.
+  Mat G = Mat::Zero(4 * n, 4 * n);
+  G.block(0, n, n, n).setIdentity();
+  G.block(n, 0, n, n) = dFdq;
+  G.block(n, n, n, n) = dFdqd;
+  G.block(n, 2 * n, n, n) = B * du_dq_;
+  G.block(n, 3 * n, n, n) = B * du_dqd_;
+  const Mat E = (G * h).exp();
+  Phi = E.topLeftCorner(2 * n, 2 * n) + E.topRightCorner(2 * n, 2 * n);
+  return ok_u && Phi.allFinite();
 }
 
 bool ClosedLoop::plant_jacobian(double t, CVecRef q, CVecRef qd, CVecRef u, MatRef dFdq, MatRef dFdqd, MatRef B) {

@@ -58,7 +58,8 @@ std::vector<std::string> sample_metric_columns(int n) {
   std::vector<std::string> c;
   for (const char* m : {"rms_error", "max_abs_error", "peak_abs_input", "total_variation_input"})
     for (int i = 1; i <= n; ++i) c.push_back(std::string(m) + "_" + std::to_string(i));
-  for (const char* m : {"settling_time", "control_energy", "min_contraction_rate"}) c.emplace_back(m);
+  for (const char* m : {"settling_time", "control_energy", "max_spectral_abscissa", "contraction_rate"})
+    c.emplace_back(m);
   return c;
 }
 
@@ -68,7 +69,8 @@ std::vector<double> sample_metric_values(const Metrics& m, int n) {
     for (int i = 0; i < n; ++i) v.push_back(x->size() > i ? (*x)[i] : kNaN);
   v.push_back(m.settling_time);
   v.push_back(m.control_energy);
-  v.push_back(m.min_contraction_rate);
+  v.push_back(m.contraction.max_spectral_abscissa);
+  v.push_back(m.contraction.rate);
   return v;
 }
 
@@ -161,6 +163,20 @@ MonteCarloResult run_montecarlo_study(const Problem& p, const MonteCarloStudyOpt
                                                     std::vector<ErrorEnvelope>(controllers, shape));
   const auto start = std::chrono::steady_clock::now();
   std::exception_ptr failure;
+  // One metric per controller for every sample's contraction_rate (comparable
+  // across samples): the problem's metrics.metric, else the one synthesised
+  // along the problem's own run (the true plant as declared).
+  std::vector<Mat> metrics_of(controllers);
+  if (p.metrics.contraction_stride > 0 && p.metrics.metric.size() == 0 && p.metrics.synthesize_metric) {
+    for (std::size_t c = 0; c < controllers; ++c) {
+      if (control.cancelled()) break;
+      RunStudyOptions ro;
+      ro.record = false;
+      ro.control.cancel = control.cancel;
+      metrics_of[c] = run_controller(p, p.controllers[c], ro).summary.metrics.contraction.metric;
+    }
+    res.metrics = metrics_of;
+  }
 
   auto worker = [&](int tid) {
     try {
@@ -175,6 +191,7 @@ MonteCarloResult run_montecarlo_study(const Problem& p, const MonteCarloStudyOpt
           RunStudyOptions ro;
           ro.record = false;
           ro.control.cancel = control.cancel;
+          ro.contraction_metric = metrics_of[c];
           EnvelopeProbe probe(shape);
           const ControllerRun run = run_controller(pk, pk.controllers[c], ro, o.envelope ? &probe : nullptr);
           if (run.summary.result.status == RunStatus::kInterrupted) return;  // not a result: dropped

@@ -3,7 +3,11 @@
 
 #include "contrail/studies/run.hpp"
 
+#include "contrail/studies/metric_fit.hpp"
+
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <sstream>
 
@@ -34,6 +38,24 @@ std::string seconds(double s) {
 
 }  // namespace
 
+void synthesize_run_metric(const std::vector<Mat>& kept, const std::vector<double>& times,
+                           const MetricSynthesisOptions& opts, ContractionMetrics& c, int max_samples) {
+  MetricFitOptions fo;
+  fo.synthesis = opts;
+  fo.max_samples = max_samples;
+  fo.relative_tolerance = true;
+  fo.period = c.sampled ? c.period : 0.0;
+  const MetricFit fit = fit_metric(kept, fo);
+  c.synthesis_status = to_string(fit.synthesis.status);
+  c.synthesis_message = fit.synthesis.message;
+  if (!fit.has_metric()) return;
+  c.metric_source = "synthesised";
+  c.metric = fit.synthesis.M;
+  c.condition_number = fit.synthesis.condition_number;
+  c.rate = fit.min_rate;  // recomputed in the metric on every kept matrix
+  c.rate_time = times[fit.argmin];
+}
+
 TrajectoryRecorder::TrajectoryRecorder(int n) : n_(n) {}
 
 void TrajectoryRecorder::on_sample(const Sample& s) {
@@ -61,8 +83,12 @@ ControllerRun run_controller(const Problem& problem, const ControllerSpec& spec,
   const std::unique_ptr<Reference> ref = problem.make_reference();
   const int n = plant.dof();
   ClosedLoop loop(plant, *ref, *spec.controller);
-  MetricsAccumulator metrics(n, problem.simulation.t0, problem.simulation.horizon, problem.metrics,
-                             problem.metrics.contraction_stride > 0 ? &loop : nullptr);
+  MetricsOptions mo = problem.metrics;
+  mo.sampled_period = problem.simulation.control_rate > 0.0 ? 1.0 / problem.simulation.control_rate : 0.0;
+  const bool given = mo.metric.size() == 0 && options.contraction_metric.size() != 0;
+  if (given) mo.metric = options.contraction_metric;
+  MetricsAccumulator metrics(n, problem.simulation.t0, problem.simulation.horizon, mo,
+                             mo.contraction_stride > 0 ? &loop : nullptr);
   auto trajectory = std::make_shared<TrajectoryRecorder>(options.record ? n : 0);
   InertiaRatioRecorder inertia(plant, *problem.nominal, 10);
   Tee tee(options.record ? std::vector<Observer*>{&metrics, trajectory.get(), &inertia, extra}
@@ -90,6 +116,17 @@ ControllerRun run_controller(const Problem& problem, const ControllerSpec& spec,
   run.summary.type = spec.type;
   run.summary.metrics = metrics.result();
   run.summary.metrics_options = problem.metrics;
+  ContractionMetrics& c = run.summary.metrics.contraction;
+  if (given) c.metric_source = "given";
+  if (c.metric_source == "none" && mo.synthesize_metric && !metrics.kept_matrices().empty() &&
+      n > mo.synthesis_max_dof) {
+    c.synthesis_status = "skipped";
+    c.synthesis_message = "skipped: " + std::to_string(n) + " degrees of freedom > metrics.synthesis_max_dof = " +
+                          std::to_string(mo.synthesis_max_dof) + " (raise it to synthesise a " +
+                          std::to_string(2 * n) + " x " + std::to_string(2 * n) + " metric)";
+  } else if (c.metric_source == "none" && mo.synthesize_metric && !metrics.kept_matrices().empty())
+    synthesize_run_metric(metrics.kept_matrices(), metrics.kept_times(), options.synthesis, c,
+                          options.synthesis_samples);
   run.summary.simulation = problem.simulation;
   run.summary.simulation.progress = nullptr;
   run.summary.simulation.cancel = nullptr;

@@ -113,7 +113,9 @@ TEST(Metrics, ControlEnergyOfConstantInput) {
         return u;
       });
   EXPECT_NEAR(acc.result().control_energy, 50.0, 1e-11);
-  EXPECT_TRUE(std::isnan(acc.result().min_contraction_rate));  // no ClosedLoop given
+  EXPECT_EQ(acc.result().contraction.evaluations, 0);  // no ClosedLoop given
+  EXPECT_TRUE(std::isnan(acc.result().contraction.max_spectral_abscissa));
+  EXPECT_TRUE(std::isnan(acc.result().contraction.rate));
 }
 
 TEST(ContractionRate, DiagonalMatrix) {

@@ -54,24 +54,39 @@ TEST(Certify, LinearPlantRatesMatchTheClosedLoopEigenvalues) {
   // True plant = nominal, computed torque: Acl = [[0, I], [-Kp I, -Kd I]], the
   // same everywhere. Eigenvalues solve s^2 + Kd s + Kp = 0.
   const double kp = 4.0, kd = 5.0;  // s = -1, -4
-  const auto j = certify(linear_scenario(kp, kd, 0.0, "certify: {samples: 50, seed: 3}\n"), "linear");
-  const auto& c = j["controllers"][0];
   Mat A = Mat::Zero(4, 4);
   A.topRightCorner(2, 2).setIdentity();
   A.bottomLeftCorner(2, 2) = -kp * Mat::Identity(2, 2);
   A.bottomRightCorner(2, 2) = -kd * Mat::Identity(2, 2);
-  // Identity metric: beta = -lambda_max(A + A'), the same at every point.
-  Eigen::SelfAdjointEigenSolver<Mat> es(A + A.transpose());
-  const double identity_rate = -es.eigenvalues().maxCoeff();
-  EXPECT_NEAR(c["along_run"]["min_rate"].get<double>(), identity_rate, 1e-9);
-  EXPECT_NEAR(c["region"]["worst_rate"].get<double>(), identity_rate, 1e-9);
-  // Best metric: beta* = -2 max Re eig(Acl) = 2 (A is diagonalisable).
+  // Default: a metric synthesised over the region. The best constant metric
+  // reaches beta* = -2 max Re eig(Acl) = 2 (A is diagonalisable, the bound is
+  // attained), and no metric exceeds it; the synthesis stops within its
+  // tolerance (1e-4) of it, with cond(M) <= 1e4.
+  const auto j = certify(linear_scenario(kp, kd, 0.0, "certify: {samples: 50, seed: 3}\n"), "linear");
+  const auto& c = j["controllers"][0];
+  EXPECT_EQ(c["metric_source"], "synthesised");
+  EXPECT_NEAR(c["along_run"]["max_spectral_abscissa"].get<double>(), -1.0, 1e-9);
+  EXPECT_NEAR(c["region"]["max_spectral_abscissa"].get<double>(), -1.0, 1e-9);
   const auto& syn = c["synthesis"];
   ASSERT_EQ(syn["status"], "ok") << syn["message"];
-  EXPECT_NEAR(syn["beta"].get<double>(), 2.0, 2e-3);
-  EXPECT_LE(syn["beta"].get<double>(), 2.0 + 1e-9);
-  EXPECT_EQ(c["region"]["contracting"], false);  // in the identity metric: -lambda_max(A + A') < 0 here
-  EXPECT_LT(identity_rate, 0.0);
+  for (const double r : {syn["min_rate"].get<double>(), c["region"]["worst_rate"].get<double>(),
+                         c["along_run"]["min_rate"].get<double>()}) {
+    EXPECT_GT(r, 2.0 - 2e-3);
+    EXPECT_LE(r, 2.0 + 1e-9);  // -2 max Re eig bounds every metric's rate
+  }
+  EXPECT_EQ(c["region"]["contracting"], true);
+  EXPECT_EQ(c["certified"], true);
+  // In the identity metric the rate is -lambda_max(A + A') (about -0.4 here),
+  // the same at every point: the certificate then says not contracting.
+  Eigen::SelfAdjointEigenSolver<Mat> es(A + A.transpose());
+  const double identity_rate = -es.eigenvalues().maxCoeff();
+  ASSERT_LT(identity_rate, 0.0);
+  const auto ji = certify(linear_scenario(kp, kd, 0.0, "certify: {samples: 50, seed: 3, metric: 1}\n"), "linear_i");
+  const auto& ci = ji["controllers"][0];
+  EXPECT_EQ(ci["metric_source"], "user");
+  EXPECT_NEAR(ci["along_run"]["min_rate"].get<double>(), identity_rate, 1e-9);
+  EXPECT_NEAR(ci["region"]["worst_rate"].get<double>(), identity_rate, 1e-9);
+  EXPECT_EQ(ci["certified"], false);
 }
 
 TEST(Certify, PaperConditionMatrixMatchesAHandComputation) {
@@ -112,7 +127,13 @@ TEST(Certify, TooWeakGainsAreReportedAsNotContractingWithTheFailingSample) {
   const std::string cfg = "certify: {samples: 40, seed: 9}\n";
   const auto weak = certify(linear_scenario(4.0, 1.0, -5.0, cfg), "weak");
   const auto& w = weak["controllers"][0];
+  // e1'' = -4 e1 + 4 e1': eigenvalues 2 +- 0i (double), so max Re = 2 and no
+  // metric contracts; the metric-free abscissa says so. A double root moves
+  // by O(sqrt(delta)) for an O(delta) error in the Jacobian (central
+  // differences in computed torque's input Jacobian, delta ~ 1e-10): 1e-4.
+  EXPECT_NEAR(w["region"]["max_spectral_abscissa"].get<double>(), 2.0, 1e-4);
   EXPECT_EQ(w["region"]["contracting"], false);
+  EXPECT_EQ(w["certified"], false);
   EXPECT_LT(w["region"]["worst_rate"].get<double>(), 0.0);
   EXPECT_TRUE(w["region"]["worst_sample"].contains("e"));
   EXPECT_EQ(w["region"]["label"], "sampled, not proven");
@@ -121,8 +142,16 @@ TEST(Certify, TooWeakGainsAreReportedAsNotContractingWithTheFailingSample) {
   EXPECT_TRUE(w["synthesis"]["certificate"].is_null());
   EXPECT_EQ(weak["all_sampled_regions_contracting"], false);
   const auto strong = certify(linear_scenario(100.0, 20.0, -5.0, cfg), "strong");
-  EXPECT_EQ(strong["controllers"][0]["synthesis"]["status"], "ok");
-  EXPECT_GT(strong["controllers"][0]["synthesis"]["beta"].get<double>(), 0.0);
+  const auto& st = strong["controllers"][0];
+  EXPECT_EQ(st["synthesis"]["status"], "ok");
+  // e1'' = -100 e1 - 15 e1', e2'' = -100 e2 - 20 e2': max Re eig = -7.5, so
+  // the best rate is 15; the certificate must find most of it.
+  EXPECT_NEAR(st["region"]["max_spectral_abscissa"].get<double>(), -7.5, 1e-6);
+  EXPECT_GT(st["region"]["worst_rate"].get<double>(), 14.9);
+  EXPECT_LE(st["region"]["worst_rate"].get<double>(), 15.0 + 1e-9);
+  EXPECT_EQ(st["region"]["contracting"], true);
+  EXPECT_EQ(st["certified"], true);
+  EXPECT_EQ(strong["all_sampled_regions_contracting"], true);
 }
 
 TEST(Certify, ACertificateThatCannotFitIsRefusedBeforeAnythingIsWritten) {

@@ -409,7 +409,10 @@ TEST(Scenario, LinearModelWithTwentyDegreesOfFreedomRunsCbr) {
   EXPECT_LT(m.max_abs_error.maxCoeff(), 1e-2) << m.max_abs_error.transpose();
   EXPECT_GT(m.settling_time, 0.0);  // ||e||_inf below 1e-2 for good: NaN (fails) otherwise
   EXPECT_LT(m.settling_time, 1.5);
-  EXPECT_TRUE(std::isfinite(m.min_contraction_rate));
+  // Every 10th of the output samples evaluated: the 40 x 40 Jacobian at each.
+  EXPECT_GT(m.contraction.evaluations, 0);
+  EXPECT_EQ(m.contraction.failed, 0);
+  EXPECT_TRUE(std::isfinite(m.contraction.max_spectral_abscissa));
 }
 
 TEST(Scenario, HorizonsOutOfRangeAreRefusedAtLoad) {

@@ -112,19 +112,19 @@ fs::path make_results(const std::string& name, bool with_assumptions = true, dou
     "status": "ok", "eps": 4, )") + kCoordinates +
                                           R"(,
     "metrics": {"rms_error": [0.0125, 0.0071], "max_abs_error": [0.02, 0.01], "settling_time": 1.25,
-      "peak_abs_input": [20010.5, 14008], "total_variation_input": [40.5, 32], "control_energy": 123456.5,
-      "min_contraction_rate": -3.5}})");
+      "peak_abs_input": [20010.5, 14008], "total_variation_input": [40.5, 32], "control_energy": 123456.5},
+    "contraction": {"max_spectral_abscissa": -0.5, "rate": 0.75}})");
   if (with_assumptions) write_assumptions(dir / "cbr", horizon);
   write_trajectory(dir / "lbr", horizon, 3.0, 2.0);
   write(dir / "lbr" / "summary.json", std::string(R"({"scenario": "paper", "controller": "lbr", "type": "LBR",
     "status": "ok", )") + kCoordinates + R"(,
     "metrics": {"rms_error": [0.05, null], "max_abs_error": [0.08, 0.03], "settling_time": null,
-      "peak_abs_input": [6700, 4700], "total_variation_input": [900, 700], "control_energy": 5000,
-      "min_contraction_rate": null}})");
+      "peak_abs_input": [6700, 4700], "total_variation_input": [900, 700], "control_energy": 5000},
+    "contraction": {"max_spectral_abscissa": null, "rate": null}})");
   write(dir / "zz_diverged" / "summary.json", R"({"scenario": "paper", "controller": "ct", "type": "computed_torque",
     "status": "diverged", "metrics": {"rms_error": [null, null], "max_abs_error": [null, null],
       "settling_time": null, "peak_abs_input": [1e30, 2e30], "total_variation_input": [null, null],
-      "control_energy": null, "min_contraction_rate": null}})");
+      "control_energy": null}})");
   return dir;
 }
 
@@ -137,10 +137,10 @@ TEST(ComparisonCsv, OneRowPerRunEmptyForNullStatusKept) {
   EXPECT_EQ(lines[0],
             "run,type,status,rms_error_1,max_abs_error_1,peak_abs_input_1,total_variation_input_1,"
             "rms_error_2,max_abs_error_2,peak_abs_input_2,total_variation_input_2,"
-            "settling_time,control_energy,min_contraction_rate");
-  EXPECT_EQ(lines[1], "cbr,CBR,ok,0.0125,0.02,20010.5,40.5,0.0071,0.01,14008,32,1.25,123456.5,-3.5");
-  EXPECT_EQ(lines[2], "lbr,LBR,ok,0.05,0.08,6700,900,,0.03,4700,700,,5000,");
-  EXPECT_EQ(lines[3], "zz_diverged,computed_torque,diverged,,,1e+30,,,,2e+30,,,,");
+            "settling_time,control_energy,max_spectral_abscissa,contraction_rate");
+  EXPECT_EQ(lines[1], "cbr,CBR,ok,0.0125,0.02,20010.5,40.5,0.0071,0.01,14008,32,1.25,123456.5,-0.5,0.75");
+  EXPECT_EQ(lines[2], "lbr,LBR,ok,0.05,0.08,6700,900,,0.03,4700,700,,5000,,");
+  EXPECT_EQ(lines[3], "zz_diverged,computed_torque,diverged,,,1e+30,,,,2e+30,,,,,");
   EXPECT_EQ(text.find("nan"), std::string::npos);
   EXPECT_FALSE(fs::exists(dir / "comparison.csv.tmp"));
 }
@@ -151,7 +151,7 @@ TEST(ComparisonCsv, UnreadableSummaryIsARowWithItsStatus) {
   write_comparison_csv(dir.string());
   const auto lines = lines_of(slurp(dir / "comparison.csv"));
   ASSERT_EQ(lines.size(), 5u);
-  EXPECT_EQ(lines[1], "broken,,unreadable summary,,,,,,,,,,,");
+  EXPECT_EQ(lines[1], "broken,,unreadable summary,,,,,,,,,,,,");
 }
 
 TEST(ComparisonCsv, MissingDirectoryThrows) {

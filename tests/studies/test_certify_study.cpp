@@ -62,17 +62,18 @@ TEST(CertifyStudy, ALargerRegionStudyExtendsASmallerOne) {
   const Certificate b = certify_problem(p, small(60));
   const Certificate a2 = certify_problem(p, small(30));
   for (std::size_t c = 0; c < 2; ++c) {
-    EXPECT_LE(b.controllers[c].region.worst_rate, a.controllers[c].region.worst_rate);
+    EXPECT_LE(b.controllers[c].region.worst_rate, a.controllers[c].region.worst_rate);  // identity metric here
+    EXPECT_GE(b.controllers[c].region.max_spectral_abscissa, a.controllers[c].region.max_spectral_abscissa);
     EXPECT_EQ(a2.controllers[c].region.worst_rate, a.controllers[c].region.worst_rate);
-    EXPECT_EQ(a2.controllers[c].region.worst_theta, a.controllers[c].region.worst_theta);
-    if (b.controllers[c].region.worst_index < 30) {
+    EXPECT_EQ(a2.controllers[c].region.worst.theta, a.controllers[c].region.worst.theta);
+    if (b.controllers[c].region.worst.index < 30) {
       EXPECT_EQ(b.controllers[c].region.worst_rate, a.controllers[c].region.worst_rate);
     }
   }
   CertifyOptions other = small(30);
   other.seed = 2;
   const Certificate d = certify_problem(p, other);
-  EXPECT_NE(d.controllers[0].region.worst_theta, a.controllers[0].region.worst_theta);
+  EXPECT_NE(d.controllers[0].region.worst.theta, a.controllers[0].region.worst.theta);
 }
 
 TEST(CertifyStudy, RegionSamplesStayInTheDeclaredSetAndTheBox) {
@@ -83,17 +84,17 @@ TEST(CertifyStudy, RegionSamplesStayInTheDeclaredSetAndTheBox) {
   const Certificate c = certify_problem(p, o);
   for (const auto& cc : c.controllers) {
     const RegionResult& r = cc.region;
-    EXPECT_LE(std::abs(r.worst_e[0]), 0.1);
-    EXPECT_LE(std::abs(r.worst_e[1]), 0.2);
-    EXPECT_LE(std::abs(r.worst_de[0]), 0.3);
-    EXPECT_LE(std::abs(r.worst_de[1]), 0.4);
-    EXPECT_GE(r.worst_theta[0], 10.0);
-    EXPECT_LE(r.worst_theta[0], 12.0);
-    EXPECT_GE(r.worst_theta[2], 0.8);
-    EXPECT_LE(r.worst_theta[2], 1.0);
-    EXPECT_DOUBLE_EQ(r.worst_theta[3], 9.8 + std::sin(r.worst_t));  // g(t), the declared function
-    EXPECT_GE(r.worst_t, 0.0);
-    EXPECT_LE(r.worst_t, 1.0);
+    EXPECT_LE(std::abs(r.worst.e[0]), 0.1);
+    EXPECT_LE(std::abs(r.worst.e[1]), 0.2);
+    EXPECT_LE(std::abs(r.worst.de[0]), 0.3);
+    EXPECT_LE(std::abs(r.worst.de[1]), 0.4);
+    EXPECT_GE(r.worst.theta[0], 10.0);
+    EXPECT_LE(r.worst.theta[0], 12.0);
+    EXPECT_GE(r.worst.theta[2], 0.8);
+    EXPECT_LE(r.worst.theta[2], 1.0);
+    EXPECT_DOUBLE_EQ(r.worst.theta[3], 9.8 + std::sin(r.worst.t));  // g(t), the declared function
+    EXPECT_GE(r.worst.t, 0.0);
+    EXPECT_LE(r.worst.t, 1.0);
   }
 }
 

@@ -5,6 +5,8 @@
 
 #include <limits>
 #include <memory>
+#include <string>
+#include <vector>
 
 #include "contrail/simulation/closed_loop.hpp"
 #include "contrail/simulation/simulate.hpp"
@@ -16,10 +18,54 @@ struct MetricsOptions {
   double t_a = std::numeric_limits<double>::quiet_NaN();
   /// Settling: first time after which ||e||_inf stays below this [m or rad].
   double settling_tolerance = 1e-2;
-  /// Contraction rate of the closed loop every `contraction_stride` output
-  /// samples (0: not computed). Identity metric unless `metric` is set.
+  /// The closed loop's matrix (the Jacobian Acl, or for a sampled-data loop
+  /// the one-period transition Phi) every `contraction_stride` output samples
+  /// (0: no contraction figures).
   int contraction_stride = 10;
-  Mat metric;  ///< 2n x 2n SPD, or empty for identity
+  /// The named metric of the contraction rate (2n x 2n SPD). Empty: the run
+  /// study synthesises a constant metric along the run itself
+  /// (`synthesize_metric`), or reports no metric rate.
+  Mat metric;
+  bool synthesize_metric = true;
+  /// The synthesis along the run is skipped above this many degrees of
+  /// freedom (its SDP has n (2n + 1) unknowns; the rate is then reported only
+  /// metric-free). >= 1.
+  int synthesis_max_dof = 8;
+  /// Sampled-data period h [s] (1 / control_rate; set by the run study from
+  /// the simulation options): the figures are then those of the one-period
+  /// map of the zero-order-hold loop. 0: the continuous loop.
+  double sampled_period = 0.0;
+  /// Most closed-loop matrices kept for the synthesis; beyond it every other
+  /// one is dropped and the keeping stride doubles (memory stays bounded).
+  int max_kept = 4096;
+};
+
+/// Contraction figures of a run (docs/method.md §12). Rates are those of the
+/// squared distance dx' M dx (distances shrink at rate / 2), in 1/s.
+struct ContractionMetrics {
+  bool sampled = false;  ///< the figures describe the one-period map of the sampled loop
+  double period = std::numeric_limits<double>::quiet_NaN();  ///< h [s] for a sampled loop
+  long evaluations = 0;  ///< points where the closed-loop matrix was evaluated
+  long failed = 0;       ///< points where it could not be (inertia not SPD, non-finite u)
+  /// Continuous loop: max over the run of max Re lambda(Acl(t)). Sampled
+  /// loop: max ln(rho(Phi_k)) / h, the same quantity for the one-period map.
+  double max_spectral_abscissa = std::numeric_limits<double>::quiet_NaN();
+  double max_spectral_abscissa_time = std::numeric_limits<double>::quiet_NaN();
+  double max_spectral_radius = std::numeric_limits<double>::quiet_NaN();  ///< sampled loop: max rho(Phi_k)
+  /// -2 max_spectral_abscissa: no constant metric gives a larger rate along the run.
+  double spectral_bound() const { return -2.0 * max_spectral_abscissa; }
+  /// "user" (MetricsOptions::metric), "synthesised" (along this run),
+  /// "given" (passed by a study, e.g. Monte Carlo's nominal-run metric) or
+  /// "none".
+  std::string metric_source = "none";
+  Mat metric;  ///< the metric of `rate` (empty with "none")
+  /// min over the evaluations of the rate in `metric`: contraction_rate()
+  /// (continuous) or discrete_contraction_rate() (sampled).
+  double rate = std::numeric_limits<double>::quiet_NaN();
+  double rate_time = std::numeric_limits<double>::quiet_NaN();
+  std::string synthesis_status;   ///< to_string(SynthesisStatus), "skipped" (synthesis_max_dof), or empty
+  std::string synthesis_message;  ///< the synthesis's one-line message
+  double condition_number = std::numeric_limits<double>::quiet_NaN();  ///< of `metric`
 };
 
 /// The run metrics (docs/method.md §12). Vector entries are per coordinate i = 1..n. A value that
@@ -32,8 +78,7 @@ struct Metrics {
   Vec peak_abs_input;                                               ///< max |u_i| over the run
   Vec total_variation_input;                                        ///< sum_k |u_i(t_k+1) - u_i(t_k)| over [t_a, T]
   double control_energy = 0;                                        ///< integral of ||u||^2 dt over the run (trapezoid)
-  double min_contraction_rate = std::numeric_limits<double>::quiet_NaN();
-  double min_contraction_rate_time = std::numeric_limits<double>::quiet_NaN();
+  ContractionMetrics contraction;
   double t_a = 0.0;  ///< the window start actually used
   long samples = 0;
 };
@@ -46,8 +91,13 @@ class MetricsAccumulator final : public Observer {
   void on_sample(const Sample& s) override;
   /// Metrics so far (the window and settling logic use the samples seen).
   Metrics result() const;
+  /// The kept closed-loop matrices (Acl or Phi; see MetricsOptions::max_kept)
+  /// and their times, for a metric synthesis after the run.
+  const std::vector<Mat>& kept_matrices() const { return kept_; }
+  const std::vector<double>& kept_times() const { return kept_t_; }
 
  private:
+  void contraction_point(const Sample& s);
   int n_;
   MetricsOptions o_;
   ClosedLoop* loop_;
@@ -61,7 +111,9 @@ class MetricsAccumulator final : public Observer {
   double last_violation_t_ = -std::numeric_limits<double>::infinity();
   bool ever_violated_ = false, last_violates_ = false;
   double t_first_ = 0.0;
-  std::vector<double> unused_;
+  std::vector<Mat> kept_;
+  std::vector<double> kept_t_;
+  long keep_stride_ = 1;
 };
 
 }  // namespace contrail

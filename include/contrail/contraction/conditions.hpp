@@ -14,6 +14,9 @@ namespace contrail {
 /// dfn_dx, dft_dx: n x 2n derivatives of the nominal and true f2 at (x, u); Ninv, Ntinv: n x n.
 Mat paper_condition_matrix(CMatRef dfn_dx, CMatRef dft_dx, CMatRef Ninv, CMatRef Ntinv, CMatRef R, CMatRef K, CMatRef M,
                            double beta);
+/// Abar + Bbar K: (17) is exactly A' M + M A + beta M and (22) A W + W A' +
+/// beta W with this A, LMIs in M and W for a fixed gain K.
+Mat paper_closed_loop_matrix(CMatRef dfn_dx, CMatRef dft_dx, CMatRef Ninv, CMatRef Ntinv, CMatRef R, CMatRef K);
 /// The dual form (22): W Abar' + Abar W + W K' Bbar' + Bbar K W + beta W.
 Mat paper_dual_condition_matrix(CMatRef dfn_dx, CMatRef dft_dx, CMatRef Ninv, CMatRef Ntinv, CMatRef R, CMatRef K,
                                 CMatRef W, double beta);

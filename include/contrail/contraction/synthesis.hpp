@@ -170,6 +170,27 @@ struct MetricSynthesisResult {
 /// min_beta NaN or +infinity).
 MetricSynthesisResult synthesize_metric(const std::vector<Mat>& A, const MetricSynthesisOptions& opts = {});
 
+/// The discrete-time counterpart for the one-period maps Phi_i of a sampled
+/// loop with period h > 0: a constant M (I <= M <= c I) and the largest rate
+/// beta_d with
+///
+///     Phi_i' M Phi_i <= exp(-beta_d h) M   for all i,
+///
+/// so that dx' M dx shrinks by exp(-beta_d h) per period (beta_d is in 1/s,
+/// comparable with the continuous rate). Bisection on beta_d between the
+/// identity metric's rate and the spectral bound -2 ln(max_i rho(Phi_i)) / h.
+/// Each test maps the Stein inequality to a continuous one by the Cayley
+/// transform: with P_i = exp(beta_d h / 2) Phi_i and A_i = (P_i + I)^-1 (P_i - I),
+///     P_i' M P_i - M = 2 (I - A_i)^-T (A_i' M + M A_i) (I - A_i)^-1,
+/// a congruence, so P_i' M P_i <= M iff A_i' M + M A_i <= 0, which
+/// synthesize_metric() decides (DSDP, checked with Eigen). The reported beta
+/// is recomputed from the returned M on every Phi_i with
+/// discrete_contraction_rate() (closed_loop.hpp's formula); beta_spectral_bound
+/// is the discrete spectral bound. Same options and statuses as
+/// synthesize_metric() (min_beta is ignored).
+MetricSynthesisResult synthesize_discrete_metric(const std::vector<Mat>& Phi, double h,
+                                                 const MetricSynthesisOptions& opts = {});
+
 /// Radius of the error tube implied by a metric for a bounded disturbance,
 /// with the rate convention of synthesize_metric (A'M + M A + beta M <= 0).
 /// For de/dt = A(t) e + w, |w| <= d, W = sqrt(e' M e) obeys

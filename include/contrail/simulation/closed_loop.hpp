@@ -18,6 +18,33 @@ namespace contrail {
 /// d/dt (dx' M dx) <= -beta dx' M dx (docs/method.md §10.2, Definition 1 of the paper).
 double contraction_rate(CMatRef A, CMatRef M);
 
+/// contraction_rate() and discrete_contraction_rate() for many matrices in
+/// one metric M (2n x 2n SPD): M^-1/2 is computed once.
+class MetricRate {
+ public:
+  explicit MetricRate(CMatRef M);
+  double continuous(CMatRef A) const;               ///< = contraction_rate(A, M)
+  double discrete(CMatRef Phi, double h) const;     ///< = discrete_contraction_rate(Phi, M, h)
+  double of(CMatRef A, double period) const { return period > 0.0 ? discrete(A, period) : continuous(A); }
+
+ private:
+  Mat M_, Mih_;
+};
+
+/// Spectral abscissa max Re lambda(A): metric-free. If A v = lambda v, then
+/// v^* (A' M + M A) v = 2 Re(lambda) v^* M v for every M > 0, so no constant
+/// metric gives a rate above -2 max Re lambda(A) at that point (a necessary
+/// condition for contraction, not a sufficient one).
+double spectral_abscissa(CMatRef A);
+/// Spectral radius max |lambda(Phi)| of a one-period map.
+double spectral_radius(CMatRef Phi);
+/// Rate of the one-period map dx+ = Phi dx in the metric M (empty: identity)
+/// over the period h > 0, in the units of contraction_rate():
+///     beta_d = -ln(lambda_max(M^-1/2 Phi' M Phi M^-1/2)) / h,
+/// so that dx+' M dx+ <= exp(-beta_d h) dx' M dx (docs/method.md §10.2). The
+/// metric-free bound is -2 ln(spectral_radius(Phi)) / h.
+double discrete_contraction_rate(CMatRef Phi, CMatRef M, double h);
+
 /// Evaluates F and its Jacobian. Holds its own workspaces (the controller's
 /// and the true plant's, with its model data): one per thread.
 class ClosedLoop {
@@ -39,6 +66,14 @@ class ClosedLoop {
   /// Acl = dF/dx by central differences with relative step `rel_step`
   /// (a cross-check of jacobian(), valid for every controller).
   bool jacobian_fd(double t, CVecRef x, MatRef A, double rel_step = 1e-6);
+  /// The one-period transition of the sampled-data loop linearised at the
+  /// sampling instant t (zero-order hold over h > 0, docs/method.md §10.2):
+  /// with Ap = [[0, I], [dFD^/dq, dFD^/dqd]], Bp = [0; N^^-1 R] and
+  /// K = [du/dq, du/dqd] frozen at (t, x), the held input u_k + K dx_k gives
+  ///     Phi = exp(Ap h) + (integral_0^h exp(Ap s) ds) Bp K,
+  /// computed as one exponential of [[Ap, Bp K], [0, 0]] h. Returns false where
+  /// the Jacobian cannot be evaluated.
+  bool sampled_transition(double t, CVecRef x, double h, MatRef Phi);
   long controller_evaluations() const { return controller_evals_; }
 
  private:

@@ -64,7 +64,9 @@ Problem sample_problem(const Problem& problem, const SampleDraw& draw);
 
 /// Names of the metric values of one run: per coordinate i = 1..n
 /// rms_error_i, max_abs_error_i, peak_abs_input_i, total_variation_input_i,
-/// then settling_time, control_energy, min_contraction_rate.
+/// then settling_time, control_energy, max_spectral_abscissa (metric-free) and
+/// contraction_rate (in the metric of MonteCarloResult::metrics, the same for
+/// every sample of a controller).
 std::vector<std::string> sample_metric_columns(int n);
 /// The values of sample_metric_columns(n) (NaN where a metric is missing).
 std::vector<double> sample_metric_values(const Metrics& metrics, int n);
@@ -105,6 +107,11 @@ struct MonteCarloResult {
   bool partial = false;                  ///< cancelled before the end (an interrupted sample is dropped)
   long first = 0, last = 0;              ///< the index range run, [first, last)
   std::vector<ErrorEnvelope> envelopes;  ///< per controller (with options.envelope)
+  /// Per controller, the metric of every sample's contraction_rate when the
+  /// problem names none: the one synthesised along the problem's own run
+  /// (empty entries: none could be synthesised; empty vector: the problem's
+  /// metrics.metric, or no rates).
+  std::vector<Mat> metrics;
   double wall_time_s = 0.0;
 };
 

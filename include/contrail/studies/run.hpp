@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "contrail/analysis/assumptions.hpp"
+#include "contrail/contraction/synthesis.hpp"
 #include "contrail/studies/control.hpp"
 #include "contrail/studies/problem.hpp"
 
@@ -76,7 +77,29 @@ struct RunStudyOptions {
   /// most every 1% of it; then one report with `message` when the run ends)
   /// and cancellation (the run ends with status interrupted).
   StudyControl control;
+  /// The metric of the contraction rate when the problem names none
+  /// (MetricsOptions::metric); the summary says "given". Empty: synthesised
+  /// along the run (MetricsOptions::synthesize_metric).
+  Mat contraction_metric;
+  /// Settings of the synthesis along the run. Here beta_tolerance is
+  /// relative to the spectral bound (|bound| * beta_tolerance, absolute).
+  MetricSynthesisOptions synthesis = default_run_synthesis();
+  /// Most matrices the synthesis sees at once (an even subset of the kept
+  /// ones, refined by the worst violators; the rate is always recomputed on all).
+  int synthesis_samples = 64;
+  static MetricSynthesisOptions default_run_synthesis() {
+    MetricSynthesisOptions o;
+    o.beta_tolerance = 1e-2;
+    return o;
+  }
 };
+
+/// The run's constant metric from its kept closed-loop matrices
+/// (synthesize_metric, or synthesize_discrete_metric for a sampled loop), and
+/// the rate along the run recomputed in it; fills `c`'s metric, rate,
+/// synthesis status and message.
+void synthesize_run_metric(const std::vector<Mat>& kept, const std::vector<double>& times,
+                           const MetricSynthesisOptions& opts, ContractionMetrics& c, int max_samples = 128);
 
 /// Runs one controller of the problem. `extra` (may be null) observes the samples too.
 ControllerRun run_controller(const Problem& problem, const ControllerSpec& spec, const RunStudyOptions& options,
