@@ -113,7 +113,8 @@ Metrics MetricsAccumulator::result() const {
   }
   if (last_violates_) r.settling_time = std::numeric_limits<double>::quiet_NaN();
   ContractionMetrics& c = r.contraction;
-  if (c.sampled && !std::isnan(c.max_spectral_abscissa)) c.max_spectral_radius = std::exp(c.max_spectral_abscissa * c.period);
+  if (c.sampled && !std::isnan(c.max_spectral_abscissa))
+    c.max_spectral_radius = std::exp(c.max_spectral_abscissa * c.period);
   if (c.metric.size() != 0) {
     Eigen::SelfAdjointEigenSolver<Mat> es(c.metric, Eigen::EigenvaluesOnly);
     c.condition_number = es.eigenvalues().maxCoeff() / es.eigenvalues().minCoeff();

@@ -605,8 +605,10 @@ MetricSynthesisResult synthesize_discrete_metric(const std::vector<Mat>& Phi, do
     for (std::size_t i = 0; i < Phi.size() && ok; ++i) {
       const Mat P = sc * Phi[i];
       Eigen::PartialPivLU<Mat> lu(P + I);
-      if (!(std::abs(lu.determinant()) > 1e-12)) ok = false;
-      else Ac[i] = lu.solve(P - I);
+      if (!(std::abs(lu.determinant()) > 1e-12))
+        ok = false;
+      else
+        Ac[i] = lu.solve(P - I);
     }
     ++res.bisections;
     bool feasible = false;
@@ -620,8 +622,10 @@ MetricSynthesisResult synthesize_discrete_metric(const std::vector<Mat>& Phi, do
         M_lo = r.M;
       }
     }
-    if (feasible) lo = mid;
-    else hi = mid;
+    if (feasible)
+      lo = mid;
+    else
+      hi = mid;
   }
   Eigen::SelfAdjointEigenSolver<Mat> esM(M_lo, Eigen::EigenvaluesOnly);
   res.M = 0.5 * (M_lo + M_lo.transpose()) / esM.eigenvalues().minCoeff();
@@ -640,8 +644,9 @@ MetricSynthesisResult synthesize_discrete_metric(const std::vector<Mat>& Phi, do
                           "]), cond(M) = " + fmt(res.condition_number) + " over " + std::to_string(Phi.size()) +
                           " one-period maps, h = " + fmt(h) + " s";
   res.status = res.beta > 0.0 ? SynthesisStatus::kOk : SynthesisStatus::kNotContracting;
-  res.message = (res.beta > 0.0 ? "contracting: " : "not contracting: best rate is non-positive (spectral bound " +
-                                                        fmt(res.beta_spectral_bound) + "); ") +
+  res.message = (res.beta > 0.0 ? "contracting: "
+                                : "not contracting: best rate is non-positive (spectral bound " +
+                                      fmt(res.beta_spectral_bound) + "); ") +
                 msg;
   res.solve_time_s = std::chrono::duration<double>(Clock::now() - t0).count();
   return res;

@@ -67,10 +67,10 @@ nlohmann::ordered_json contraction_json(const RunSummary& s) {
   j["rate"] = num(c.rate);
   j["rate_time"] = num(c.rate_time);
   j["distance_rate"] = num(0.5 * c.rate);
-  j["rate_of"] = c.sampled ? "dx' M dx over one period h of the zero-order-hold loop: dx+' M dx+ <= exp(-rate h) dx' M dx"
-                           : "dx' M dx: d/dt (dx' M dx) <= -rate dx' M dx; distances in M shrink at distance_rate = rate / 2";
-  if (!c.synthesis_status.empty())
-    j["synthesis"] = {{"status", c.synthesis_status}, {"message", c.synthesis_message}};
+  j["rate_of"] = c.sampled
+                     ? "dx' M dx over one period h of the zero-order-hold loop: dx+' M dx+ <= exp(-rate h) dx' M dx"
+                     : "dx' M dx: d/dt (dx' M dx) <= -rate dx' M dx; distances in M shrink at distance_rate = rate / 2";
+  if (!c.synthesis_status.empty()) j["synthesis"] = {{"status", c.synthesis_status}, {"message", c.synthesis_message}};
   return j;
 }
 

@@ -572,8 +572,8 @@ class Loader {
     const YAML::Node& m = section("metrics", false);
     if (!m.IsDefined()) return;
     const std::string P = "metrics";
-    r_.check_keys(m, P,
-                  {"t_a", "settling_tolerance", "contraction_stride", "metric", "synthesize_metric", "synthesis_max_dof"});
+    r_.check_keys(
+        m, P, {"t_a", "settling_tolerance", "contraction_stride", "metric", "synthesize_metric", "synthesis_max_dof"});
     MetricsOptions& o = s_.metrics;
     if (m["t_a"].IsDefined() && !m["t_a"].IsNull()) {
       o.t_a = r_.number(m["t_a"], P + ".t_a");
@@ -597,8 +597,7 @@ class Loader {
         r_.fail(m["synthesize_metric"], P + ".synthesize_metric", "expected true or false");
       o.synthesize_metric = v == "true";
     }
-    o.synthesis_max_dof =
-        static_cast<int>(r_.integer_or(m, "synthesis_max_dof", P, o.synthesis_max_dof, 1, kMaxInt));
+    o.synthesis_max_dof = static_cast<int>(r_.integer_or(m, "synthesis_max_dof", P, o.synthesis_max_dof, 1, kMaxInt));
   }
 
   void load_certify() {

@@ -900,7 +900,8 @@ void write_comparison_csv(const std::string& results_dir) {
       for (const char* key : {"rms_error", "max_abs_error", "peak_abs_input", "total_variation_input"})
         out.append(",").append(format_number(json_entry(m, key, i)));
     }
-    for (const char* key : {"settling_time", "control_energy"}) out.append(",").append(format_number(json_field(m, key)));
+    for (const char* key : {"settling_time", "control_energy"})
+      out.append(",").append(format_number(json_field(m, key)));
     const json c = summary->contains("contraction") ? (*summary)["contraction"] : json();
     for (const char* key : {"max_spectral_abscissa", "rate"}) out.append(",").append(format_number(json_field(c, key)));
     out += "\n";

@@ -3,8 +3,8 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 #include <algorithm>
-#include <unsupported/Eigen/MatrixFunctions>
 #include <cmath>
+#include <unsupported/Eigen/MatrixFunctions>
 
 #include "contrail/core/error.hpp"
 

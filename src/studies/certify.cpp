@@ -51,8 +51,14 @@ class AlongRun final : public Observer {
  public:
   AlongRun(const Problem& pb, const TruePlant& plant, const Reference& ref, const Controller& ctrl,
            const CertifyOptions& o, ControllerCertificate& out)
-      : pb_(pb), plant_(plant), ctrl_(ctrl), o_(o), out_(out), loop_(plant, ref, ctrl), inertia_(plant, *pb.nominal, 1) {
-    condition_ = ctrl.traits().condition;
+      : pb_(pb),
+        plant_(plant),
+        ctrl_(ctrl),
+        o_(o),
+        out_(out),
+        loop_(plant, ref, ctrl),
+        inertia_(plant, *pb.nominal, 1) {
+    condition_ = o.paper_condition ? ctrl.traits().condition : PaperCondition::kNone;
   }
 
   void on_sample(const Sample& s) override {
@@ -356,7 +362,8 @@ ControllerCertificate certify_controller(const Problem& pb, const ControllerSpec
     }
     auto max_abscissa = [](const std::vector<Mat>& As, std::size_t from, std::size_t to) {
       double a = kNaN;
-      for (std::size_t k = from; k < to; ++k) a = std::isnan(a) ? spectral_abscissa(As[k]) : std::max(a, spectral_abscissa(As[k]));
+      for (std::size_t k = from; k < to; ++k)
+        a = std::isnan(a) ? spectral_abscissa(As[k]) : std::max(a, spectral_abscissa(As[k]));
       return a;
     };
     pc.region_max_spectral_abscissa = max_abscissa(abars, 0, RA);
@@ -374,8 +381,8 @@ ControllerCertificate certify_controller(const Problem& pb, const ControllerSpec
     for (std::size_t k = 0; k < along.abar.size(); ++k) {
       const Mat& A = along.abar[k];
       const Mat& M = pc.metric;
-      const Mat S = pc.theorem == 1 ? Mat(A.transpose() * M + M * A + pc.beta * M)
-                                    : Mat(M * A.transpose() + A * M + pc.beta * M);
+      const Mat S =
+          pc.theorem == 1 ? Mat(A.transpose() * M + M * A + pc.beta * M) : Mat(M * A.transpose() + A * M + pc.beta * M);
       const double lm = symmetric_lambda_max(S), sc = schur_condition(S);
       cc.condition.push_back(lm);
       cc.schur.push_back(sc);
@@ -442,6 +449,7 @@ std::vector<RegionSearchResult> find_certified_region(const Problem& pb, const C
     RegionSearchResult rs;
     rs.controller = spec.name;
     CertifyOptions o = o_in;
+    o.paper_condition = false;
     auto attempt = [&](double scale) {
       o.region_scale = scale;
       ControllerCertificate cc = certify_controller(pb, spec, o, control);
@@ -473,7 +481,8 @@ std::vector<RegionSearchResult> find_certified_region(const Problem& pb, const C
       while (steps + 1 < search.max_steps && lo < top) {
         const double next = std::min(top, 2.0 * lo);
         ++steps;
-        if (attempt(next)) lo = next;
+        if (attempt(next))
+          lo = next;
         else {
           hi = next;
           break;
@@ -496,8 +505,10 @@ std::vector<RegionSearchResult> find_certified_region(const Problem& pb, const C
     while (!std::isnan(hi) && lo > 0.0 && steps + 1 < search.max_steps && hi - lo > search.tolerance * hi) {
       const double mid = 0.5 * (lo + hi);
       ++steps;
-      if (attempt(mid)) lo = mid;
-      else hi = mid;
+      if (attempt(mid))
+        lo = mid;
+      else
+        hi = mid;
     }
     out.push_back(std::move(rs));
   }

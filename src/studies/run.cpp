@@ -3,13 +3,13 @@
 
 #include "contrail/studies/run.hpp"
 
-#include "contrail/studies/metric_fit.hpp"
-
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <sstream>
+
+#include "contrail/studies/metric_fit.hpp"
 
 namespace contrail {
 
@@ -121,9 +121,10 @@ ControllerRun run_controller(const Problem& problem, const ControllerSpec& spec,
   if (c.metric_source == "none" && mo.synthesize_metric && !metrics.kept_matrices().empty() &&
       n > mo.synthesis_max_dof) {
     c.synthesis_status = "skipped";
-    c.synthesis_message = "skipped: " + std::to_string(n) + " degrees of freedom > metrics.synthesis_max_dof = " +
-                          std::to_string(mo.synthesis_max_dof) + " (raise it to synthesise a " +
-                          std::to_string(2 * n) + " x " + std::to_string(2 * n) + " metric)";
+    c.synthesis_message = "skipped: " + std::to_string(n) +
+                          " degrees of freedom > metrics.synthesis_max_dof = " + std::to_string(mo.synthesis_max_dof) +
+                          " (raise it to synthesise a " + std::to_string(2 * n) + " x " + std::to_string(2 * n) +
+                          " metric)";
   } else if (c.metric_source == "none" && mo.synthesize_metric && !metrics.kept_matrices().empty())
     synthesize_run_metric(metrics.kept_matrices(), metrics.kept_times(), options.synthesis, c,
                           options.synthesis_samples);

@@ -22,6 +22,8 @@ namespace {
 
 namespace fs = std::filesystem;
 
+const std::string kPaper = std::string(CONTRAIL_SOURCE_DIR) + "/examples/paper_cart_pendulum.yaml";
+
 /// A double integrator chain (constant N, no Coriolis, no gravity) under
 /// computed torque, the true plant with damping d_true.
 std::string linear_scenario(double kp, double kd, double d_true, const std::string& certify) {
@@ -212,6 +214,55 @@ TEST(Certify, BadSettingsAreOneLineErrorsNamingTheKey) {
   o = {};
   o.metric = -Mat::Identity(4, 4);
   EXPECT_THROW(validate(o, 2), Error);
+}
+
+TEST(Certify, FindRegionOfALinearLoopReachesTheLargestScale) {
+  // A linear loop has the same Jacobian everywhere: every scale is
+  // certified, so the search doubles from 1 to max_scale and stops there.
+  const Scenario s =
+      load_scenario_string(linear_scenario(4.0, 5.0, 0.0, "certify: {samples: 20, seed: 3}\n"), "linear_find.yaml");
+  RegionSearchOptions search;
+  search.max_scale = 4.0;
+  const auto found = find_certified_region(s, s.certify, search);
+  ASSERT_EQ(found.size(), 1u);
+  EXPECT_DOUBLE_EQ(found[0].scale, 4.0);
+  EXPECT_TRUE(std::isnan(found[0].failed_scale));
+  ASSERT_EQ(found[0].steps.size(), 3u);  // 1, 2, 4
+  EXPECT_DOUBLE_EQ(found[0].steps[1].scale, 2.0);
+  ASSERT_TRUE(found[0].certificate);
+  EXPECT_DOUBLE_EQ(found[0].certificate->region.scale, 4.0);
+  EXPECT_GT(found[0].certificate->region.worst_rate, 2.0 - 2e-3);
+}
+
+TEST(Certify, FindRegionBracketsTheEdgeOfTheCertifiedRegion) {
+  // The paper's CBR: certified in a small box, not in the default one (a
+  // frozen Jacobian with an eigenvalue near +0.86/s lies inside it). The
+  // search must end with a certified scale below a failed one, within its
+  // tolerance, and the certificate there must contract.
+  const Scenario s = load_scenario_file(kPaper, {"simulation.horizon=1", "certify.samples=150"});
+  CertifyOptions o = s.certify;
+  Scenario one = s;
+  one.controllers.resize(1);
+  RegionSearchOptions search;
+  search.tolerance = 0.05;
+  const auto found = find_certified_region(one, o, search);
+  ASSERT_EQ(found.size(), 1u);
+  const RegionSearchResult& r = found[0];
+  ASSERT_TRUE(r.certificate);
+  EXPECT_GT(r.scale, 0.0);
+  ASSERT_FALSE(std::isnan(r.failed_scale));
+  EXPECT_GT(r.failed_scale, r.scale);
+  EXPECT_LE(r.failed_scale - r.scale, 0.05 * r.failed_scale + 1e-12);
+  EXPECT_TRUE(r.certificate->region.contracting());
+  EXPECT_GT(r.certificate->region.worst_rate, 0.0);
+  // The failed scale's samples include a point no metric can contract, or
+  // at least one the fitted metric does not: re-certify there to check.
+  o.region_scale = r.failed_scale;
+  const ControllerCertificate at_fail = certify_controller(one, one.controllers[0], o);
+  EXPECT_FALSE(at_fail.certified());
+  // Common random numbers: the certified scale's samples are the failed
+  // scale's scaled down, so the largest abscissa grows with the scale.
+  EXPECT_LE(r.certificate->region.max_spectral_abscissa, at_fail.region.max_spectral_abscissa + 1e-12);
 }
 
 }  // namespace

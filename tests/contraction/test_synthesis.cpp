@@ -11,6 +11,7 @@
 
 #include "contrail/contraction/synthesis.hpp"
 #include "contrail/core/error.hpp"
+#include "contrail/simulation/closed_loop.hpp"
 
 namespace contrail {
 namespace {
@@ -331,6 +332,67 @@ TEST(MetricSynthesis, LargeSampleSets) {
     RecordProperty("seconds_K" + std::to_string(K), std::to_string(secs));
     EXPECT_LT(secs, 60.0);  // generous: the machine is shared; see the printed time
   }
+}
+
+TEST(DiscreteMetricSynthesis, NormalMapsReachTheSpectralBound) {
+  // Phi = diag(0.9, 0.5) is normal: M = I is optimal and the best rate is
+  // -2 ln(0.9) / h, the discrete spectral bound.
+  const double h = 0.01;
+  const Mat Phi = Vec((Vec(2) << 0.9, 0.5).finished()).asDiagonal();
+  const MetricSynthesisResult r = synthesize_discrete_metric({Phi}, h);
+  ASSERT_EQ(r.status, SynthesisStatus::kOk) << r.message;
+  const double bound = -2.0 * std::log(0.9) / h;
+  EXPECT_NEAR(r.beta_spectral_bound, bound, 1e-12);
+  EXPECT_NEAR(r.beta, bound, 1e-3 * bound);
+  EXPECT_LE(r.beta, bound + 1e-9);
+}
+
+TEST(DiscreteMetricSynthesis, NonNormalMapsNeedAMetricAndGetOne) {
+  // Stable but strongly non-normal maps: ||Phi|| > 1, so the identity says
+  // "expanding", while rho = 0.8 < 1 and a metric contracts them. The Stein
+  // inequality is checked independently of the Cayley transform used inside.
+  const double h = 0.1;
+  Mat P1(2, 2), P2(2, 2);
+  P1 << 0.8, 3.0, 0.0, 0.7;
+  P2 << 0.75, 2.5, 0.0, 0.72;
+  const std::vector<Mat> maps{P1, P2};
+  Eigen::SelfAdjointEigenSolver<Mat> e1(P1.transpose() * P1);
+  ASSERT_GT(e1.eigenvalues().maxCoeff(), 1.0);  // the identity metric expands
+  const MetricSynthesisResult r = synthesize_discrete_metric(maps, h);
+  ASSERT_EQ(r.status, SynthesisStatus::kOk) << r.message;
+  EXPECT_GT(r.beta, 0.0);
+  EXPECT_LE(r.beta, r.beta_spectral_bound + 1e-9);
+  EXPECT_NEAR(r.beta_spectral_bound, -2.0 * std::log(0.8) / h, 1e-9);
+  for (const Mat& P : maps) {
+    const Mat S = P.transpose() * r.M * P - std::exp(-r.beta * h) * r.M;
+    Eigen::SelfAdjointEigenSolver<Mat> es(0.5 * (S + S.transpose()));
+    EXPECT_LE(es.eigenvalues().maxCoeff(), 1e-9 * r.M.norm());
+  }
+  EXPECT_NEAR(std::min(discrete_contraction_rate(P1, r.M, h), discrete_contraction_rate(P2, r.M, h)), r.beta, 1e-9);
+}
+
+TEST(DiscreteMetricSynthesis, MapsWhoseProductExpandsShareNoMetric) {
+  // Each map is stable (rho < 1), but P1 P2 has rho > 1: a common M with
+  // P' M P < M for both would make the product contract too, so none exists
+  // and the synthesis must say not contracting.
+  Mat P1(2, 2), P2(2, 2);
+  P1 << 0.8, 3.0, 0.0, 0.7;
+  P2 << 0.7, 0.0, 2.0, 0.8;
+  Eigen::EigenSolver<Mat> ep(P1 * P2, false);
+  ASSERT_GT(ep.eigenvalues().cwiseAbs().maxCoeff(), 1.0);
+  const MetricSynthesisResult r = synthesize_discrete_metric({P1, P2}, 0.1);
+  EXPECT_EQ(r.status, SynthesisStatus::kNotContracting) << r.message;
+  EXPECT_LE(r.beta, 0.0);
+}
+
+TEST(DiscreteMetricSynthesis, UnstableMapsAreNeverContracting) {
+  Mat P(2, 2);
+  P << 1.05, 0.1, 0.0, 0.5;
+  const MetricSynthesisResult r = synthesize_discrete_metric({P}, 0.01);
+  EXPECT_EQ(r.status, SynthesisStatus::kNotContracting) << r.message;
+  EXPECT_LE(r.beta, 0.0);
+  EXPECT_THROW(synthesize_discrete_metric({P}, 0.0), Error);
+  EXPECT_THROW(synthesize_discrete_metric({}, 0.01), Error);
 }
 
 }  // namespace

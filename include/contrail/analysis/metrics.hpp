@@ -45,8 +45,8 @@ struct MetricsOptions {
 struct ContractionMetrics {
   bool sampled = false;  ///< the figures describe the one-period map of the sampled loop
   double period = std::numeric_limits<double>::quiet_NaN();  ///< h [s] for a sampled loop
-  long evaluations = 0;  ///< points where the closed-loop matrix was evaluated
-  long failed = 0;       ///< points where it could not be (inertia not SPD, non-finite u)
+  long evaluations = 0;                                      ///< points where the closed-loop matrix was evaluated
+  long failed = 0;  ///< points where it could not be (inertia not SPD, non-finite u)
   /// Continuous loop: max over the run of max Re lambda(Acl(t)). Sampled
   /// loop: max ln(rho(Phi_k)) / h, the same quantity for the one-period map.
   double max_spectral_abscissa = std::numeric_limits<double>::quiet_NaN();

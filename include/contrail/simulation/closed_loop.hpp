@@ -23,8 +23,8 @@ double contraction_rate(CMatRef A, CMatRef M);
 class MetricRate {
  public:
   explicit MetricRate(CMatRef M);
-  double continuous(CMatRef A) const;               ///< = contraction_rate(A, M)
-  double discrete(CMatRef Phi, double h) const;     ///< = discrete_contraction_rate(Phi, M, h)
+  double continuous(CMatRef A) const;            ///< = contraction_rate(A, M)
+  double discrete(CMatRef Phi, double h) const;  ///< = discrete_contraction_rate(Phi, M, h)
   double of(CMatRef A, double period) const { return period > 0.0 ? discrete(A, period) : continuous(A); }
 
  private:

@@ -59,7 +59,7 @@ struct CertifyOptions {
   /// region is e in [-s e_box, s e_box], ed in [-s de_box, s de_box] with s = region_scale).
   int samples = 10000;
   unsigned long long seed = 1;
-  Vec e_box, de_box;  ///< empty: 0.5 each
+  Vec e_box, de_box;          ///< empty: 0.5 each
   double region_scale = 1.0;  ///< s >= 0
   /// Also scale the declared parameter box about its centre by min(s, 1).
   bool scale_parameters = false;
@@ -78,6 +78,9 @@ struct CertifyOptions {
   MetricSynthesisOptions synthesis;
   /// Most matrices one synthesis sees at once (fit_metric()).
   int synthesis_samples = 256;
+  /// Evaluate the paper's (17)/(22) (off in find_certified_region()'s steps:
+  /// the search is about the closed loop's metric and region).
+  bool paper_condition = true;
 };
 
 /// Throws a usage Error naming the key (certify.<key>) for invalid options
@@ -98,8 +101,8 @@ struct ConditionMetric {
 
 /// The paper's condition (17) or (22) along the run and over the region.
 struct PaperConditionResult {
-  int theorem = 1;        ///< 1: (17), 2: (22)
-  ConditionMetric used;   ///< the metric of the series below
+  int theorem = 1;                             ///< 1: (17), 2: (22)
+  ConditionMetric used;                        ///< the metric of the series below
   std::optional<ConditionMetric> synthesised;  ///< (22): a W synthesised beside the controller's
   /// A metric synthesised on the run's points alone (its best_beta_along_run
   /// is the best rate with which the condition holds along the run).
@@ -126,7 +129,7 @@ struct RegionPointReport {
 
 /// The sampled region check.
 struct RegionResult {
-  double scale = 1.0;      ///< region_scale
+  double scale = 1.0;  ///< region_scale
   long samples = 0;
   int failed_samples = 0;  ///< samples where the closed-loop Jacobian could not be evaluated
   double worst_rate = std::numeric_limits<double>::infinity();  ///< in the controller's metric
@@ -222,7 +225,8 @@ struct RegionSearchResult {
   double scale = 0.0;
   /// The smallest scale that failed (NaN when max_scale passed).
   double failed_scale = std::numeric_limits<double>::quiet_NaN();
-  std::optional<ControllerCertificate> certificate;  ///< at `scale` (empty when none was certified)
+  /// At `scale`, without the paper's condition (empty when none was certified).
+  std::optional<ControllerCertificate> certificate;
   std::vector<RegionSearchStep> steps;
 };
 
