@@ -10,6 +10,7 @@
 #include "contrail/controllers/lbr.hpp"
 #include "contrail/models/builtin.hpp"
 #include "contrail/simulation/closed_loop.hpp"
+#include "support/paper.hpp"
 
 namespace contrail {
 namespace {
@@ -58,6 +59,12 @@ std::vector<std::shared_ptr<const Controller>> controllers(const std::shared_ptr
   c.push_back(std::make_shared<CbrDual>(p, DualMetric{}, 1.0, 50 * I, 2.0, GeodesicOptions{5, GeodesicRule::kEuler}));
   c.push_back(std::make_shared<CbrLinear>(p, 40 * I, 30 * I, Mat::Zero(n, n), 2.0));
   c.push_back(std::make_shared<ComputedTorque>(p, 25 * I, 10 * I));
+  // LBR with a polynomial bound rho = 2 + 0.5 ||qd|| (no uncertainty set needed,
+  // so it runs on every model here). Its du/dx is the controller's own central
+  // difference (Controller::input_jacobian), the plant's part exact.
+  LbrBound bound;
+  bound.coefficients = {2.0, 0.5};
+  c.push_back(std::make_shared<LbrController>(p, LbrGains{}, bound));
   return c;
 }
 
@@ -90,6 +97,67 @@ TEST(ClosedLoop, ExactJacobianMatchesCentralDifferences) {
       }
     }
   }
+}
+
+TEST(ClosedLoop, LbrJacobianMatchesCentralDifferencesOnThePaperExample) {
+  // The paper's LBR (examples/paper_cart_pendulum.yaml: lambda = 1, kappa = 20,
+  // P = 1, rho_E = -0.3, eps_h = 0.05, rho auto from the uncertainty set with
+  // a safety factor 1.2) on the paper's perturbed true plant (M = 11, m = 1.1,
+  // l = 0.9, g = 9.8 + sin t), at states on both sides of the boundary layer
+  // ||mu|| = eps_h (p3 is a unit-vector map outside, linear in mu inside).
+  testing::PaperExample p;
+  const TruePlant plant = p.true_plant();
+  LbrGains g;
+  g.lambda = 1.0;
+  g.kappa = 20.0;
+  g.P = Mat::Identity(2, 2);
+  g.rho_E = -0.3;
+  g.eps_h = 0.05;
+  LbrBound bound;
+  bound.automatic = true;
+  bound.safety_factor = 1.2;
+  const LbrController lbr(p.plant, g, bound, p.set());
+  auto ws = lbr.make_workspace();
+  auto& w = dynamic_cast<LbrController::Workspace&>(*ws);
+  ClosedLoop loop(plant, p.ref, lbr);
+  struct Point {
+    double t;
+    Vec x;
+  };
+  const std::vector<Point> points = {
+      {0.0, testing::vec({2.0, 1.0 - 0.5, 0.1 - 1.0, 0.1})},  // the initial state (qr(0) = [0, 0.5], qrd(0) = [1, 0])
+      {0.7, testing::vec({0.3, -0.2, 0.5, 0.4})},
+      {2.9, testing::vec({-0.8, 0.6, -0.3, 1.1})},
+      {4.4, testing::vec({0.05, 0.02, -0.1, 0.07})},
+      {1.3, testing::vec({2e-4, -1e-4, 3e-4, 1e-4})},   // inside the boundary layer
+      {5.8, testing::vec({-3e-4, 2e-4, 1e-4, -2e-4})},  // inside the boundary layer
+  };
+  int inside = 0, outside = 0;
+  for (const auto& pt : points) {
+    Vec qr(2), qrd(2), qrdd(2);
+    p.ref.eval(pt.t, qr, qrd, qrdd);
+    const Vec q = qr + pt.x.head(2), qd = qrd + pt.x.tail(2);
+    const double rho = lbr.rho(pt.t, q, qd, ReferenceSample{qr, qrd, qrdd}, w);
+    const double mu = rho * (pt.x.tail(2) + g.lambda * pt.x.head(2)).norm();
+    // Keep clear of the kink ||mu|| = eps_h (FD across it would not converge).
+    ASSERT_GT(std::abs(mu - g.eps_h), 0.2 * g.eps_h) << "t = " << pt.t;
+    (mu < g.eps_h ? inside : outside) += 1;
+    Mat A(4, 4), Afd(4, 4);
+    ASSERT_TRUE(loop.jacobian(pt.t, pt.x, A));
+    ASSERT_TRUE(loop.jacobian_fd(pt.t, pt.x, Afd));
+    // Both sides difference the controller centrally (Controller::input_jacobian
+    // with h = 1e-6 max(1, |q_i|) inside jacobian(), the whole F with
+    // h = 1e-6 max(1, |x_k|) in jacobian_fd()), at different steps, so they agree
+    // only to the FD error: rounding ~eps_mach |F| / h ~ 2e-16 * 1e2 / 1e-6 ~ 2e-8
+    // and truncation ~h^2 times F's third derivative, small while ||mu|| keeps 20%
+    // away from the kink. Against the entries' scale (~25-250 here) that is
+    // <= ~1e-9; measured 3e-11 to 2e-10 relative. 1e-8 leaves a factor ~50.
+    const double scale = std::max(1.0, Afd.cwiseAbs().maxCoeff());
+    const double err = (A - Afd).cwiseAbs().maxCoeff();
+    EXPECT_LT(err, 1e-8 * scale) << "t = " << pt.t << ", ||mu|| = " << mu << "\nexact\n" << A << "\nfd\n" << Afd;
+  }
+  EXPECT_GE(inside, 1);
+  EXPECT_GE(outside, 1);
 }
 
 TEST(ClosedLoop, ControllerInputJacobianIsExactForCbr) {
