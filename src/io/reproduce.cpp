@@ -14,6 +14,7 @@
 #include "contrail/io/progress.hpp"
 #include "contrail/io/run.hpp"
 #include "contrail/simulation/closed_loop.hpp"
+#include "contrail/studies/certify.hpp"
 
 namespace contrail {
 
@@ -153,6 +154,75 @@ std::string verdict_row(const std::vector<ClaimResult>& c) {
   std::string out;
   for (const auto& r : c) out += " | " + r.verdict;
   return out;
+}
+
+std::string point_text(const Model& model, const RegionPointReport& p) {
+  std::vector<std::string> names;
+  for (const auto& q : model.parameters()) names.push_back(q.name);
+  return "t = " + fmt(p.t, 3) + " s, e = [" + fmt(p.e[0], 3) + ", " + fmt(p.e[1], 3) + "], de = [" + fmt(p.de[0], 3) +
+         ", " + fmt(p.de[1], 3) + "], " + assignments(names, p.theta);
+}
+
+/// The contraction figures of the runs, a certificate in the scenario's
+/// box, and the largest certified region, all computed here.
+void contraction_section(std::ostringstream& md, const Scenario& base, const std::vector<const ControllerSpec*>& specs,
+                         const std::vector<const ControllerRun*>& runs, const ReproduceOptions& o) {
+  CertifyOptions co = base.certify;
+  co.samples = o.certify_samples;
+  Scenario two = base;
+  two.controllers = {*specs[0], *specs[1]};
+  const Certificate cert = certify_problem(two, co, message_progress(o.log));
+  RegionSearchOptions search;
+  search.tolerance = 0.05;
+  const auto found = find_certified_region(two, co, search, message_progress(o.log));
+  md << "## Contraction\n\n"
+     << "Rates are those of the squared distance dx' M dx (distances shrink at half of them), in 1/s; the spectral "
+        "abscissa max Re lambda(Acl) of the frozen closed-loop Jacobian needs no metric, and no constant metric "
+        "gives a rate above -2 times it (docs/method.md §10).\n\n"
+     << "| controller | along the run: max Re lambda(Acl) | rate in the run's own metric (cond M) | certified in "
+        "the box e, de within "
+     << fmt(cert.e_box[0]) << ", " << fmt(cert.de_box[0])
+     << " | max Re lambda over the box | largest certified scale of the box | rate there |\n"
+        "|---|---|---|---|---|---|---|\n";
+  for (std::size_t c = 0; c < 2; ++c) {
+    const ContractionMetrics& cm = runs[c]->summary.metrics.contraction;
+    const ControllerCertificate& cc = cert.controllers[c];
+    const RegionSearchResult& rs = found[c];
+    md << "| " << cc.controller << " | " << fmt(cm.max_spectral_abscissa, 3)
+       << " (t = " << fmt(cm.max_spectral_abscissa_time, 3) << " s) | " << fmt(cm.rate, 3) << " ("
+       << fmt(cm.condition_number, 3) << ") | "
+       << (cc.certified() ? "yes, rate " + fmt(cc.region.worst_rate, 3) : std::string("no")) << " | "
+       << fmt(cc.region.max_spectral_abscissa, 3) << " | " << fmt(rs.scale, 3)
+       << (std::isnan(rs.failed_scale) ? std::string(" (the largest tried)")
+                                       : " (fails at " + fmt(rs.failed_scale, 3) + ")")
+       << " | " << (rs.certificate ? fmt(rs.certificate->region.worst_rate, 3) : std::string("n/a")) << " |\n";
+  }
+  const ControllerCertificate& cb = cert.controllers[0];
+  md << "\nThe region is the box times the declared uncertainty set times one period of the reference, sampled ("
+     << co.samples << " samples, seed " << co.seed
+     << "; sampled, not proven), with a metric synthesised over its samples. "
+     << "CBR's largest frozen-Jacobian eigenvalue in the box, " << fmt(cb.region.max_spectral_abscissa, 3)
+     << " 1/s, is at " << point_text(*base.model, cb.region.abscissa_point)
+     << (cb.region.max_spectral_abscissa > 0.0
+             ? ": positive, so no constant metric certifies CBR in that box; docs/method.md §10.6 explains the point."
+             : ".")
+     << " Along the run CBR's largest value is at t = "
+     << fmt(runs[0]->summary.metrics.contraction.max_spectral_abscissa_time, 3) << " s"
+     << (runs[0]->summary.metrics.contraction.max_spectral_abscissa_time == base.simulation.t0
+             ? std::string(", the initial state")
+             : std::string())
+     << ".\n\n";
+  if (cb.paper_condition) {
+    const PaperConditionResult& pc = *cb.paper_condition;
+    md << "The paper's condition " << pc.equation() << " for CBR, with a metric synthesised for its own gain: the "
+       << "best beta along the run is "
+       << fmt(pc.along_run_metric ? pc.along_run_metric->best_beta_along_run : pc.used.best_beta_along_run, 3)
+       << " and over the box " << fmt(pc.used.best_beta_region, 3)
+       << "; its matrix Abar + Bbar K has a largest Re lambda of " << fmt(pc.run_max_spectral_abscissa, 3)
+       << " 1/s along the run and " << fmt(pc.region_max_spectral_abscissa, 3) << " 1/s over the box"
+       << (pc.run_max_spectral_abscissa > 0.0 ? ", so no metric satisfies it along the run (docs/method.md §10.6)" : "")
+       << ".\n\n";
+  }
 }
 
 }  // namespace
@@ -353,6 +423,7 @@ ReproduceReport reproduce_paper(const std::string& yaml, const std::string& sour
     }
     return std::to_string(k) + " of " + std::to_string(total);
   };
+  if (o.certify_samples > 0) contraction_section(md, base, {&cbr_spec, &lbr_spec}, {cbr_run, lbr_run}, o);
   md << "## Reading\n\n";
   const char* names[] = {"Claim 1 (smaller steady-state error)", "Claim 2 (smoother input)",
                          "Claim 3 (larger initial overshoot)"};

@@ -51,6 +51,7 @@ TEST(Reproduce, WritesTheReportWithClaimsSweepsAndFigures) {
   o.doc_path = (dir / "docs" / "report.md").string();
   o.lambdas = {1.0, 5.0};
   o.eps_hs = {0.05};
+  o.certify_samples = 60;  // the contraction section, on few region samples
   // A 2 s horizon keeps the test short; the paper's run is 10 s.
   const auto rep = reproduce_paper(default_scenario_yaml(), "<built-in>", {"simulation.horizon=2", "metrics.t_a=1"}, o);
   ASSERT_EQ(rep.claims.size(), 3u);
@@ -75,6 +76,11 @@ TEST(Reproduce, WritesTheReportWithClaimsSweepsAndFigures) {
   EXPECT_NE(md.find("J = 400 I, P = 400 I, eps = 4"), std::string::npos) << md;
   EXPECT_NE(md.find("the paper's gains"), std::string::npos);
   EXPECT_NE(md.find("horizon 2 s"), std::string::npos);
+  // The contraction section, computed: both controllers' rows, the sample count used.
+  EXPECT_NE(md.find("## Contraction"), std::string::npos);
+  EXPECT_NE(md.find("| cbr | "), std::string::npos) << md;
+  EXPECT_NE(md.find("| lbr | "), std::string::npos);
+  EXPECT_NE(md.find("(60 samples, seed 1;"), std::string::npos);
   fs::remove_all(dir);
 }
 
@@ -89,6 +95,7 @@ TEST(Reproduce, TheReportStatesTheSettingsThatRan) {
   o.figures_subdir.clear();
   o.lambdas = {1.0};
   o.eps_hs = {0.05};
+  o.certify_samples = 0;  // no contraction section
   const auto rep = reproduce_paper(
       default_scenario_yaml(), "<built-in>",
       {"simulation.horizon=1.5", "controllers.cbr.J=[300, 200]", "controllers.lbr.P=2", "plant.parameters.M=11.5"}, o);
@@ -97,6 +104,7 @@ TEST(Reproduce, TheReportStatesTheSettingsThatRan) {
   EXPECT_EQ(md.find("the paper's gains"), std::string::npos);
   EXPECT_NE(md.find("P = 2 I, rho_E"), std::string::npos);
   EXPECT_NE(md.find("true plant {M: 11.5,"), std::string::npos);
+  EXPECT_EQ(md.find("## Contraction"), std::string::npos);
   EXPECT_NE(md.find("horizon 1.5 s"), std::string::npos);
   EXPECT_EQ(md.find("400 and eps = 4"), std::string::npos);  // the old fixed sentence
   fs::remove_all(dir);

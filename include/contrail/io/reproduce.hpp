@@ -25,6 +25,10 @@ struct ReproduceOptions {
   std::vector<double> eps_hs{0.5, 0.05, 0.005, 0.0005};
   /// Sampled-data rate of the second sweep [Hz] (both controllers, zero-order hold).
   double sampled_rate = 2000.0;
+  /// The contraction section: a certificate of both controllers in the
+  /// scenario's certify box and the largest certified region
+  /// (find_certified_region), with this many region samples. 0: no section.
+  int certify_samples = 2000;
   std::ostream* log = nullptr;
 };
 
