@@ -18,6 +18,7 @@
 #include "contrail/io/progress.hpp"
 #include "contrail/io/run.hpp"
 #include "contrail/plot/figures.hpp"
+#include "io/json_values.hpp"
 
 namespace contrail {
 
@@ -479,6 +480,19 @@ MonteCarloReport run_montecarlo(const Scenario& s, const std::string& scenario_a
   // Rows are written in index order from `first`: row s is sample first + s.
   summary["controllers"] = summarize(
       names, columns, store, [&](std::size_t r) { return o.first + static_cast<long>(r); }, scenario_arg, o);
+  // The metric of every sample's contraction_rate, per controller.
+  json cm = json::object();
+  for (std::size_t c = 0; c < s.controllers.size(); ++c) {
+    if (s.metrics.metric.size() != 0) {
+      cm[s.controllers[c].name] = {{"source", "user"}, {"metric", json_values::matrix(s.metrics.metric)}};
+    } else if (c < res.metrics.size() && res.metrics[c].size() != 0) {
+      cm[s.controllers[c].name] = {{"source", "synthesised along the scenario's own run"},
+                                   {"metric", json_values::matrix(res.metrics[c])}};
+    } else {
+      cm[s.controllers[c].name] = nullptr;
+    }
+  }
+  summary["contraction_metrics"] = cm;
   json notes = json::array();
   // An interrupted study must stop within a second: no figure rendering then.
   if (o.figures && !rep.partial) write_histograms_and_envelope(dir.path(), names, store, n, &res.envelopes, notes);

@@ -96,9 +96,8 @@ TEST(Output, SummaryJsonHasTheFieldsAndNullForNaN) {
   EXPECT_EQ(j["status"], to_string(RunStatus::kDiverged));
   EXPECT_EQ(j["t_end"], 1.5);
   EXPECT_EQ(j["message"], "state beyond bound");
-  for (const char* k :
-       {"rms_error", "max_abs_error", "settling_time", "peak_abs_input", "total_variation_input", "control_energy",
-        "t_a", "settling_tolerance"})
+  for (const char* k : {"rms_error", "max_abs_error", "settling_time", "peak_abs_input", "total_variation_input",
+                        "control_energy", "t_a", "settling_tolerance"})
     EXPECT_TRUE(j["metrics"].contains(k)) << k;
   EXPECT_TRUE(j["metrics"]["rms_error"][0].is_null());
   EXPECT_TRUE(j["metrics"]["settling_time"].is_null());
