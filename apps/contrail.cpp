@@ -199,8 +199,8 @@ int certify_command(const CertifyArgs& args) {
 void add_certify_command(CLI::App& app, std::function<int()>& action) {
   auto args = std::make_shared<CertifyArgs>();
   auto* cmd = app.add_subcommand("certify",
-                                 "Check contraction: the paper's conditions, the closed loop's rate, "
-                                 "Assumptions 1-2, a sampled region, and a synthesised metric");
+                                 "Check contraction: the closed loop's rate in a synthesised metric, the paper's "
+                                 "conditions, Assumptions 1-2, a sampled region and the largest certified one");
   add_scenario_args(*cmd, args->scenario, false);
   cmd->add_option("--out,-o", args->out, "Output folder (certificate.json, figures/)")->capture_default_str();
   cmd->add_option("--samples", args->samples, "Region samples (overrides certify.samples; default 10000)")
@@ -215,11 +215,13 @@ void add_certify_command(CLI::App& app, std::function<int()>& action) {
   cmd->add_option("--max-scale", args->max_scale, "Largest scale --find-region tries")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
-  cmd->footer(std::string("For every controller: lambda_max of the paper's (17)/(22) along the run (CBR only), the "
-                          "closed loop's rate beta(t) in the metric, Assumptions 1 and 2 along the run and over the "
-                          "samples, the worst rate over a sampled region (error box x uncertainty set x one period; "
-                          "labelled sampled, not proven), and a metric M maximising the worst rate (DSDP). Settings: "
-                          "the scenario's certify section (docs/scenario-format.md).\n\n") +
+  cmd->footer(std::string("For every controller: the closed loop's spectral abscissa (metric-free) and its rate "
+                          "along the run and over a sampled region (error box x uncertainty set x one period; "
+                          "labelled sampled, not proven) in certify.metric or a metric synthesised over the region "
+                          "(DSDP); the paper's (17)/(22) with a metric synthesised for the controller's own gain "
+                          "(or certify.paper_metric) and the best beta for which they hold; Assumptions 1 and 2; "
+                          "the error tube. --find-region adds the largest certified scale of the error box. "
+                          "Settings: the scenario's certify section (docs/scenario-format.md).\n\n") +
               kExitCodes);
   cmd->callback([args, &action] { action = [args] { return certify_command(*args); }; });
 }
