@@ -9,6 +9,8 @@
 #include <algorithm>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <string>
 
 namespace {
@@ -42,6 +44,13 @@ TEST_P(EveryCommand, ExitsZeroWithCompleteOutputs) {
   ASSERT_EQ(sh("plot " + name + "_run"), 0);
   ASSERT_EQ(sh("certify " + file + quick + " --samples 20 --out " + name + "_cert"), 0);
   EXPECT_TRUE(fs::exists(kDir / (name + "_cert") / "certificate.json"));
+  if (name == "paper_cart_pendulum") {  // one example: each step of the search is a certificate
+    ASSERT_EQ(sh("certify " + file + quick + " --samples 20 --find-region --max-scale 1 --out " + name + "_region"), 0);
+    std::ifstream in(kDir / (name + "_region") / "certificate.json");
+    const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    EXPECT_NE(text.find("\"find_region\""), std::string::npos);
+    EXPECT_NE(text.find("\"failed_scale\""), std::string::npos);
+  }
   ASSERT_EQ(sh("montecarlo " + file + quick + " --samples 3 --threads 2 --out " + name + "_mc"), 0);
   for (const char* f : {"samples.csv", "summary.json"}) EXPECT_TRUE(fs::exists(kDir / (name + "_mc") / f)) << f;
   ASSERT_EQ(sh("montecarlo " + file + quick + " --samples 3 --replay 2 --out " + name + "_mc"), 0);
