@@ -26,6 +26,7 @@ MetricsAccumulator::MetricsAccumulator(int n, double t0, double horizon, Metrics
   if (o_.metric.size() != 0) {
     c.metric_source = "user";
     c.metric = o_.metric;
+    in_metric_ = std::make_unique<MetricRate>(o_.metric);
   }
 }
 
@@ -79,8 +80,8 @@ void MetricsAccumulator::contraction_point(const Sample& s) {
     c.max_spectral_abscissa = abscissa;
     c.max_spectral_abscissa_time = s.t;
   }
-  if (o_.metric.size() != 0) {
-    const double beta = h > 0.0 ? discrete_contraction_rate(A_, o_.metric, h) : contraction_rate(A_, o_.metric);
+  if (in_metric_) {
+    const double beta = in_metric_->of(A_, h);
     if (std::isnan(c.rate) || beta < c.rate) c.rate = beta, c.rate_time = s.t;
   }
   if (c.evaluations % keep_stride_ == 0) {

@@ -111,6 +111,7 @@ class MetricsAccumulator final : public Observer {
   double last_violation_t_ = -std::numeric_limits<double>::infinity();
   bool ever_violated_ = false, last_violates_ = false;
   double t_first_ = 0.0;
+  std::unique_ptr<MetricRate> in_metric_;  ///< with a metric: M^-1/2 computed once
   std::vector<Mat> kept_;
   std::vector<double> kept_t_;
   long keep_stride_ = 1;
