@@ -69,8 +69,10 @@ FigureReport render_figures(const std::string& results_dir);
 ///
 ///     run,type,status,{rms_error_i,max_abs_error_i,peak_abs_input_i,
 ///     total_variation_input_i for i = 1..n},settling_time,control_energy,
-///     min_contraction_rate
+///     max_spectral_abscissa,contraction_rate
 ///
+/// (the last two from the summary's `contraction` object: max Re lambda(Acl)
+/// along the run and the rate in the run's metric, docs/method.md §10.4)
 /// where n is the largest coordinate count among the runs. A value that is
 /// null, NaN or absent is an empty field (never "nan"). The status column is
 /// copied as is, so a diverged run's numbers are not read as results; an
