@@ -19,10 +19,7 @@ MetricsAccumulator::MetricsAccumulator(int n, double t0, double horizon, Metrics
   t_first_ = t0;
   ContractionMetrics& c = m_.contraction;
   c.sampled = o_.sampled_period > 0.0;
-  if (c.sampled) {
-    c.period = o_.sampled_period;
-    c.max_spectral_radius = kNaN;
-  }
+  if (c.sampled) c.period = o_.sampled_period;
   if (o_.metric.size() != 0) {
     c.metric_source = "user";
     c.metric = o_.metric;

@@ -16,6 +16,7 @@
 #include <sstream>
 
 #include "contrail/core/error.hpp"
+#include "contrail/simulation/closed_loop.hpp"
 
 extern "C" {
 #include <dsdp5.h>
@@ -573,15 +574,10 @@ MetricSynthesisResult synthesize_discrete_metric(const std::vector<Mat>& Phi, do
       throw_usage("synthesize_discrete_metric: samples must be finite and all " + std::to_string(m) + " x " +
                   std::to_string(m));
   const Mat I = Mat::Identity(m, m);
-  // rate of the one-period map in M (closed_loop.cpp's discrete_contraction_rate, here to stay in this layer)
-  auto rate_in = [&](const Mat& M) {
-    Eigen::SelfAdjointEigenSolver<Mat> em(M);
-    const Mat Mih = em.operatorInverseSqrt();
+  auto rate_in = [&](const Mat& M) {  // min over the maps of the rate in M
+    const MetricRate in_M(M);
     double r = std::numeric_limits<double>::infinity();
-    for (const Mat& p : Phi) {
-      const Mat S = Mih * p.transpose() * M * p * Mih;
-      r = std::min(r, -std::log(lambda_max_sym(0.5 * (S + S.transpose()))) / h);
-    }
+    for (const Mat& p : Phi) r = std::min(r, in_M.discrete(p, h));
     return r;
   };
   MetricSynthesisResult res;

@@ -10,19 +10,19 @@
 
 namespace contrail {
 
+namespace {
+void check_metric_size(CMatRef M, Eigen::Index m) {
+  if (M.rows() != m || M.cols() != m) throw_usage("metric: must be " + std::to_string(m) + " x " + std::to_string(m));
+}
+}  // namespace
+
 double contraction_rate(CMatRef A, CMatRef M) {
-  const Eigen::Index m = A.rows();
   if (M.size() == 0) {
-    const Mat S = A + A.transpose();
-    Eigen::SelfAdjointEigenSolver<Mat> es(S, Eigen::EigenvaluesOnly);
+    Eigen::SelfAdjointEigenSolver<Mat> es(A + A.transpose(), Eigen::EigenvaluesOnly);
     return -es.eigenvalues().maxCoeff();
   }
-  if (M.rows() != m || M.cols() != m) throw_usage("metric: must be " + std::to_string(m) + " x " + std::to_string(m));
-  Eigen::SelfAdjointEigenSolver<Mat> em(M);
-  const Mat Mih = em.operatorInverseSqrt();
-  const Mat S = Mih * (A.transpose() * M + M * A) * Mih;
-  Eigen::SelfAdjointEigenSolver<Mat> es(0.5 * (S + S.transpose()), Eigen::EigenvaluesOnly);
-  return -es.eigenvalues().maxCoeff();
+  check_metric_size(M, A.rows());
+  return MetricRate(M).continuous(A);
 }
 
 MetricRate::MetricRate(CMatRef M) : M_(M) {
@@ -55,19 +55,9 @@ double spectral_radius(CMatRef Phi) {
 }
 
 double discrete_contraction_rate(CMatRef Phi, CMatRef M, double h) {
-  if (!(h > 0.0)) throw_usage("discrete_contraction_rate: the period must be > 0");
-  Mat S;
-  if (M.size() == 0) {
-    S = Phi.transpose() * Phi;
-  } else {
-    if (M.rows() != Phi.rows() || M.cols() != Phi.rows())
-      throw_usage("metric: must be " + std::to_string(Phi.rows()) + " x " + std::to_string(Phi.rows()));
-    Eigen::SelfAdjointEigenSolver<Mat> em(M);
-    const Mat Mih = em.operatorInverseSqrt();
-    S = Mih * Phi.transpose() * M * Phi * Mih;
-  }
-  Eigen::SelfAdjointEigenSolver<Mat> es(0.5 * (S + S.transpose()), Eigen::EigenvaluesOnly);
-  return -std::log(es.eigenvalues().maxCoeff()) / h;
+  if (M.size() == 0) return MetricRate(Mat::Identity(Phi.rows(), Phi.rows())).discrete(Phi, h);
+  check_metric_size(M, Phi.rows());
+  return MetricRate(M).discrete(Phi, h);
 }
 
 ClosedLoop::ClosedLoop(const TruePlant& plant, const Reference& ref, const Controller& controller)
@@ -89,7 +79,10 @@ ClosedLoop::ClosedLoop(const TruePlant& plant, const Reference& ref, const Contr
       fp_(2 * n_),
       fm_(2 * n_),
       du_dq_(n_, n_),
-      du_dqd_(n_, n_) {}
+      du_dqd_(n_, n_),
+      dFdq_(n_, n_),
+      dFdqd_(n_, n_),
+      B_(n_, n_) {}
 
 bool ClosedLoop::error_rhs(double t, CVecRef x, VecRef xdot) {
   ref_.eval(t, qr_, qrd_, qrdd_);
@@ -103,42 +96,39 @@ bool ClosedLoop::error_rhs(double t, CVecRef x, VecRef xdot) {
   return ok;
 }
 
+bool ClosedLoop::linearise(double t, CVecRef x) {
+  ref_.eval(t, qr_, qrd_, qrdd_);
+  q_ = qr_ + x.head(n_);
+  qd_ = qrd_ + x.tail(n_);
+  const bool ok_u = ctrl_.input_jacobian(t, q_, qd_, ReferenceSample{qr_, qrd_, qrdd_}, *cws_, u_, du_dq_, du_dqd_);
+  controller_evals_ += 2 * n_ + 1;
+  return plant_jacobian(t, q_, qd_, u_, dFdq_, dFdqd_, B_) && ok_u;
+}
+
 bool ClosedLoop::jacobian(double t, CVecRef x, MatRef A) {
   const int n = n_;
-  ref_.eval(t, qr_, qrd_, qrdd_);
-  q_ = qr_ + x.head(n);
-  qd_ = qrd_ + x.tail(n);
-  const bool ok_u = ctrl_.input_jacobian(t, q_, qd_, ReferenceSample{qr_, qrd_, qrdd_}, *cws_, u_, du_dq_, du_dqd_);
-  controller_evals_ += 2 * n + 1;
-  Mat dFdq(n, n), dFdqd(n, n), B(n, n);
-  if (!plant_jacobian(t, q_, qd_, u_, dFdq, dFdqd, B)) return false;
+  if (!linearise(t, x)) return false;
   A.setZero();
   A.topRightCorner(n, n).setIdentity();
-  A.bottomLeftCorner(n, n) = dFdq + B * du_dq_;
-  A.bottomRightCorner(n, n) = dFdqd + B * du_dqd_;
-  return ok_u && A.allFinite();
+  A.bottomLeftCorner(n, n) = dFdq_ + B_ * du_dq_;
+  A.bottomRightCorner(n, n) = dFdqd_ + B_ * du_dqd_;
+  return A.allFinite();
 }
 
 bool ClosedLoop::sampled_transition(double t, CVecRef x, double h, MatRef Phi) {
   const int n = n_;
-  ref_.eval(t, qr_, qrd_, qrdd_);
-  q_ = qr_ + x.head(n);
-  qd_ = qrd_ + x.tail(n);
-  const bool ok_u = ctrl_.input_jacobian(t, q_, qd_, ReferenceSample{qr_, qrd_, qrdd_}, *cws_, u_, du_dq_, du_dqd_);
-  controller_evals_ += 2 * n + 1;
-  Mat dFdq(n, n), dFdqd(n, n), B(n, n);
-  if (!plant_jacobian(t, q_, qd_, u_, dFdq, dFdqd, B)) return false;
+  if (!linearise(t, x)) return false;
   // Augmented generator [[Ap, Bp K], [0, 0]] (4n x 4n); its exponential holds
   // exp(Ap h) top left and (integral exp(Ap s) ds) Bp K top right.
   Mat G = Mat::Zero(4 * n, 4 * n);
   G.block(0, n, n, n).setIdentity();
-  G.block(n, 0, n, n) = dFdq;
-  G.block(n, n, n, n) = dFdqd;
-  G.block(n, 2 * n, n, n) = B * du_dq_;
-  G.block(n, 3 * n, n, n) = B * du_dqd_;
+  G.block(n, 0, n, n) = dFdq_;
+  G.block(n, n, n, n) = dFdqd_;
+  G.block(n, 2 * n, n, n) = B_ * du_dq_;
+  G.block(n, 3 * n, n, n) = B_ * du_dqd_;
   const Mat E = (G * h).exp();
   Phi = E.topLeftCorner(2 * n, 2 * n) + E.topRightCorner(2 * n, 2 * n);
-  return ok_u && Phi.allFinite();
+  return Phi.allFinite();
 }
 
 bool ClosedLoop::plant_jacobian(double t, CVecRef q, CVecRef qd, CVecRef u, MatRef dFdq, MatRef dFdqd, MatRef B) {

@@ -261,8 +261,7 @@ ControllerCertificate certify_controller(const Problem& pb, const ControllerSpec
   }
 
   // 3. The closed-loop metric: the user's, or one fitted to region + run.
-  const std::size_t R = region_acl.size(), T = along.acl.size();
-  (void)R;
+  const std::size_t T = along.acl.size();
   // The region's samples alone: the run is reported in the same metric but
   // does not limit the region's certificate (its start may lie outside the box).
   const std::vector<Mat>& all = region_acl.empty() ? along.acl : region_acl;
@@ -292,7 +291,7 @@ ControllerCertificate certify_controller(const Problem& pb, const ControllerSpec
     cc.rate.push_back(in_M.continuous(along.acl[k]));
     if (std::isnan(cc.min_rate) || cc.rate[k] < cc.min_rate) cc.min_rate = cc.rate[k], cc.time_of_min = cc.t[k];
   }
-  for (std::size_t k = 0; k < R; ++k) {
+  for (std::size_t k = 0; k < region_acl.size(); ++k) {
     const double r = in_M.continuous(region_acl[k]);
     if (r < rg.worst_rate) rg.worst_rate = r, rg.worst = points[k];
   }
@@ -318,47 +317,41 @@ ControllerCertificate certify_controller(const Problem& pb, const ControllerSpec
       cm.best_beta_region = min_rate_in(abars, 0, RA, Mr);
       cm.best_beta_along_run = min_rate_in(abars, RA, abars.size(), Mr);
     };
+    // A metric fitted to `samples` (their transposes for (22): A W + W A' +
+    // beta W <= 0 is the LMI of A' in W), with its best betas.
+    auto fitted = [&](const std::vector<Mat>& samples, bool dual, const char* source) {
+      std::optional<ConditionMetric> cm;
+      std::vector<Mat> tr;
+      if (dual)
+        for (const Mat& A : samples) tr.push_back(A.transpose());
+      const MetricFit f = fit(dual ? tr : samples, o, true);
+      if (!f.has_metric()) return cm;
+      cm.emplace();
+      cm->source = source;
+      cm->metric = f.synthesis.M;
+      best(cm->metric, dual, *cm);
+      return cm;
+    };
     if (pc.theorem == 1) {
-      if (o.paper_metric.size() != 0) {
-        pc.used.source = "user";
-        pc.used.metric = o.paper_metric;
-      } else if (o.synthesize && !abars.empty()) {
-        const MetricFit f = fit(abars, o, true);
-        if (f.has_metric()) pc.used.source = "synthesised", pc.used.metric = f.synthesis.M;
+      std::optional<ConditionMetric> cm;
+      if (o.paper_metric.size() == 0 && o.synthesize && !abars.empty()) cm = fitted(abars, false, "synthesised");
+      if (cm) {
+        pc.used = *cm;
+      } else {
+        pc.used.source = o.paper_metric.size() != 0 ? "user" : "identity";
+        pc.used.metric = o.paper_metric.size() != 0 ? o.paper_metric : Mat(Mat::Identity(2 * n, 2 * n));
+        best(pc.used.metric, false, pc.used);
       }
-      if (pc.used.metric.size() == 0) pc.used.source = "identity", pc.used.metric = Mat::Identity(2 * n, 2 * n);
-      best(pc.used.metric, false, pc.used);
     } else {
       pc.used.source = "controller";
       pc.used.metric = traits.dual_metric;
       best(pc.used.metric, true, pc.used);
-      if (o.synthesize && !abars.empty()) {
-        std::vector<Mat> tr;
-        for (const Mat& A : abars) tr.push_back(A.transpose());
-        const MetricFit f = fit(tr, o, true);  // A W + W A' + beta W <= 0 is the LMI of A' in W
-        if (f.has_metric()) {
-          ConditionMetric cm;
-          cm.source = "synthesised";
-          cm.metric = f.synthesis.M;
-          best(cm.metric, true, cm);
-          pc.synthesised = cm;
-        }
-      }
+      if (o.synthesize && !abars.empty()) pc.synthesised = fitted(abars, true, "synthesised");
     }
     // The condition along the run alone, with a metric fitted to it.
     if (o.synthesize && !along.abar.empty() && o.paper_metric.size() == 0) {
-      const bool dual = pc.theorem == 2;
-      std::vector<Mat> run_abar;
-      for (const Mat& A : along.abar) run_abar.push_back(dual ? Mat(A.transpose()) : A);
-      const MetricFit f = fit(run_abar, o, true);
-      if (f.has_metric()) {
-        ConditionMetric cm;
-        cm.source = "synthesised on the run";
-        cm.metric = f.synthesis.M;
-        best(cm.metric, dual, cm);
-        cm.best_beta_region = kNaN;
-        pc.along_run_metric = cm;
-      }
+      pc.along_run_metric = fitted(along.abar, pc.theorem == 2, "synthesised on the run");
+      if (pc.along_run_metric) pc.along_run_metric->best_beta_region = kNaN;
     }
     auto max_abscissa = [](const std::vector<Mat>& As, std::size_t from, std::size_t to) {
       double a = kNaN;

@@ -8,10 +8,6 @@
 
 namespace contrail {
 
-double rate_in_metric(CMatRef A, CMatRef M, double period) {
-  return period > 0.0 ? discrete_contraction_rate(A, M, period) : contraction_rate(A, M);
-}
-
 MetricFit fit_metric(const std::vector<Mat>& samples, const MetricFitOptions& o) {
   if (samples.empty()) throw_usage("fit_metric: no samples");
   const std::size_t K = samples.size();

@@ -84,7 +84,10 @@ class ClosedLoop {
   TruePlantWorkspace pws_;  // with the true plant's model data, for every model evaluation here
   std::unique_ptr<ControllerWorkspace> cws_;
   Vec qr_, qrd_, qrdd_, q_, qd_, u_, qdd_, xp_, xm_, fp_, fm_;
-  Mat du_dq_, du_dqd_;
+  /// u, du/dq, du/dqd and the plant's dFD^/dq, dFD^/dqd, N^^-1 R at (t, x):
+  /// the linearisation jacobian() and sampled_transition() assemble.
+  bool linearise(double t, CVecRef x);
+  Mat du_dq_, du_dqd_, dFdq_, dFdqd_, B_;
   long controller_evals_ = 0;
 };
 

@@ -44,9 +44,6 @@ struct MetricFit {
   bool has_metric() const { return synthesis.M.size() != 0; }
 };
 
-/// The rate of A in M: contraction_rate, or discrete_contraction_rate for period > 0.
-double rate_in_metric(CMatRef A, CMatRef M, double period = 0.0);
-
 /// Fits a metric to `samples` (see the file comment). Throws like synthesize_metric.
 MetricFit fit_metric(const std::vector<Mat>& samples, const MetricFitOptions& options);
 
