@@ -9,6 +9,7 @@
 
 #include <Eigen/Core>
 #include <cmath>
+#include <type_traits>
 
 namespace contrail {
 
@@ -106,6 +107,37 @@ DualT<T> operator/(const DualT<T>& a, double b) {
 template <class T>
 DualT<T> operator/(double a, const DualT<T>& b) {
   return DualT<T>(a) / b;
+}
+
+// Mixed arithmetic with the inner scalar T when it is not double (an
+// Interval parameter times a DualT<Interval> coordinate, core/interval.hpp).
+template <class T, class = std::enable_if_t<!std::is_same_v<T, double>>>
+DualT<T> operator+(const DualT<T>& a, const T& b) {
+  return {a.v + b, a.d};
+}
+template <class T, class = std::enable_if_t<!std::is_same_v<T, double>>>
+DualT<T> operator+(const T& a, const DualT<T>& b) {
+  return {a + b.v, b.d};
+}
+template <class T, class = std::enable_if_t<!std::is_same_v<T, double>>>
+DualT<T> operator-(const DualT<T>& a, const T& b) {
+  return {a.v - b, a.d};
+}
+template <class T, class = std::enable_if_t<!std::is_same_v<T, double>>>
+DualT<T> operator-(const T& a, const DualT<T>& b) {
+  return {a - b.v, -b.d};
+}
+template <class T, class = std::enable_if_t<!std::is_same_v<T, double>>>
+DualT<T> operator*(const DualT<T>& a, const T& b) {
+  return {a.v * b, a.d * b};
+}
+template <class T, class = std::enable_if_t<!std::is_same_v<T, double>>>
+DualT<T> operator*(const T& a, const DualT<T>& b) {
+  return {a * b.v, a * b.d};
+}
+template <class T, class = std::enable_if_t<!std::is_same_v<T, double>>>
+DualT<T> operator/(const DualT<T>& a, const T& b) {
+  return {a.v / b, a.d / b};
 }
 
 template <class T>
