@@ -179,16 +179,20 @@ struct CertifyArgs {
   bool find_region = false;
   bool find_region_parameters = false;
   double max_scale = 8.0;
+  bool prove = false;
+  double proof_budget = 0.0;
 };
 
 int certify_command(const CertifyArgs& args) {
   contrail::Scenario scenario = load(args.scenario);
+  if (args.prove) scenario.certify.proof.enabled = true;
+  if (args.proof_budget > 0.0) scenario.certify.proof.budget_s = args.proof_budget;
   if (args.samples != 0) scenario.certify.samples = args.samples;
   if (args.seed >= 0) scenario.certify.seed = static_cast<unsigned long long>(args.seed);
   contrail::RegionSearchOptions search;
   search.max_scale = args.max_scale;
   if (args.find_region_parameters) scenario.certify.scale_parameters = true;
-  const bool find = args.find_region || args.find_region_parameters;
+  const bool find = args.find_region || args.find_region_parameters || scenario.certify.proof.enabled;
   contrail::certify_scenario(scenario, scenario.certify, args.out,
                              contrail::message_progress(find ? &std::cerr : nullptr, &g_cancel),
                              args.find_region || args.find_region_parameters ? &search : nullptr);
@@ -215,12 +219,21 @@ void add_certify_command(CLI::App& app, std::function<int()>& action) {
   cmd->add_option("--max-scale", args->max_scale, "Largest scale --find-region tries")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
+  cmd->add_flag("--prove", args->prove,
+                "Also try to prove each sampled certificate over its whole region (interval branch and bound; "
+                "with --find-region, at the scale found): certificate \"proven\" or \"sampled\" with the open "
+                "boxes (overrides certify.prove)");
+  cmd->add_option("--proof-budget", args->proof_budget,
+                  "Wall-clock seconds per controller's proof (overrides certify.proof_budget; default 60)")
+      ->check(CLI::PositiveNumber);
   cmd->footer(std::string("For every controller: the closed loop's spectral abscissa (metric-free) and its rate "
                           "along the run and over a sampled region (error box x uncertainty set x one period; "
                           "labelled sampled, not proven) in certify.metric or a metric synthesised over the region "
                           "(DSDP); the paper's (17)/(22) with a metric synthesised for the controller's own gain "
                           "(or certify.paper_metric) and the best beta for which they hold; Assumptions 1 and 2; "
-                          "the error tube. --find-region adds the largest certified scale of the error box. "
+                          "the error tube. --find-region adds the largest certified scale of the error box. --prove "
+                          "tries to prove each sampled certificate over its whole region (interval branch and "
+                          "bound within --proof-budget seconds: proven, or sampled with the boxes left open). "
                           "Settings: the scenario's certify section (docs/scenario-format.md).\n\n") +
               kExitCodes);
   cmd->callback([args, &action] { action = [args] { return certify_command(*args); }; });

@@ -4,6 +4,7 @@
 #include <limits>
 #include <sstream>
 #include <type_traits>
+#include <vector>
 
 #include "contrail/core/error.hpp"
 
@@ -89,9 +90,9 @@ std::unique_ptr<ControllerWorkspace> IncrementalController::make_workspace() con
   return std::make_unique<Workspace>(*plant_);
 }
 
-template <class T, int N>
-void IncrementalController::integrate_n(Workspace& ws, const double* qr, const double* qrd, const T* e, const T* ed,
-                                        const T* v, const double* ustar, T* u) const {
+template <class T, class Rs, int N>
+void IncrementalController::integrate_n(Workspace& ws, const Rs* qr, const Rs* qrd, const T* e, const T* ed, const T* v,
+                                        const Rs* ustar, T* u) const {
   // The geodesic ODE du/ds = (1 + eps) R^-1 w(s, u), w = dN[e] a + dh[x] - N v
   // (= -N (df2/dx x + v)), from u(0) = u* along q = qr + s e, qd = qrd + s ed:
   // the integral (24) of the gains (16) and (21), docs/method.md §5.1-§5.3.
@@ -130,8 +131,10 @@ void IncrementalController::integrate_n(Workspace& ws, const double* qr, const d
       bool ok;
       if constexpr (std::is_same_v<T, double>) {
         ok = model.incremental_kernel(data, theta, q.data(), qd.data(), e, ed, Ru.data(), v, w.data());
-      } else {
+      } else if constexpr (std::is_same_v<T, Dual>) {
         ok = model.incremental_kernel_dual(data, theta, q.data(), qd.data(), e, ed, Ru.data(), v, w.data());
+      } else {
+        ok = model.incremental_kernel_interval(theta, q.data(), qd.data(), e, ed, Ru.data(), v, w.data());
       }
       if (!ok) w.setConstant(T(std::numeric_limits<double>::quiet_NaN()));
       if (R_identity) {
@@ -177,23 +180,26 @@ void IncrementalController::integrate_n(Workspace& ws, const double* qr, const d
     run(local);
   } else if constexpr (std::is_same_v<T, double>) {
     run(ws.geodesic);
-  } else {
+  } else if constexpr (std::is_same_v<T, Dual>) {
     run(ws.geodesic_dual);
+  } else {
+    GeodesicScratch<T> local(n);  // intervals: a proof's path, which may allocate
+    run(local);
   }
 }
 
-template <class T>
-void IncrementalController::integrate(Workspace& ws, const double* qr, const double* qrd, const T* e, const T* ed,
-                                      const T* v, const double* ustar, T* u) const {
+template <class T, class Rs>
+void IncrementalController::integrate(Workspace& ws, const Rs* qr, const Rs* qrd, const T* e, const T* ed, const T* v,
+                                      const Rs* ustar, T* u) const {
   switch (plant_->dof()) {
     case 1:
-      return integrate_n<T, 1>(ws, qr, qrd, e, ed, v, ustar, u);
+      return integrate_n<T, Rs, 1>(ws, qr, qrd, e, ed, v, ustar, u);
     case 2:
-      return integrate_n<T, 2>(ws, qr, qrd, e, ed, v, ustar, u);
+      return integrate_n<T, Rs, 2>(ws, qr, qrd, e, ed, v, ustar, u);
     case 3:
-      return integrate_n<T, 3>(ws, qr, qrd, e, ed, v, ustar, u);
+      return integrate_n<T, Rs, 3>(ws, qr, qrd, e, ed, v, ustar, u);
     default:
-      return integrate_n<T, Eigen::Dynamic>(ws, qr, qrd, e, ed, v, ustar, u);
+      return integrate_n<T, Rs, Eigen::Dynamic>(ws, qr, qrd, e, ed, v, ustar, u);
   }
 }
 
@@ -270,6 +276,70 @@ bool IncrementalController::input_jacobian(double t, CVecRef q, CVecRef qd, cons
     for (int i = 0; i < n; ++i) (k < n ? du_dq(i, k) : du_dqd(i, k - n)) = w.u_dual[i].d;
     if (k == 0)
       for (int i = 0; i < n; ++i) u[i] = w.u_dual[i].v;
+  }
+  return true;
+}
+
+bool IncrementalController::input_jacobian_interval(const IVec& qr, const IVec& qrd, const IVec& qrdd, const IVec& e,
+                                                    const IVec& ed, IVec& u, IMat& du_de, IMat& du_ded) const {
+  using DI = DualT<Interval>;
+  const Plant& p = *plant_;
+  const Model& model = p.model();
+  if (!model.has_interval_extension()) return false;
+  const int n = dof();
+  // v = Gx [e; ed]: gain_term is linear in (e, ed), so its matrix is its value
+  // at the unit directions, applied to the box with interval arithmetic.
+  Mat Gx(n, 2 * n);
+  Vec unit = Vec::Zero(2 * n), col(n);
+  for (int k = 0; k < 2 * n; ++k) {
+    unit.setZero();
+    unit[k] = 1.0;
+    gain_term(unit.head(n), unit.tail(n), col);
+    Gx.col(k) = col;
+  }
+  IVec v(n);
+  for (int i = 0; i < n; ++i) {
+    Interval vi(0.0);
+    for (int k = 0; k < n; ++k) vi += Gx(i, k) * e[k] + Gx(i, n + k) * ed[k];
+    v[i] = vi;
+  }
+  // u* = R^-1 (N(qr) qrdd + C(qr, qrd) qrd + G(qr)) over the reference box.
+  std::vector<Interval> theta(p.theta().data(), p.theta().data() + p.theta().size());
+  std::vector<DI> qv(n), qdv(n), N(n * n), C(n * n), G(n);
+  for (int i = 0; i < n; ++i) qv[i] = DI(qr[i]), qdv[i] = DI(qrd[i]);
+  if (!model.eval_interval(theta.data(), qv.data(), qdv.data(), N.data(), C.data(), G.data())) return false;
+  IVec tmp(n), ustar(n);
+  for (int i = 0; i < n; ++i) {
+    Interval ti = G[i].v;
+    for (int j = 0; j < n; ++j) ti += N[i + j * n].v * qrdd[j] + C[i + j * n].v * qrd[j];
+    tmp[i] = ti;
+  }
+  for (int i = 0; i < n; ++i) {
+    if (p.R_is_identity()) {
+      ustar[i] = tmp[i];
+    } else {
+      Interval ui(0.0);
+      for (int j = 0; j < n; ++j) ui += p.R_inv()(i, j) * tmp[j];
+      ustar[i] = ui;
+    }
+  }
+  Workspace ws(p);
+  Eigen::Matrix<DI, Eigen::Dynamic, 1> ex(n), edx(n), vx(n), ux(n);
+  u.resize(n);
+  du_de.resize(n, n);
+  du_ded.resize(n, n);
+  for (int k = 0; k < 2 * n; ++k) {
+    for (int i = 0; i < n; ++i) {
+      ex[i] = DI(e[i], Interval(k == i ? 1.0 : 0.0));
+      edx[i] = DI(ed[i], Interval(k == n + i ? 1.0 : 0.0));
+      vx[i] = DI(v[i], Interval(Gx(i, k)));
+    }
+    integrate<DI, Interval>(ws, qr.data(), qrd.data(), ex.data(), edx.data(), vx.data(), ustar.data(), ux.data());
+    for (int i = 0; i < n; ++i) {
+      if (!ux[i].v.is_finite() || !ux[i].d.is_finite()) return false;
+      (k < n ? du_de(i, k) : du_ded(i, k - n)) = ux[i].d;
+      if (k == 0) u[i] = ux[i].v;
+    }
   }
   return true;
 }
@@ -438,6 +508,56 @@ ControllerTraits CbrLinear::traits() const {
 
 bool CbrLinear::incremental_gain(CVecRef q, CVecRef, CVecRef, Mat& K) const {
   K = gain(q);
+  return true;
+}
+
+bool CbrLinear::input_jacobian_interval(const IVec& qr, const IVec& qrd, const IVec& qrdd, const IVec& e,
+                                        const IVec& ed, IVec& u, IMat& du_de, IMat& du_ded) const {
+  using DI = DualT<Interval>;
+  const Plant& p = *plant_;
+  if (!p.model().has_interval_extension()) return false;
+  const int n = dof();
+  std::vector<Interval> theta(p.theta().data(), p.theta().data() + p.theta().size());
+  std::vector<DI> qv(n), qdv(n), N(n * n), C(n * n), G(n);
+  for (int i = 0; i < n; ++i) qv[i] = DI(qr[i]), qdv[i] = DI(qrd[i]);
+  if (!p.model().eval_interval(theta.data(), qv.data(), qdv.data(), N.data(), C.data(), G.data())) return false;
+  const double c = 1.0 + eps_;
+  const Mat PPh = P_ + Ph_;
+  IVec a(n), r(n);  // a = qrdd - c (J e + (P + Ph) ed); r = N a + h
+  for (int i = 0; i < n; ++i) {
+    Interval vi(0.0);
+    for (int j = 0; j < n; ++j) vi += J_(i, j) * e[j] + PPh(i, j) * ed[j];
+    a[i] = qrdd[i] - c * vi;
+  }
+  IMat NJ(n, n), NP(n, n);  // N J, N (P + Ph)
+  for (int i = 0; i < n; ++i) {
+    Interval ri = G[i].v;
+    for (int j = 0; j < n; ++j) ri += N[i + j * n].v * a[j] + C[i + j * n].v * qrd[j];
+    r[i] = ri;
+    for (int k = 0; k < n; ++k) {
+      Interval s1(0.0), s2(0.0);
+      for (int j = 0; j < n; ++j) s1 += N[i + j * n].v * J_(j, k), s2 += N[i + j * n].v * PPh(j, k);
+      NJ(i, k) = s1;
+      NP(i, k) = s2;
+    }
+  }
+  u.resize(n);
+  du_de.resize(n, n);
+  du_ded.resize(n, n);
+  const Mat& Ri = p.R_inv();
+  for (int i = 0; i < n; ++i) {
+    Interval ui(0.0);
+    for (int j = 0; j < n; ++j) ui += Ri(i, j) * r[j];
+    u[i] = ui;
+    for (int k = 0; k < n; ++k) {
+      Interval d1(0.0), d2(0.0);
+      for (int j = 0; j < n; ++j) d1 += Ri(i, j) * NJ(j, k), d2 += Ri(i, j) * NP(j, k);
+      du_de(i, k) = -c * d1;
+      du_ded(i, k) = -c * d2;
+    }
+  }
+  for (int i = 0; i < n; ++i)
+    if (!u[i].is_finite()) return false;
   return true;
 }
 

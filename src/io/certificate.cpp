@@ -34,12 +34,51 @@ json condition_metric_json(const ConditionMetric& cm) {
           {"holds_over_region", cm.holds_over_region()}};
 }
 
+json interval_json(const Interval& x) { return json::array({num(x.lo), num(x.hi)}); }
+json interval_vec(const IVec& v) {
+  json a = json::array();
+  for (Eigen::Index i = 0; i < v.size(); ++i) a.push_back(interval_json(v[i]));
+  return a;
+}
+
+json proof_json(const ProofResult& pr) {
+  json j = {{"status", pr.status},
+            {"message", pr.message},
+            {"beta", num(pr.beta)},
+            {"condition", "A' M + M A + beta M <= 0 for every A in each box's interval enclosure of Acl"},
+            {"boxes_evaluated", pr.boxes_evaluated},
+            {"boxes_proven", pr.boxes_proven},
+            {"boxes_open", pr.boxes_open},
+            {"proven_fraction", num(pr.proven_fraction)},
+            {"max_depth", pr.max_depth},
+            {"threads", pr.threads},
+            {"budget_s", num(pr.budget_s)},
+            {"wall_time_s", num(pr.wall_time_s)}};
+  json boxes = json::array();
+  for (const ProofBox& b : pr.open_boxes)
+    boxes.push_back({{"t", interval_json(b.t)},
+                     {"e", interval_vec(b.e)},
+                     {"de", interval_vec(b.de)},
+                     {"theta", interval_vec(b.theta)},
+                     {"depth", b.depth}});
+  j["open_boxes"] = boxes;
+  if (pr.counterexample) {
+    const ProofPoint& c = *pr.counterexample;
+    j["counterexample"] = {
+        {"t", c.t}, {"e", vec(c.e)}, {"de", vec(c.de)}, {"theta", vec(c.theta)}, {"rate", num(pr.counterexample_rate)}};
+  } else {
+    j["counterexample"] = nullptr;
+  }
+  return j;
+}
+
 json controller_json(const ControllerCertificate& cc) {
   json cj;
   cj["controller"] = cc.controller;
   cj["type"] = cc.type;
   cj["run_status"] = to_string(cc.run_status);
   cj["certified"] = cc.certified();
+  cj["certificate"] = cc.status();
   cj["metric_source"] = cc.metric_source;
   cj["metric"] = mat(cc.metric);
   cj["rate_of"] = "dx' M dx: d/dt (dx' M dx) <= -rate dx' M dx; distances in M shrink at rate / 2";
@@ -119,6 +158,7 @@ json controller_json(const ControllerCertificate& cc) {
     }
     cj["synthesis"] = sj;
   }
+  cj["proof"] = cc.proof ? proof_json(*cc.proof) : json(nullptr);
   return cj;
 }
 
@@ -170,7 +210,8 @@ std::string certificate_json(const Certificate& cert, const std::vector<std::str
   root["scenario"] = cert.problem;
   root["label"] =
       "Along-run values are evaluated on the simulated trajectory; the region check and the synthesis use random "
-      "samples: sampled, not proven.";
+      "samples: sampled, not proven. A controller's certificate is \"proven\" only where its proof (interval "
+      "branch and bound over the whole region) passed every box.";
   json settings = {{"metric", o.metric.size() ? mat(o.metric) : json("synthesised per controller")},
                    {"paper_metric", o.paper_metric.size() ? mat(o.paper_metric) : json("synthesised per controller")},
                    {"paper_beta", o.paper_metric.size() ? json(o.paper_beta) : json(nullptr)},
@@ -185,6 +226,13 @@ std::string certificate_json(const Certificate& cert, const std::vector<std::str
   settings["period"] = cert.period;
   settings["region_scale"] = o.region_scale;
   settings["scale_parameters"] = o.scale_parameters;
+  settings["prove"] = o.proof.enabled;
+  if (o.proof.enabled) {
+    settings["proof_budget"] = o.proof.budget_s;
+    settings["proof_rate"] = num(o.proof.rate);
+    settings["proof_rate_fraction"] = o.proof.rate_fraction;
+    settings["proof_threads"] = o.proof.threads;
+  }
   root["settings"] = settings;
   json controllers = json::array();
   for (const auto& cc : cert.controllers) controllers.push_back(controller_json(cc));
@@ -211,6 +259,17 @@ std::string certificate_json(const Certificate& cert, const std::vector<std::str
       } else {
         j["rate"] = nullptr;
         j["certificate"] = nullptr;
+      }
+      if (o.proof.enabled) {
+        json ps = json::array();
+        for (const RegionSearchStep& st : rs.proof_steps)
+          ps.push_back({{"scale", st.scale}, {"proven", st.certified}, {"beta", num(st.rate)}});
+        j["proven_scale"] = rs.proven_scale;
+        j["proof_failed_scale"] = num(rs.proof_failed_scale);
+        j["proven_e_box"] = vec(rs.proven_scale * cert.e_box);
+        j["proven_de_box"] = vec(rs.proven_scale * cert.de_box);
+        j["proof_steps"] = ps;
+        j["proven_certificate"] = rs.proven_certificate ? controller_json(*rs.proven_certificate) : json(nullptr);
       }
       fr.push_back(j);
     }

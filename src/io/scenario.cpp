@@ -606,7 +606,8 @@ class Loader {
     const std::string P = "certify";
     r_.check_keys(m, P,
                   {"metric", "paper_metric", "beta", "samples", "seed", "e_box", "de_box", "period", "stride",
-                   "disturbance_bound", "xi", "synthesize", "max_condition"});
+                   "disturbance_bound", "xi", "synthesize", "max_condition", "prove", "proof_budget", "proof_rate",
+                   "proof_rate_fraction", "proof_threads"});
     s_.locations[P] = r_.location(key_node(root_, P), P);
     if (m["stride"].IsDefined()) s_.locations[P + ".stride"] = r_.location(m["stride"], P + ".stride");
     const int n = s_.model->dof();
@@ -648,6 +649,22 @@ class Loader {
     }
     o.synthesis.max_condition = r_.number_or(m, "max_condition", P, o.synthesis.max_condition);
     if (!(o.synthesis.max_condition >= 1.0)) r_.fail(m["max_condition"], P + ".max_condition", "must be >= 1");
+    if (m["prove"].IsDefined()) {
+      const std::string v = r_.string(m["prove"], P + ".prove");
+      if (v != "true" && v != "false") r_.fail(m["prove"], P + ".prove", "expected true or false");
+      o.proof.enabled = v == "true";
+    }
+    o.proof.budget_s = r_.number_or(m, "proof_budget", P, o.proof.budget_s);
+    if (!(o.proof.budget_s > 0.0) || !std::isfinite(o.proof.budget_s))
+      r_.fail(m["proof_budget"], P + ".proof_budget", "must be > 0 seconds");
+    if (m["proof_rate"].IsDefined()) {
+      o.proof.rate = r_.number(m["proof_rate"], P + ".proof_rate");
+      if (!(o.proof.rate >= 0.0)) r_.fail(m["proof_rate"], P + ".proof_rate", "must be >= 0");
+    }
+    o.proof.rate_fraction = r_.number_or(m, "proof_rate_fraction", P, o.proof.rate_fraction);
+    if (!(o.proof.rate_fraction > 0.0) || !(o.proof.rate_fraction <= 1.0))
+      r_.fail(m["proof_rate_fraction"], P + ".proof_rate_fraction", "must be in (0, 1]");
+    o.proof.threads = static_cast<int>(r_.integer_or(m, "proof_threads", P, o.proof.threads, 0, 1024));
   }
 
   void load_controllers() {

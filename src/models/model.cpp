@@ -260,4 +260,15 @@ std::shared_ptr<const Model> make_model(const std::string& name, int dof) {
   return t.make(t.takes_dof ? dof : 0);
 }
 
+bool Model::eval_interval(const Interval*, const DualT<Interval>*, const DualT<Interval>*, DualT<Interval>*,
+                          DualT<Interval>*, DualT<Interval>*) const {
+  return false;
+}
+
+bool Model::incremental_kernel_interval(const double*, const DualT<Interval>*, const DualT<Interval>*,
+                                        const DualT<Interval>*, const DualT<Interval>*, const DualT<Interval>*,
+                                        const DualT<Interval>*, DualT<Interval>*) const {
+  return false;
+}
+
 }  // namespace contrail

@@ -60,6 +60,27 @@ void FrictionDisturbance::add(double, CVecRef, CVecRef qd, VecRef F) const {
   for (Eigen::Index i = 0; i < F.size(); ++i) F[i] += b_[i] * qd[i] + fc_[i] * std::tanh(qd[i] / vs_);
 }
 
+bool Disturbance::add_enclosure(Interval, const IVec&, const IVec&, IVec&, IMat&, IMat&) const { return false; }
+
+bool ConstantDisturbance::add_enclosure(Interval, const IVec&, const IVec&, IVec& F, IMat&, IMat&) const {
+  for (Eigen::Index i = 0; i < F.size(); ++i) F[i] += c_[i];
+  return true;
+}
+
+bool SinusoidDisturbance::add_enclosure(Interval t, const IVec&, const IVec&, IVec& F, IMat&, IMat&) const {
+  for (Eigen::Index i = 0; i < F.size(); ++i) F[i] += a_[i] * sin(w_[i] * t + p_[i]);
+  return true;
+}
+
+bool FrictionDisturbance::add_enclosure(Interval, const IVec&, const IVec& qd, IVec& F, IMat&, IMat& dF_dqd) const {
+  for (Eigen::Index i = 0; i < F.size(); ++i) {
+    const Interval th = tanh(qd[i] / vs_);
+    F[i] += b_[i] * qd[i] + fc_[i] * th;
+    dF_dqd(i, i) += b_[i] + fc_[i] * (Interval(1.0) - sqr(th)) / vs_;
+  }
+  return true;
+}
+
 TruePlantWorkspace::TruePlantWorkspace(const Model& model, int p)
     : data(model.make_data()),
       theta(p),

@@ -160,6 +160,13 @@ void validate(const CertifyOptions& o, int n) {
   if (!(o.synthesis.max_condition >= 1.0)) throw_usage("certify.max_condition: must be >= 1");
   if (!std::isfinite(o.region_scale) || !(o.region_scale >= 0.0)) throw_usage("certify.region_scale: must be >= 0");
   if (o.synthesis_samples < 2) throw_usage("certify.synthesis_samples: must be >= 2");
+  if (!std::isfinite(o.proof.budget_s) || !(o.proof.budget_s > 0.0))
+    throw_usage("certify.proof_budget: must be > 0 seconds");
+  if (!std::isnan(o.proof.rate) && (!std::isfinite(o.proof.rate) || !(o.proof.rate >= 0.0)))
+    throw_usage("certify.proof_rate: must be >= 0");
+  if (!(o.proof.rate_fraction > 0.0) || !(o.proof.rate_fraction <= 1.0))
+    throw_usage("certify.proof_rate_fraction: must be in (0, 1]");
+  if (o.proof.threads < 0) throw_usage("certify.proof_threads: must be >= 0 (0: the hardware's)");
 }
 
 double certificate_period(const Problem& pb, const CertifyOptions& o) {
@@ -302,6 +309,19 @@ ControllerCertificate certify_controller(const Problem& pb, const ControllerSpec
       sr.tube_radius = error_tube_radius(sr.result.condition_number, sr.min_rate, o.disturbance_bound);
   }
 
+  // 3b. The proof over the region, in the certificate's metric.
+  if (o.proof.enabled) {
+    if (rg.contracting()) {
+      const double beta = std::isnan(o.proof.rate) ? o.proof.rate_fraction * rg.worst_rate : o.proof.rate;
+      cc.proof = prove_contraction(pb, spec, o, cc.metric, beta, control);
+    } else {
+      ProofResult pr;
+      pr.status = "not_attempted";
+      pr.message = "the sampled region check found no contracting metric to prove";
+      cc.proof = std::move(pr);
+    }
+  }
+
   // 4. The paper's condition with a metric that can satisfy it.
   if (along.has_condition()) {
     PaperConditionResult pc;
@@ -429,6 +449,51 @@ Certificate certify_problem(const Problem& pb, const CertifyOptions& o, const St
   return cert;
 }
 
+namespace {
+
+/// The largest proven scale at or below rs.scale (find_certified_region()).
+void prove_largest(const Problem& pb, const ControllerSpec& spec, const CertifyOptions& o_in,
+                   const RegionSearchOptions& search, const StudyControl& control, RegionSearchResult& rs) {
+  CertifyOptions o = o_in;
+  o.paper_condition = false;
+  int tries = 0;
+  auto attempt = [&](double scale) {
+    ++tries;
+    o.region_scale = scale;
+    ControllerCertificate cc = certify_controller(pb, spec, o, control);
+    RegionSearchStep st;
+    st.scale = scale;
+    st.certified = cc.proof && cc.proof->proven();
+    st.rate = cc.proof ? cc.proof->beta : kNaN;
+    rs.proof_steps.push_back(st);
+    if (st.certified && scale >= rs.proven_scale) rs.proven_scale = scale, rs.proven_certificate = std::move(cc);
+    if (!st.certified && (std::isnan(rs.proof_failed_scale) || scale < rs.proof_failed_scale))
+      rs.proof_failed_scale = scale;
+    const bool unsupported = !st.certified && cc.proof && cc.proof->status == "unsupported";
+    return std::make_pair(st.certified, unsupported);
+  };
+  double lo = 0.0, hi = rs.scale;
+  auto [ok, unsupported] = attempt(hi);
+  if (ok || unsupported) return;
+  while (tries < search.max_proof_steps) {  // halve until a proof passes
+    const double next = 0.5 * hi;
+    if (attempt(next).first) {
+      lo = next;
+      break;
+    }
+    hi = next;
+  }
+  while (lo > 0.0 && tries < search.max_proof_steps && hi - lo > search.tolerance * hi) {
+    const double mid = 0.5 * (lo + hi);
+    if (attempt(mid).first)
+      lo = mid;
+    else
+      hi = mid;
+  }
+}
+
+}  // namespace
+
 std::vector<RegionSearchResult> find_certified_region(const Problem& pb, const CertifyOptions& o_in,
                                                       const RegionSearchOptions& search, const StudyControl& control) {
   validate(o_in, pb.model->dof());
@@ -443,6 +508,7 @@ std::vector<RegionSearchResult> find_certified_region(const Problem& pb, const C
     rs.controller = spec.name;
     CertifyOptions o = o_in;
     o.paper_condition = false;
+    o.proof.enabled = false;  // proved once, at the scale found (below)
     auto attempt = [&](double scale) {
       o.region_scale = scale;
       ControllerCertificate cc = certify_controller(pb, spec, o, control);
@@ -503,6 +569,7 @@ std::vector<RegionSearchResult> find_certified_region(const Problem& pb, const C
       else
         hi = mid;
     }
+    if (o_in.proof.enabled && rs.certificate) prove_largest(pb, spec, o_in, search, control, rs);
     out.push_back(std::move(rs));
   }
   return out;

@@ -1,6 +1,6 @@
 #pragma once
 // The paper's example as a plain C++ Problem (no scenario file, no muParser:
-// g = 9.8 + sin t is a lambda), for the studies layer's own tests, which link
+// g = 9.8 + sin t is a lambda, with its interval enclosure), for the studies layer's own tests, which link
 // contrail::studies only.
 #include <cmath>
 #include <memory>
@@ -24,7 +24,12 @@ inline Problem paper_problem(double horizon = 2.0) {
   p.model = std::make_shared<CartPendulum>();
   const Vec nominal = (Vec(4) << 10, 1, 1, 9.8).finished();
   p.nominal = std::make_shared<Plant>(p.model, nominal);
-  const TimeFunction g = [](double t) { return 9.8 + std::sin(t); };
+  // g with its interval enclosure, so that proofs (studies/proof.hpp) can use it.
+  const TimeFunction g([](double t) { return 9.8 + std::sin(t); },
+                       [](Interval t, Interval* out) {
+                         *out = 9.8 + sin(t);
+                         return true;
+                       });
   std::vector<ParameterSource> src(4);
   src[0].value = 11;
   src[1].value = 1.1;

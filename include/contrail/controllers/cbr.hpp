@@ -78,6 +78,12 @@ class IncrementalController : public Controller {
   /// to central differences for a model without exact derivatives.
   bool input_jacobian(double t, CVecRef q, CVecRef qd, const ReferenceSample& ref, ControllerWorkspace& ws, VecRef u,
                       MatRef du_dq, MatRef du_dqd) const override;
+  /// The enclosure of the integrated controller and its exact derivatives
+  /// over a box: the same geodesic sum as compute() (the implemented
+  /// quadrature, not the ideal integral (24)) over DualT<Interval>, one pass per
+  /// direction of x. Needs the nominal model's interval extension.
+  bool input_jacobian_interval(const IVec& qr, const IVec& qrd, const IVec& qrdd, const IVec& e, const IVec& ed,
+                               IVec& u, IMat& du_de, IMat& du_ded) const override;
 
   const Plant& nominal() const { return *plant_; }
   double eps() const { return eps_; }
@@ -100,16 +106,18 @@ class IncrementalController : public Controller {
  private:
   /// Integrates du/ds = (1 + eps) R^-1 (dN[e] a + dh - N v), a = FD(q_s, qd_s, u),
   /// from u* over s in [0, 1] with the geodesic rule. T = double (the control
-  /// step) or Dual (its derivative along one direction of x). n-arrays.
-  /// The scratch is the workspace's (w.geodesic or w.geodesic_dual), the
-  /// model's data w.data.
-  template <class T>
-  void integrate(Workspace& w, const double* qr, const double* qrd, const T* e, const T* ed, const T* v,
-                 const double* ustar, T* u) const;
+  /// step), Dual (its derivative along one direction of x) or DualT<Interval>
+  /// (its enclosure over a box, input_jacobian_interval(); then the reference
+  /// and u*, of scalar Rs, are Interval too). n-arrays.
+  /// The scratch is the workspace's (w.geodesic or w.geodesic_dual; a local
+  /// one for intervals), the model's data w.data.
+  template <class T, class Rs = double>
+  void integrate(Workspace& w, const Rs* qr, const Rs* qrd, const T* e, const T* ed, const T* v, const Rs* ustar,
+                 T* u) const;
   /// integrate() for N degrees of freedom known at compile time (1, 2, 3) or Eigen::Dynamic.
-  template <class T, int N>
-  void integrate_n(Workspace& w, const double* qr, const double* qrd, const T* e, const T* ed, const T* v,
-                   const double* ustar, T* u) const;
+  template <class T, class Rs, int N>
+  void integrate_n(Workspace& w, const Rs* qr, const Rs* qrd, const T* e, const T* ed, const T* v, const Rs* ustar,
+                   T* u) const;
   /// w.ustar = ID(qr, qrd, qrdd).
   void target_input(const ReferenceSample& ref, Workspace& w) const;
 
@@ -189,6 +197,10 @@ class CbrLinear final : public Controller {
   std::unique_ptr<ControllerWorkspace> make_workspace() const override;
   void compute(double t, CVecRef q, CVecRef qd, const ReferenceSample& ref, ControllerWorkspace& ws,
                VecRef u) const override;
+  /// u = R^-1 (N(qr) (qrdd - (1 + eps)(J e + (P + Ph) ed)) + h(qr, qrd)) and its
+  /// constant-in-x derivatives over a box (the nominal model's interval extension).
+  bool input_jacobian_interval(const IVec& qr, const IVec& qrd, const IVec& qrdd, const IVec& e, const IVec& ed,
+                               IVec& u, IMat& du_de, IMat& du_ded) const override;
   /// K at the reference configuration qr.
   Mat gain(CVecRef qr) const;
   double eps() const { return eps_; }

@@ -31,6 +31,10 @@ class ComputedTorque final : public Controller {
   void compute(double t, CVecRef q, CVecRef qd, const ReferenceSample& ref, ControllerWorkspace& ws,
                VecRef u) const override;
   ControllerTraits traits() const override;
+  /// u and its exact derivatives over a box (the nominal model's interval extension):
+  /// du/dq_k = R^-1 (dN[e_k] a + dh[e_k] - N Kp e_k), du/dqd_k = R^-1 (dh[e_k] - N Kd e_k).
+  bool input_jacobian_interval(const IVec& qr, const IVec& qrd, const IVec& qrdd, const IVec& e, const IVec& ed,
+                               IVec& u, IMat& du_de, IMat& du_ded) const override;
   const Mat& Kp() const { return Kp_; }
   const Mat& Kd() const { return Kd_; }
 

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "contrail/core/error.hpp"
+#include "contrail/core/interval.hpp"
 #include "contrail/core/types.hpp"
 
 namespace contrail {
@@ -110,6 +111,16 @@ class Controller {
   /// derivatives where they can. Returns false if u is not finite.
   virtual bool input_jacobian(double t, CVecRef q, CVecRef qd, const ReferenceSample& ref, ControllerWorkspace& ws,
                               VecRef u, MatRef du_dq, MatRef du_dqd) const;
+
+  /// The interval extension of input_jacobian(), for proofs (docs/method.md
+  /// §10.8): u and du/de = du/dq, du/ded = du/dqd (n x n) enclosed over every
+  /// error e in `e`, ed in `ed` (q = qr + e, qd = qrd + ed) and every reference
+  /// value in qr x qrd x qrdd (boxes, n each; the outputs are resized). A
+  /// controller may not depend on t otherwise. Allocates. Returns false when
+  /// the controller has no interval extension (the default) or its enclosure
+  /// failed on this box (e.g. the nominal inertia not certainly SPD).
+  virtual bool input_jacobian_interval(const IVec& qr, const IVec& qrd, const IVec& qrdd, const IVec& e, const IVec& ed,
+                                       IVec& u, IMat& du_de, IMat& du_ded) const;
 
   /// Convenience (allocates a workspace and the result).
   Vec operator()(double t, CVecRef q, CVecRef qd, CVecRef qr, CVecRef qrd, CVecRef qrdd) const {

@@ -23,12 +23,12 @@ class CartPendulum final : public LagrangianModel<CartPendulum, 2> {
   std::vector<std::string> coordinate_units() const override { return {"m", "rad"}; }
   double potential_energy(ModelData& data, CVecRef theta, CVecRef q) const override;
 
-  template <class Vt, class Mt>
-  void eval(const double* th, const Vt& q, const Vt& qd, Mt& N, Mt& C, Vt& G) const {
+  template <class P, class Vt, class Mt>
+  void eval(const P* th, const Vt& q, const Vt& qd, Mt& N, Mt& C, Vt& G) const {
     using S = typename Vt::Scalar;
     using std::cos;
     using std::sin;
-    const double M = th[kM], m = th[km], l = th[kl], g = th[kg];
+    const P M = th[kM], m = th[km], l = th[kl], g = th[kg];
     const S s = sin(q[1]), c = cos(q[1]);
     N(0, 0) = S(M + m);
     N(0, 1) = -m * l * s;
@@ -55,13 +55,13 @@ class TwoLinkArm final : public LagrangianModel<TwoLinkArm, 2> {
   std::vector<std::string> coordinate_units() const override { return {"rad", "rad"}; }
   double potential_energy(ModelData& data, CVecRef theta, CVecRef q) const override;
 
-  template <class Vt, class Mt>
-  void eval(const double* th, const Vt& q, const Vt& qd, Mt& N, Mt& C, Vt& G) const {
+  template <class P, class Vt, class Mt>
+  void eval(const P* th, const Vt& q, const Vt& qd, Mt& N, Mt& C, Vt& G) const {
     using S = typename Vt::Scalar;
     using std::cos;
     using std::sin;
-    const double m1 = th[km1], m2 = th[km2], l1 = th[kl1], lc1 = th[klc1], lc2 = th[klc2];
-    const double I1 = th[kI1], I2 = th[kI2], g = th[kg];
+    const P m1 = th[km1], m2 = th[km2], l1 = th[kl1], lc1 = th[klc1], lc2 = th[klc2];
+    const P I1 = th[kI1], I2 = th[kI2], g = th[kg];
     const S c2 = cos(q[1]), s2 = sin(q[1]);
     const S hh = -m2 * l1 * lc2 * s2;
     N(0, 0) = m1 * lc1 * lc1 + m2 * (l1 * l1 + lc2 * lc2 + 2.0 * l1 * lc2 * c2) + I1 + I2;
@@ -92,12 +92,12 @@ class LinearModel final : public LagrangianModel<LinearModel, Eigen::Dynamic> {
   const std::vector<ParameterInfo>& parameters() const override { return params_; }
   double potential_energy(ModelData& data, CVecRef theta, CVecRef q) const override;
 
-  template <class Vt, class Mt>
-  void eval(const double* th, const Vt& q, const Vt& qd, Mt& N, Mt& C, Vt& G) const {
+  template <class P, class Vt, class Mt>
+  void eval(const P* th, const Vt& q, const Vt& qd, Mt& N, Mt& C, Vt& G) const {
     using S = typename Vt::Scalar;
     for (int i = 0; i < n_; ++i) {
       for (int j = 0; j < n_; ++j) {
-        N(i, j) = S(i == j ? th[i] : 0.0);
+        N(i, j) = S(i == j ? th[i] : P(0.0));
         C(i, j) = S(0.0);
       }
       // Damping folded into G so that h = C qd + G = D qd + K q.

@@ -3,10 +3,12 @@
 /// CRTP helper that turns one templated function into a complete Model with
 /// exact derivatives. A derived class provides
 ///
-///     template <class Vt, class Mt>
-///     void eval(const double* theta, const Vt& q, const Vt& qd, Mt& N, Mt& C, Vt& G) const;
+///     template <class P, class Vt, class Mt>
+///     void eval(const P* theta, const Vt& q, const Vt& qd, Mt& N, Mt& C, Vt& G) const;
 ///
-/// (Vt, Mt: Eigen vector/matrix types with scalar S = Vt::Scalar, indexed with () and [])
+/// (Vt, Mt: Eigen vector/matrix types with scalar S = Vt::Scalar, indexed with () and [];
+/// P: double, or Interval for the interval extension of proofs; an eval() taking
+/// `const double*` works too, without an interval extension)
 /// and `double potential_energy(data, theta, q)`. S is double or Dual; evaluation
 /// with Dual gives the exact directional derivatives (forward-mode automatic
 /// differentiation) used by inertia_bias_jvp and the CBR kernel. `Dof` is the
@@ -171,6 +173,52 @@ class LagrangianModel : public Model {
 
   bool exact_derivatives() const override { return true; }
 
+  /// The interval extension (Model::eval_interval): eval() over DualT<Interval>
+  /// with theta an Interval array. Available when the derived eval() takes the
+  /// parameter pointer's type as a template parameter (`template <class P, ...>
+  /// void eval(const P* theta, ...)`, as the built-in models do); a model whose
+  /// eval() takes `const double*` has none (has_interval_extension() false).
+  bool eval_interval(const Interval* theta, const DualT<Interval>* q, const DualT<Interval>* qd, DualT<Interval>* N,
+                     DualT<Interval>* C, DualT<Interval>* G) const override {
+    using DI = DualT<Interval>;
+    if constexpr (evaluates<Interval, DI>()) {
+      const int n = dof();
+      Eval<DI> e(n);
+      for (int i = 0; i < n; ++i) {
+        e.q[i] = q[i];
+        e.qd[i] = qd[i];
+      }
+      derived().eval(theta, e.q, e.qd, e.N, e.C, e.G);
+      for (int j = 0; j < n; ++j) {
+        G[j] = e.G[j];
+        for (int i = 0; i < n; ++i) {
+          N[i + j * n] = e.N(i, j);
+          C[i + j * n] = e.C(i, j);
+        }
+      }
+      return true;
+    } else {
+      return false;
+    }
+  }
+
+  bool incremental_kernel_interval(const double* theta, const DualT<Interval>* q, const DualT<Interval>* qd,
+                                   const DualT<Interval>* dq, const DualT<Interval>* dqd, const DualT<Interval>* Ru,
+                                   const DualT<Interval>* v, DualT<Interval>* w) const override {
+    using DI = DualT<Interval>;
+    if constexpr (evaluates<double, DualT<DI>>()) {
+      const int n = dof();
+      Kernel<DI> s(n);
+      return kernel<DI>(s, n, theta, q, qd, dq, dqd, Ru, v, w);
+    } else {
+      return false;
+    }
+  }
+
+  bool has_interval_extension() const override {
+    return evaluates<Interval, DualT<Interval>>() && evaluates<double, DualT<DualT<Interval>>>();
+  }
+
  protected:
   /// `data` as this model's Data, checked (type, and size for Eigen::Dynamic):
   /// another model's data throws an internal Error (throw_foreign_model_data).
@@ -268,6 +316,12 @@ class LagrangianModel : public Model {
   }
 
   const Derived& derived() const { return static_cast<const Derived&>(*this); }
+
+  /// True when Derived::eval takes parameters of type P with scalar S.
+  template <class P, class S>
+  static constexpr bool evaluates() {
+    return requires(const Derived& d, const P* th, Eval<S>& e) { d.eval(th, e.q, e.qd, e.N, e.C, e.G); };
+  }
 };
 
 }  // namespace contrail

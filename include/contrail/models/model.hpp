@@ -21,6 +21,7 @@
 #include <vector>
 
 #include "contrail/core/dual.hpp"
+#include "contrail/core/interval.hpp"
 #include "contrail/core/types.hpp"
 
 namespace contrail {
@@ -137,6 +138,24 @@ class Model {
 
   /// True when inertia_bias_jvp is exact (analytic or automatic differentiation).
   virtual bool exact_derivatives() const { return false; }
+
+  /// The interval extension of the model, for proofs over boxes (docs/method.md
+  /// §10.8). N, C and G enclosed over every theta, q, qd of the box, each entry
+  /// a DualT<Interval> whose derivative part encloses the derivative along the
+  /// direction that q[i].d, qd[i].d carry (theta: exact per box, no direction).
+  /// Arrays: theta p; q, qd, G n; N, C n x n column-major. It allocates (not a
+  /// control-step path). Returns false when the model has no interval
+  /// extension (has_interval_extension(); the default).
+  virtual bool eval_interval(const Interval* theta, const DualT<Interval>* q, const DualT<Interval>* qd,
+                             DualT<Interval>* N, DualT<Interval>* C, DualT<Interval>* G) const;
+  /// incremental_kernel_dual over intervals: w enclosed over the box of its
+  /// inputs (theta exact: the nominal model's). Returns false when N(q) is not
+  /// certainly positive definite over the box, or without an interval extension.
+  virtual bool incremental_kernel_interval(const double* theta, const DualT<Interval>* q, const DualT<Interval>* qd,
+                                           const DualT<Interval>* dq, const DualT<Interval>* dqd,
+                                           const DualT<Interval>* Ru, const DualT<Interval>* v,
+                                           DualT<Interval>* w) const;
+  virtual bool has_interval_extension() const { return false; }
 
  private:
   /// The base part of `data`, checked: sized for this model's dof() (else the

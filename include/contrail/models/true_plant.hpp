@@ -54,6 +54,11 @@ class Disturbance {
   virtual ~Disturbance() = default;
   /// Adds F(t, q, qd) to `F`.
   virtual void add(double t, CVecRef q, CVecRef qd, VecRef F) const = 0;
+  /// The interval extension, for proofs (docs/method.md §10.8): adds to F,
+  /// dF/dq and dF/dqd (n, n x n, n x n) enclosures of the term and of its
+  /// derivatives over every t in `t`, q in `q`, qd in `qd`. Returns false when
+  /// the term has none (the default).
+  virtual bool add_enclosure(Interval t, const IVec& q, const IVec& qd, IVec& F, IMat& dF_dq, IMat& dF_dqd) const;
   virtual std::unique_ptr<Disturbance> clone() const = 0;
   virtual std::string kind() const = 0;
 };
@@ -63,6 +68,7 @@ class ConstantDisturbance final : public Disturbance {
  public:
   explicit ConstantDisturbance(Vec c) : c_(std::move(c)) {}
   void add(double, CVecRef, CVecRef, VecRef F) const override { F += c_; }
+  bool add_enclosure(Interval t, const IVec& q, const IVec& qd, IVec& F, IMat& dF_dq, IMat& dF_dqd) const override;
   std::unique_ptr<Disturbance> clone() const override { return std::make_unique<ConstantDisturbance>(*this); }
   std::string kind() const override { return "constant"; }
 
@@ -76,6 +82,7 @@ class SinusoidDisturbance final : public Disturbance {
   SinusoidDisturbance(Vec amplitude, Vec omega, Vec phase)
       : a_(std::move(amplitude)), w_(std::move(omega)), p_(std::move(phase)) {}
   void add(double t, CVecRef, CVecRef, VecRef F) const override;
+  bool add_enclosure(Interval t, const IVec& q, const IVec& qd, IVec& F, IMat& dF_dq, IMat& dF_dqd) const override;
   std::unique_ptr<Disturbance> clone() const override { return std::make_unique<SinusoidDisturbance>(*this); }
   std::string kind() const override { return "sinusoid"; }
 
@@ -90,6 +97,7 @@ class FrictionDisturbance final : public Disturbance {
   FrictionDisturbance(Vec viscous, Vec coulomb, double smoothing_velocity)
       : b_(std::move(viscous)), fc_(std::move(coulomb)), vs_(smoothing_velocity) {}
   void add(double t, CVecRef q, CVecRef qd, VecRef F) const override;
+  bool add_enclosure(Interval t, const IVec& q, const IVec& qd, IVec& F, IMat& dF_dq, IMat& dF_dqd) const override;
   std::unique_ptr<Disturbance> clone() const override { return std::make_unique<FrictionDisturbance>(*this); }
   std::string kind() const override { return "friction"; }
 

@@ -28,6 +28,9 @@
 ///    spectral abscissa, where, and the sample count. Sampled, not proven.
 ///    Sample k is drawn from the stream stream_state(seed, k) (studies/random.hpp).
 /// 5. The error tube the metric implies for a bounded disturbance.
+/// 6. With options.proof.enabled, the proof that the metric contracts the
+///    whole region (prove_contraction(), studies/proof.hpp): the certificate
+///    then says `proven` only when every box passed, else `sampled`.
 /// find_certified_region() searches the largest region_scale at which a
 /// metric certifies the controller (certify --find-region).
 ///
@@ -43,6 +46,7 @@
 #include "contrail/contraction/synthesis.hpp"
 #include "contrail/studies/control.hpp"
 #include "contrail/studies/problem.hpp"
+#include "contrail/studies/proof.hpp"
 
 namespace contrail {
 
@@ -81,6 +85,9 @@ struct CertifyOptions {
   /// Evaluate the paper's (17)/(22) (off in find_certified_region()'s steps:
   /// the search is about the closed loop's metric and region).
   bool paper_condition = true;
+  /// The proof over the region (studies/proof.hpp), after a sampled
+  /// certificate: off unless proof.enabled.
+  ProofOptions proof;
 };
 
 /// Throws a usage Error naming the key (certify.<key>) for invalid options
@@ -179,9 +186,14 @@ struct ControllerCertificate {
   RegionResult region;
   AssumptionsResult assumptions;
   std::optional<SynthesisReport> synthesis;  ///< when the metric was synthesised
+  /// The proof over the region in `metric` (with options.proof.enabled).
+  std::optional<ProofResult> proof;
   /// Certified (sampled): a metric in which every region sample contracts
   /// (the run is reported in the same metric but is not part of the region).
   bool certified() const { return region.contracting(); }
+  /// "proven" (the proof passed every box), "sampled" (every sample
+  /// contracts, not proven) or "none".
+  const char* status() const { return proof && proof->proven() ? "proven" : certified() ? "sampled" : "none"; }
 };
 
 struct Certificate {
@@ -210,6 +222,9 @@ struct RegionSearchOptions {
   double max_scale = 8.0;   ///< largest scale tried (capped at 1 with scale_parameters)
   double tolerance = 0.02;  ///< stop when the bracket is narrower than this fraction of its top
   int max_steps = 16;       ///< certificates computed at most, per controller
+  /// With options.proof.enabled: proofs attempted at most, per controller
+  /// (each with the proof's budget), searching the largest proven scale.
+  int max_proof_steps = 6;
 };
 
 struct RegionSearchStep {
@@ -228,12 +243,24 @@ struct RegionSearchResult {
   /// At `scale`, without the paper's condition (empty when none was certified).
   std::optional<ControllerCertificate> certificate;
   std::vector<RegionSearchStep> steps;
+  /// With options.proof.enabled: the largest scale proven (0: none), the
+  /// smallest whose proof did not pass (NaN: `scale` itself was proven), the
+  /// attempts (`certified` = proven, `rate` = the beta tried) and the
+  /// certificate with its proof at proven_scale.
+  double proven_scale = 0.0;
+  double proof_failed_scale = std::numeric_limits<double>::quiet_NaN();
+  std::vector<RegionSearchStep> proof_steps;
+  std::optional<ControllerCertificate> proven_certificate;
 };
 
 /// Bisection on region_scale: 1 first, then doubling up to max_scale while
 /// certified, else halving down to tolerance * max_scale... until the
 /// bracket [certified, failed] is within `tolerance` (relative). The region
 /// samples are the same unit draws at every scale (common random numbers).
+/// With options.proof.enabled, then the largest proven scale at or below the
+/// certified one: a proof (with the certificate's metric at that scale) at
+/// the certified scale, halving while it fails, then bisection, at most
+/// max_proof_steps proofs.
 std::vector<RegionSearchResult> find_certified_region(const Problem& problem, const CertifyOptions& options,
                                                       const RegionSearchOptions& search = {},
                                                       const StudyControl& control = {});
