@@ -28,9 +28,18 @@ namespace contrail {
 namespace interval_detail {
 constexpr double kInf = std::numeric_limits<double>::infinity();
 /// x widened towards -inf by at least one ulp (2^-51 |x| is >= 2 ulp of x
-/// for a normal x; 2^-1073 covers subnormals). Infinities and NaN pass.
-inline double down(double x) { return std::isfinite(x) ? x - (std::abs(x) * 0x1p-51 + 0x1p-1073) : x; }
-inline double up(double x) { return std::isfinite(x) ? x + (std::abs(x) * 0x1p-51 + 0x1p-1073) : x; }
+/// for a normal x; 2^-1073 covers subnormals). -inf and NaN pass; +inf, the
+/// rounded value of a finite result that overflowed, becomes the largest
+/// double (so [down(x), ...] still holds that finite result).
+inline double down(double x) {
+  if (std::isfinite(x)) return x - (std::abs(x) * 0x1p-51 + 0x1p-1073);
+  return x == kInf ? std::numeric_limits<double>::max() : x;
+}
+/// x widened towards +inf by at least one ulp; +inf and NaN pass, -inf becomes the lowest double.
+inline double up(double x) {
+  if (std::isfinite(x)) return x + (std::abs(x) * 0x1p-51 + 0x1p-1073);
+  return x == -kInf ? std::numeric_limits<double>::lowest() : x;
+}
 }  // namespace interval_detail
 
 struct Interval {
@@ -191,9 +200,9 @@ inline Interval cos(const Interval& a) {
   return periodic_range(std::cos(a.lo), std::cos(a.hi), may_contain_phase(a.lo, a.hi, 0.0),
                         may_contain_phase(a.lo, a.hi, pi));
 }
-/// a^p for an integer p >= 0 by repeated squaring (sqr keeps even powers >= 0).
-inline Interval pow(const Interval& a, int p) {
-  if (p < 0) return Interval(1.0) / pow(a, -p);
+namespace interval_detail {
+/// a^p (p >= 0) by repeated squaring: an enclosure, tight for a narrow `a`.
+inline Interval pow_by_squaring(const Interval& a, unsigned long long p) {
   Interval r(1.0), b = a;
   bool first = true;
   while (p > 0) {
@@ -202,6 +211,26 @@ inline Interval pow(const Interval& a, int p) {
     if (p > 0) b = sqr(b);
   }
   return r;
+}
+
+/// a^n for n >= 0 (a^0 = 1). x^n is monotone in x for an odd n and in |x|
+/// for an even one, so the range runs between the powers of the endpoints
+/// (each by repeated squaring of a point interval, an enclosure of it).
+inline Interval pow_nonnegative(const Interval& a, unsigned long long n) {
+  if (n == 0) return Interval(1.0);
+  if (a.is_nan()) return Interval::nan();
+  if (n % 2 == 1) return {pow_by_squaring(Interval(a.lo), n).lo, pow_by_squaring(Interval(a.hi), n).hi};
+  const Interval m = abs(a);
+  return {std::max(0.0, pow_by_squaring(Interval(m.lo), n).lo), pow_by_squaring(Interval(m.hi), n).hi};
+}
+}  // namespace interval_detail
+
+/// a^p for an integer p (a^0 = 1; p < 0: 1 / a^-p, unbounded when `a` holds 0).
+inline Interval pow(const Interval& a, int p) {
+  using namespace interval_detail;
+  const long long q = p;  // -p overflows int for p = INT_MIN
+  if (q < 0) return Interval(1.0) / pow_nonnegative(a, static_cast<unsigned long long>(-q));
+  return pow_nonnegative(a, static_cast<unsigned long long>(q));
 }
 
 /// The lower bound. The models' SPD checks read `value(x) > 0` as "x is
