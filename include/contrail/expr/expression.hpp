@@ -4,10 +4,18 @@
 /// muParser. Each Expression owns its own compiled parser: evaluation is cheap
 /// (bytecode) but not thread-safe, so objects that hold expressions (TruePlant,
 /// ExpressionReference, disturbances) are copied per thread; a copy re-compiles.
+///
+/// An Expression also has an interval extension (enclose()): its source is
+/// parsed once more, by a parser of its own, into an immutable tree of interval
+/// operations (core/interval.hpp), shared by the copies (thread-safe to
+/// evaluate). It encloses the range of the expression over a box rigorously,
+/// for the proofs over boxes of (state, parameters, time) (docs/method.md §10.8).
 
 #include <memory>
 #include <string>
 #include <vector>
+
+#include "contrail/core/interval.hpp"
 
 namespace contrail {
 
@@ -28,17 +36,45 @@ class Expression {
   /// Convenience for single-variable expressions.
   double operator()(double x) const { return eval(&x); }
 
+  /// Range of the expression over the box values[i] (one interval per variable,
+  /// in constructor order): true when the expression has an interval extension
+  /// (has_enclosure()), *out then contains every value it takes on the box, in
+  /// exact arithmetic (decimal literals read exactly, named constants at their
+  /// double values) and as eval() computes it (outward rounding covers each
+  /// rounded operation). Where the expression leaves its domain on part of
+  /// the box, *out is unbounded or NaN (a division by an interval holding 0,
+  /// log reaching 0) or covers the part inside the domain (sqrt, asin, acos, as
+  /// core/interval.hpp's sqrt); a consumer that needs a finite range checks
+  /// Interval::is_finite(). Thread-safe. False (and *out untouched) without
+  /// an interval extension.
+  bool enclose(const Interval* values, Interval* out) const;
+  /// Convenience for single-variable expressions (false for more than one variable).
+  bool enclose(Interval x, Interval* out) const { return variables_.size() <= 1 && enclose(&x, out); }
+  /// Whether enclose() is available: the source uses only numbers, the
+  /// variables, named constants, + - * / ^, unary signs, parentheses and the
+  /// functions sin cos tan exp log ln log2 log10 sqrt abs tanh sinh cosh atan
+  /// asin acos min max sum avg (not rint, sign, atan2, the inverse hyperbolic
+  /// functions, comparisons, logic or ?:), and its interval parse agrees with
+  /// muParser's value at a few test points.
+  bool has_enclosure() const;
+  /// Why has_enclosure() is false (e.g. "uses 'rint', which has no interval
+  /// extension"), else empty.
+  const std::string& enclosure_note() const;
+
   const std::string& source() const { return source_; }
   const std::vector<std::string>& variables() const { return variables_; }
   const std::string& where() const { return where_; }
 
  private:
   struct Impl;
+  struct Enclosure;
   void compile();
+  void build_enclosure();
   std::string source_;
   std::vector<std::string> variables_;
   std::string where_;
   std::unique_ptr<Impl> impl_;
+  std::shared_ptr<const Enclosure> enclosure_;  // immutable: shared by the copies
 };
 
 }  // namespace contrail
