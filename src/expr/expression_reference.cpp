@@ -20,4 +20,12 @@ void ExpressionReference::eval(double t, VecRef qr, VecRef qrd, VecRef qrdd) con
   }
 }
 
+bool ExpressionReference::enclose(Interval t, IVec& qr, IVec& qrd, IVec& qrdd) const {
+  for (std::size_t i = 0; i < qr_.size(); ++i) {
+    const auto k = static_cast<Eigen::Index>(i);
+    if (!qr_[i].enclose(t, &qr[k]) || !qrd_[i].enclose(t, &qrd[k]) || !qrdd_[i].enclose(t, &qrdd[k])) return false;
+  }
+  return true;
+}
+
 }  // namespace contrail

@@ -19,6 +19,9 @@ class ExpressionReference final : public Reference {
   ExpressionReference(std::vector<Expression> qr, std::vector<Expression> qrd, std::vector<Expression> qrdd);
   int dof() const override { return static_cast<int>(qr_.size()); }
   void eval(double t, VecRef qr, VecRef qrd, VecRef qrdd) const override;
+  /// By the expressions' interval extensions (Expression::enclose); false when
+  /// one of them has none (Expression::has_enclosure()).
+  bool enclose(Interval t, IVec& qr, IVec& qrd, IVec& qrdd) const override;
   std::unique_ptr<Reference> clone() const override { return std::make_unique<ExpressionReference>(*this); }
   std::string kind() const override { return "expression"; }
 

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "contrail/core/interval.hpp"
 #include "contrail/core/types.hpp"
 
 namespace contrail {
@@ -18,6 +19,13 @@ class Reference {
   virtual int dof() const = 0;
   /// qr, qrd, qrdd at time t (n-vectors, preallocated by the caller).
   virtual void eval(double t, VecRef qr, VecRef qrd, VecRef qrdd) const = 0;
+  /// Ranges of qr, qrd and qrdd over the time interval t (n-vectors of
+  /// intervals, preallocated by the caller, size dof()): true when the
+  /// reference has an interval extension, the intervals then hold, rigorously,
+  /// every value of the trajectory at the times in [t.lo, t.hi] (in exact
+  /// arithmetic, and as eval() computes it); false when it has none (the
+  /// default; the vectors are then unspecified).
+  virtual bool enclose(Interval /*t*/, IVec& /*qr*/, IVec& /*qrd*/, IVec& /*qrdd*/) const { return false; }
   /// Deep copy, one per thread (an implementation need not be thread-safe:
   /// ExpressionReference, contrail/expr/expression_reference.hpp, re-compiles).
   virtual std::unique_ptr<Reference> clone() const = 0;
@@ -37,6 +45,8 @@ class SinusoidReference final : public Reference {
   SinusoidReference(Vec offset, Vec sin_amplitude, Vec cos_amplitude, Vec omega);
   int dof() const override { return static_cast<int>(offset_.size()); }
   void eval(double t, VecRef qr, VecRef qrd, VecRef qrdd) const override;
+  /// Interval evaluation of the sinusoids (sin and cos of the interval w_i t, core/interval.hpp).
+  bool enclose(Interval t, IVec& qr, IVec& qrd, IVec& qrdd) const override;
   std::unique_ptr<Reference> clone() const override { return std::make_unique<SinusoidReference>(*this); }
   std::string kind() const override { return "sinusoid"; }
   /// 2 pi / the smallest nonzero |omega_i|: the period of the slowest moving
@@ -60,6 +70,12 @@ class PointToPointReference final : public Reference {
   PointToPointReference(Vec q0, Vec q1, double t0, double t1);
   int dof() const override { return static_cast<int>(q0_.size()); }
   void eval(double t, VecRef qr, VecRef qrd, VecRef qrdd) const override;
+  /// The hull of the pieces that t meets: held at q0 (t <= t0), moving, held
+  /// at q1 (t >= t1). While moving, s is increasing in tau, 30 tau^2 (1 - tau)^2
+  /// is 30 (1/4 - (tau - 1/2)^2)^2 (tau once: a tight range), and
+  /// 60 tau (1 - tau) (1 - 2 tau) is bounded by its endpoint values and, where
+  /// they may lie inside, its extrema +-10/sqrt(3).
+  bool enclose(Interval t, IVec& qr, IVec& qrd, IVec& qrdd) const override;
   std::unique_ptr<Reference> clone() const override { return std::make_unique<PointToPointReference>(*this); }
   std::string kind() const override { return "point_to_point"; }
 
