@@ -18,6 +18,12 @@ void ParameterSchedule::eval(double t, VecRef theta) const {
   for (std::size_t i = 0; i < sources_.size(); ++i) theta[static_cast<Eigen::Index>(i)] = sources_[i].at(t);
 }
 
+bool ParameterSchedule::enclose(Interval t, IVec& theta) const {
+  for (std::size_t i = 0; i < sources_.size(); ++i)
+    if (!sources_[i].enclose(t, &theta[static_cast<Eigen::Index>(i)])) return false;
+  return true;
+}
+
 Vec ParameterSchedule::at(double t) const {
   Vec th(size());
   eval(t, th);

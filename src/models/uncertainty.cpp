@@ -71,4 +71,15 @@ void UncertaintySet::point(const double* s, double t, VecRef theta) const {
   for (std::size_t j = 0; j < box_.size(); ++j) theta[box_[j]] = lo_[j] + s[j] * (hi_[j] - lo_[j]);
 }
 
+bool UncertaintySet::enclose(const Interval* unit, Interval t, IVec& theta) const {
+  // As fill_fixed() and point(), on intervals.
+  for (Eigen::Index i = 0; i < nominal_.size(); ++i) theta[i] = Interval(nominal_[i]);
+  for (const auto& [i, v] : fixed_) theta[i] = Interval(v);
+  for (const auto& [i, f] : functions_)
+    if (!f.enclose(t, &theta[i])) return false;
+  for (std::size_t j = 0; j < box_.size(); ++j)
+    theta[box_[j]] = Interval(lo_[j]) + unit[j] * (Interval(hi_[j]) - Interval(lo_[j]));
+  return true;
+}
+
 }  // namespace contrail

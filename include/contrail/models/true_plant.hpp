@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "contrail/core/interval.hpp"
 #include "contrail/core/time_function.hpp"
 #include "contrail/models/model.hpp"
 
@@ -24,6 +25,15 @@ struct ParameterSource {
   double value = 0.0;
   TimeFunction fn;  ///< when set, the value is fn(t) (see core/time_function.hpp)
   double at(double t) const { return fn ? fn(t) : value; }
+  /// Range over the time interval t: the point `value`, or fn's enclosure
+  /// (TimeFunction::enclose, rigorous); false when fn has none.
+  bool enclose(Interval t, Interval* out) const {
+    if (!fn) {
+      *out = Interval(value);
+      return true;
+    }
+    return fn.enclose(t, out);
+  }
 };
 
 /// Parameter values theta(t) of the true plant, one source per model parameter.
@@ -34,6 +44,11 @@ class ParameterSchedule {
   /// Constant schedule.
   static ParameterSchedule constant(CVecRef theta);
   void eval(double t, VecRef theta) const;
+  /// Ranges of theta over the time interval t (size() intervals, preallocated
+  /// by the caller): constants as point intervals, functions of t by their
+  /// enclosures (rigorous: each holds every value of its parameter at the times
+  /// in [t.lo, t.hi]). False when a function has none (theta then unspecified).
+  bool enclose(Interval t, IVec& theta) const;
   Vec at(double t) const;
   int size() const { return static_cast<int>(sources_.size()); }
   const std::vector<ParameterSource>& sources() const { return sources_; }

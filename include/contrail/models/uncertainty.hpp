@@ -10,6 +10,7 @@
 #include <utility>
 #include <vector>
 
+#include "contrail/core/interval.hpp"
 #include "contrail/core/time_function.hpp"
 #include "contrail/models/model.hpp"
 
@@ -54,6 +55,17 @@ class UncertaintySet {
   void vertex(long k, double t, VecRef theta) const;
   /// Parameter vector at the unit-box point s in [0, 1]^uncertain_count().
   void point(const double* s, double t, VecRef theta) const;
+  /// Ranges of the parameter vector over a sub-box of the unit box and a time
+  /// interval, as point() over them: unit[j] (a sub-interval of [0, 1], one
+  /// per box dimension j < uncertain_count()) sets ranged parameter j to
+  /// lo(j) + unit[j] (hi(j) - lo(j)) (outward rounded), declared constants and
+  /// undeclared parameters (nominal) are point intervals, declared functions of
+  /// t their enclosures over t (TimeFunction::enclose). Rigorous: each interval
+  /// holds every value point() gives (and its exact-arithmetic value) for s in
+  /// the sub-box and times in [t.lo, t.hi]. `theta` has size() entries,
+  /// preallocated by the caller. False when a function of t has no enclosure
+  /// (theta then unspecified).
+  bool enclose(const Interval* unit, Interval t, IVec& theta) const;
   /// Lower and upper value of box dimension j, and the model index it sets.
   double lo(int j) const { return lo_[static_cast<std::size_t>(j)]; }
   double hi(int j) const { return hi_[static_cast<std::size_t>(j)]; }
