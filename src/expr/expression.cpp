@@ -99,7 +99,13 @@ struct Node {
   int index = 0;     // kVar: the variable; kPowInt: the exponent
   Fn fn = Fn::kSin;  // kFn
   std::vector<int> args;
+  int depth = 1;  // of the subtree (the evaluation recurses this deep)
 };
+
+/// The deepest nesting the parser (recursive) and the tree's evaluation
+/// (recursive) accept: deeper sources (t+t+...+t with 500 terms, 500
+/// parentheses) get no interval extension rather than risk the stack.
+constexpr int kMaxDepth = 500;
 
 struct FnName {
   const char* name;
@@ -297,7 +303,13 @@ class IntervalParser {
       lhs = binary(op, lhs, signed_factor());
     }
   }
-  int signed_factor() {
+  int signed_factor() {  // every recursion of the parser passes here
+    if (++nesting_ > kMaxDepth) too_deep();
+    const int r = signed_factor_body();
+    --nesting_;
+    return r;
+  }
+  int signed_factor_body() {
     skip_space();
     if (peek() == '+') {
       ++pos_;
@@ -422,6 +434,8 @@ class IntervalParser {
     return add(std::move(n));
   }
   int add(Node n) {
+    for (int a : n.args) n.depth = std::max(n.depth, nodes_[static_cast<std::size_t>(a)].depth + 1);
+    if (n.depth > kMaxDepth) too_deep();
     nodes_.push_back(std::move(n));
     return static_cast<int>(nodes_.size()) - 1;
   }
@@ -433,6 +447,10 @@ class IntervalParser {
     skip_space();
     if (peek() != c) unexpected();
     ++pos_;
+  }
+  [[noreturn]] static void too_deep() {
+    throw NoExtension{
+        std::string("nests deeper than the interval parser's ").append(std::to_string(kMaxDepth)).append(" levels")};
   }
   /// The construct at pos_: an operator without an interval extension
   /// (comparisons, logic, ?:, a top-level ',') or something unreadable.
@@ -455,6 +473,7 @@ class IntervalParser {
   const mu::valmap_type& constants_;
   std::vector<Node>& nodes_;
   std::size_t pos_ = 0;
+  int nesting_ = 0;
 };
 
 }  // namespace

@@ -312,6 +312,30 @@ TEST(ExpressionEnclosure, DisagreementWithMuParserDisablesTheEnclosure) {
   EXPECT_FALSE(e.enclose(Interval(1.0), &r));
 }
 
+// The parser and the evaluation recurse: sources nesting deeper than 500
+// levels get no enclosure (and no stack overflow); 400 levels are fine.
+TEST(ExpressionEnclosure, DeepNestingIsRefusedNotOverflowed) {
+  std::string sum = "t", parens = "t";
+  for (int k = 1; k < 400; ++k) sum += "+t";
+  for (int k = 0; k < 400; ++k) parens = std::string("(").append(parens).append(")");
+  for (const std::string& s : {sum, parens}) {
+    const Expression e(s, {"t"}, "test");
+    ASSERT_TRUE(e.has_enclosure()) << e.enclosure_note();
+    Interval r;
+    ASSERT_TRUE(e.enclose(Interval(1.0, 2.0), &r));
+    EXPECT_TRUE(r.contains(e(1.5)));
+  }
+  std::string long_sum = "t", deep = "t";
+  for (int k = 1; k < 5000; ++k) long_sum += "+t";
+  for (int k = 0; k < 5000; ++k) deep = std::string("(").append(deep).append(")");
+  for (const std::string& s : {long_sum, deep}) {
+    const Expression e(s, {"t"}, "test");
+    EXPECT_FALSE(e.has_enclosure());
+    EXPECT_NE(e.enclosure_note().find("nests deeper than the interval parser's 500 levels"), std::string::npos)
+        << e.enclosure_note();
+  }
+}
+
 TEST(ExpressionEnclosure, SingleVariableConvenienceNeedsOneVariable) {
   const Expression e("t + q", {"t", "q"}, "test");
   EXPECT_TRUE(e.has_enclosure());
