@@ -16,28 +16,107 @@
 
 namespace contrail {
 
-bool interval_metric_test(const IMat& A, const Mat& M, double beta, double* bound) {
-  const Eigen::Index m = A.rows();
-  Mat Qc(m, m), Qr(m, m);
-  for (Eigen::Index i = 0; i < m; ++i) {
-    for (Eigen::Index j = 0; j < m; ++j) {
-      Interval q = beta * Interval(M(i, j));
-      for (Eigen::Index k = 0; k < m; ++k) q += A(k, i) * M(k, j) + M(i, k) * A(k, j);
-      if (!q.is_finite()) {
-        *bound = std::numeric_limits<double>::infinity();
-        return false;
-      }
-      Qc(i, j) = q.mid();
-      Qr(i, j) = q.rad();
+namespace {
+
+/// True when -S is certainly positive definite: Cholesky of -S - delta I with
+/// delta = 1e-12 ||S||_F succeeds (the computed factor is exact for a
+/// perturbation of norm below delta: Cholesky's backward error for n << 10^3).
+bool certainly_negative_definite(const Mat& S) {
+  const Eigen::Index m = S.rows();
+  const double delta = 1e-12 * S.norm() + 1e-300;
+  Mat L = -S;
+  for (Eigen::Index j = 0; j < m; ++j) L(j, j) -= delta;
+  for (Eigen::Index j = 0; j < m; ++j) {
+    double d = L(j, j);
+    for (Eigen::Index k = 0; k < j; ++k) d -= L(j, k) * L(j, k);
+    if (!(d > 0.0)) return false;
+    L(j, j) = std::sqrt(d);
+    for (Eigen::Index i = j + 1; i < m; ++i) {
+      double v = L(i, j);
+      for (Eigen::Index k = 0; k < j; ++k) v -= L(i, k) * L(j, k);
+      L(i, j) = v / L(j, j);
     }
   }
-  // Q is symmetric for every A; its two computed halves differ by rounding only.
-  const Mat Qcs = 0.5 * (Qc + Qc.transpose());
-  const Mat Qrs = Qr.cwiseMax(Qr.transpose()) + (Qc - Qcs).cwiseAbs();
-  Eigen::SelfAdjointEigenSolver<Mat> ec(Qcs, Eigen::EigenvaluesOnly), er(Qrs, Eigen::EigenvaluesOnly);
-  const double margin = 1e-12 * (Qcs.norm() + Qrs.norm()) + 1e-300;
-  *bound = ec.eigenvalues().maxCoeff() + std::max(0.0, er.eigenvalues().maxCoeff()) + margin;
-  return *bound < 0.0;
+  return true;
+}
+
+}  // namespace
+
+bool interval_metric_test(const IMat& A, const Mat& M, double beta, double* worst) {
+  // Q(A) = A' M + M A + beta M is affine in A and lambda_max is convex, so over
+  // the box of the widest entries (at most kVertexEntries) the maximum of
+  // lambda_max(Q) is at a vertex; the other entries' spread is bounded by
+  // the spectral radius of their radius matrix (Weyl).
+  constexpr int kVertexEntries = 8;
+  const Eigen::Index m = A.rows();
+  struct Entry {
+    Eigen::Index i, j;
+    double r;
+  };
+  std::vector<Entry> wide;
+  Mat Amid(m, m), Ar(m, m);
+  for (Eigen::Index j = 0; j < m; ++j)
+    for (Eigen::Index i = 0; i < m; ++i) {
+      if (!A(i, j).is_finite()) {
+        if (worst) *worst = std::numeric_limits<double>::infinity();
+        return false;
+      }
+      Amid(i, j) = A(i, j).mid();
+      Ar(i, j) = A(i, j).rad();
+      if (Ar(i, j) > 0.0) wide.push_back({i, j, Ar(i, j)});
+    }
+  std::sort(wide.begin(), wide.end(), [](const Entry& a, const Entry& b) { return a.r > b.r; });
+  if (wide.size() > static_cast<std::size_t>(kVertexEntries)) wide.resize(kVertexEntries);
+  for (const Entry& w : wide) Ar(w.i, w.j) = 0.0;  // the rest's radius only
+  // The rest's radius matrix |M| Ar + Ar' |M| (entrywise bound of Q's spread),
+  // and its spectral radius (plus the floating-point margins below).
+  const Mat Ma = M.cwiseAbs();
+  const Mat Qrest = Ar.transpose() * Ma + Ma * Ar;
+  Eigen::SelfAdjointEigenSolver<Mat> er(0.5 * (Qrest + Qrest.transpose()), Eigen::EigenvaluesOnly);
+  const double rest = std::max(0.0, er.eigenvalues().maxCoeff()) * (1.0 + 1e-12);
+  // Q at the low corner of the wide entries, and the step of each entry's
+  // flip (G = E' M + M E for E = 2 r at (i, j)); vertices in Gray-code order.
+  Mat Ac = Amid;
+  for (const Entry& w : wide) Ac(w.i, w.j) = A(w.i, w.j).lo;
+  Mat Q = Ac.transpose() * M + M * Ac + beta * M;
+  Q = 0.5 * (Q + Q.transpose());
+  std::vector<Mat> G;
+  double scale = Q.norm();
+  for (const Entry& w : wide) {
+    Mat E = Mat::Zero(m, m);
+    E(w.i, w.j) = A(w.i, w.j).hi - A(w.i, w.j).lo;
+    Mat g = E.transpose() * M + M * E;
+    scale += g.norm();
+    G.push_back(0.5 * (g + g.transpose()));
+  }
+  // Rounding of the products and of up to 2^8 Gray-code updates: below
+  // 1e-11 of the matrices' norms; the rest's bound and that margin shift every vertex.
+  const double shift = rest + 1e-11 * scale + 1e-300;
+  std::vector<int> sign(wide.size(), 0);
+  const long vertices = 1L << wide.size();
+  double w_max = -std::numeric_limits<double>::infinity();
+  Mat S(m, m);
+  for (long v = 0; v < vertices; ++v) {
+    if (v > 0) {  // flip the entry of the lowest set bit of v (Gray code)
+      int b = 0;
+      while (!((v >> b) & 1)) ++b;
+      Q += (sign[static_cast<std::size_t>(b)] ? -1.0 : 1.0) * G[static_cast<std::size_t>(b)];
+      sign[static_cast<std::size_t>(b)] ^= 1;
+    }
+    S = Q;
+    for (Eigen::Index i = 0; i < m; ++i) S(i, i) += shift;
+    if (worst) {
+      Eigen::SelfAdjointEigenSolver<Mat> es(S, Eigen::EigenvaluesOnly);
+      w_max = std::max(w_max, es.eigenvalues().maxCoeff());
+    } else if (!certainly_negative_definite(S)) {
+      return false;
+    }
+  }
+  if (worst) {
+    *worst = w_max;  // the eigensolver's own backward error: 1e-12 of the norms
+    return w_max + 1e-12 * scale < 0.0;
+  }
+  return true;
 }
 
 namespace {
@@ -131,8 +210,33 @@ ProofResult prove_contraction(const Problem& pb, const ControllerSpec& spec, con
   }
   for (int j = 0; j < U; ++j)
     root.x[static_cast<std::size_t>(1 + 2 * n + j)] = Interval(0.5 - 0.5 * ps, 0.5 + 0.5 * ps);
-  std::vector<double> root_width(root.x.size());
+  // Where to split: the enclosure's width grows about linearly with each
+  // dimension's width, at a rate measured once at the region's centre (the
+  // box wide in dimension k alone); a box is halved along the dimension with
+  // the largest rate times its relative width.
+  std::vector<double> root_width(root.x.size()), rate(root.x.size(), 1.0);
   for (std::size_t k = 0; k < root.x.size(); ++k) root_width[k] = root.x[k].width();
+  {
+    Worker w(pb, spec, set);
+    IVec e(n), ed(n), theta;
+    IMat A;
+    for (std::size_t k = 0; k < root.x.size(); ++k) {
+      if (!(root_width[k] > 0.0)) continue;
+      Box b = root;
+      for (std::size_t j = 0; j < b.x.size(); ++j)
+        if (j != k) b.x[j] = Interval(root.x[j].mid());
+      for (int i = 0; i < n; ++i)
+        e[i] = b.x[static_cast<std::size_t>(1 + i)], ed[i] = b.x[static_cast<std::size_t>(1 + n + i)];
+      double width = std::numeric_limits<double>::infinity();
+      if (theta_of(w, b, theta) && w.loop.jacobian(b.x[0], e, ed, theta, A)) {
+        width = 0.0;
+        for (Eigen::Index j = 0; j < A.cols(); ++j)
+          for (Eigen::Index i = 0; i < A.rows(); ++i) width += A(i, j).width() * A(i, j).width();
+        width = std::sqrt(width);
+      }
+      rate[k] = std::isfinite(width) ? width + 1e-300 : std::numeric_limits<double>::max();
+    }
+  }
 
   const int threads = o.proof.threads > 0 ? o.proof.threads : std::max(1u, std::thread::hardware_concurrency());
   res.threads = threads;
@@ -147,7 +251,7 @@ ProofResult prove_contraction(const Problem& pb, const ControllerSpec& spec, con
   double cex_rate = std::numeric_limits<double>::quiet_NaN();
   auto last_report = Clock::now();
 
-  auto to_box = [&](const Box& b, const IVec& theta, double bound) {
+  auto to_box = [&](const Box& b, const IVec& theta) {
     ProofBox pbx;
     pbx.t = b.x[0];
     pbx.e.resize(n);
@@ -156,7 +260,6 @@ ProofResult prove_contraction(const Problem& pb, const ControllerSpec& spec, con
       pbx.e[i] = b.x[static_cast<std::size_t>(1 + i)], pbx.de[i] = b.x[static_cast<std::size_t>(1 + n + i)];
     pbx.theta = theta;
     pbx.depth = b.depth;
-    pbx.bound = bound;
     return pbx;
   };
 
@@ -183,10 +286,9 @@ ProofResult prove_contraction(const Problem& pb, const ControllerSpec& spec, con
       }
       for (int i = 0; i < n; ++i)
         e[i] = b.x[static_cast<std::size_t>(1 + i)], ed[i] = b.x[static_cast<std::size_t>(1 + n + i)];
-      double bound = std::numeric_limits<double>::quiet_NaN();
       bool pass = false;
       if (theta_of(w, b, theta) && w.loop.jacobian(b.x[0], e, ed, theta, A))
-        pass = interval_metric_test(A, M, beta, &bound);
+        pass = interval_metric_test(A, M, beta, nullptr);
       // A failed box: its centre's rate, a counterexample when below beta.
       std::optional<ProofPoint> point;
       double point_rate = 0.0;
@@ -231,7 +333,7 @@ ProofResult prove_contraction(const Problem& pb, const ControllerSpec& spec, con
         std::size_t split = 0;
         double widest = -1.0;
         for (std::size_t k = 0; k < b.x.size(); ++k) {
-          const double rel = root_width[k] > 0.0 ? b.x[k].width() / root_width[k] : 0.0;
+          const double rel = root_width[k] > 0.0 ? rate[k] * (b.x[k].width() / root_width[k]) : 0.0;
           if (rel > widest) widest = rel, split = k;
         }
         Box lo = b, hi = std::move(b);
@@ -276,7 +378,7 @@ ProofResult prove_contraction(const Problem& pb, const ControllerSpec& spec, con
     for (std::size_t k = 0; k < open.size() && static_cast<int>(k) < o.proof.max_listed_boxes; ++k) {
       IVec th;
       if (!theta_of(w, open[k], th)) th = IVec();
-      res.open_boxes.push_back(to_box(open[k], th, std::numeric_limits<double>::quiet_NaN()));
+      res.open_boxes.push_back(to_box(open[k], th));
     }
   }
   char line[256];

@@ -7,7 +7,9 @@
 // extension named.
 #include <gtest/gtest.h>
 
+#include <Eigen/Eigenvalues>
 #include <cmath>
+#include <limits>
 #include <random>
 
 #include "contrail/controllers/computed_torque.hpp"
@@ -169,13 +171,48 @@ TEST(IntervalMetricTest, APointMatrixPassesExactlyBelowItsRate) {
   IMat Ai(2, 2);
   for (int i = 0; i < 2; ++i)
     for (int j = 0; j < 2; ++j) Ai(i, j) = A(i, j);
-  double bound = 0.0;
-  EXPECT_TRUE(interval_metric_test(Ai, M, rate * (1.0 - 1e-6), &bound));
-  EXPECT_LT(bound, 0.0);
-  EXPECT_FALSE(interval_metric_test(Ai, M, rate * (1.0 + 1e-6), &bound));
+  double worst = 0.0;
+  EXPECT_TRUE(interval_metric_test(Ai, M, rate * (1.0 - 1e-6), &worst));
+  EXPECT_LT(worst, 0.0);
+  EXPECT_TRUE(interval_metric_test(Ai, M, rate * (1.0 - 1e-6)));
+  EXPECT_FALSE(interval_metric_test(Ai, M, rate * (1.0 + 1e-6), &worst));
+  EXPECT_FALSE(interval_metric_test(Ai, M, rate * (1.0 + 1e-6)));
   // Widening one entry enough makes the same beta fail.
   Ai(1, 0) = Interval(-4.0, 4.0);
-  EXPECT_FALSE(interval_metric_test(Ai, M, 0.5 * rate, &bound));
+  EXPECT_FALSE(interval_metric_test(Ai, M, 0.5 * rate, &worst));
+}
+
+TEST(IntervalMetricTest, WideEntriesAreDecidedByTheirVertices) {
+  // Two wide entries of A: the test must agree with the largest eigenvalue
+  // over the four vertices (computed here directly), on both sides of the
+  // rate at which that maximum crosses zero.
+  Mat M(2, 2);
+  M << 3, 1, 1, 1;
+  IMat A(2, 2);
+  A << Interval(0.0), Interval(1.0), Interval(-4.6, -3.4), Interval(-5.5, -4.5);
+  auto vertex_rate = [&] {
+    double r = std::numeric_limits<double>::infinity();
+    for (double a : {A(1, 0).lo, A(1, 0).hi})
+      for (double b : {A(1, 1).lo, A(1, 1).hi}) {
+        Mat P(2, 2);
+        P << 0, 1, a, b;
+        r = std::min(r, MetricRate(M).continuous(P));
+      }
+    return r;
+  }();
+  ASSERT_GT(vertex_rate, 0.0);
+  EXPECT_TRUE(interval_metric_test(A, M, vertex_rate * (1.0 - 1e-6)));
+  EXPECT_FALSE(interval_metric_test(A, M, vertex_rate * (1.0 + 1e-6)));
+  // The centre-and-radius bound lambda_max(Qc) + rho(Qr) alone is weaker: it
+  // fails at a rate the vertices pass.
+  Mat Ac(2, 2), Ar(2, 2);
+  for (int i = 0; i < 2; ++i)
+    for (int j = 0; j < 2; ++j) Ac(i, j) = A(i, j).mid(), Ar(i, j) = A(i, j).rad();
+  const double b = 0.9 * vertex_rate;
+  const Mat Qc = Ac.transpose() * M + M * Ac + b * M, Qr = Ar.transpose() * M.cwiseAbs() + M.cwiseAbs() * Ar;
+  Eigen::SelfAdjointEigenSolver<Mat> ec(Qc), er(Qr);
+  EXPECT_GT(ec.eigenvalues().maxCoeff() + er.eigenvalues().maxCoeff(), 0.0);
+  EXPECT_TRUE(interval_metric_test(A, M, b));
 }
 
 /// A double integrator pair (constant N, nominal = true plant) under computed

@@ -9,18 +9,12 @@
 ///     Acl' M + M Acl + beta M <= 0   for every Acl in the box's enclosure.
 ///
 /// Each box's Acl is enclosed by the interval extension of the closed loop
-/// (simulation/interval_closed_loop.hpp). The interval matrix
-/// Q = A' M + M A + beta M (A ranging over the enclosure) has a centre Qc and a
-/// radius Qr >= 0, and every symmetric matrix S in it satisfies
-/// lambda_max(S) <= lambda_max(Qc) + rho(Qr) (Weyl's inequality with
-/// ||S - Qc||_2 <= rho(|S - Qc|) <= rho(Qr)). A box passes when that bound,
-/// plus a margin for the floating-point eigenvalues (1e-12 of the matrices'
-/// Frobenius norms: the symmetric eigensolver is backward stable), is
-/// below 0; else it is halved along its widest dimension (relative to the
-/// region) and both halves are tried, until every box passed (`proven`), a
-/// box's centre violates the rate (`refuted`: the sampled claim is false
-/// there at this beta), or the time budget ran out (`open`, with the boxes
-/// left).
+/// (simulation/interval_closed_loop.hpp), and interval_metric_test() checks
+/// Q = A' M + M A + beta M <= 0 over the whole enclosure. A box that fails is
+/// halved along the dimension that widens the enclosure most and both halves
+/// are tried, until every box passed (`proven`), a box's centre violates the
+/// rate (`refuted`: the sampled claim is false there at this beta), or the
+/// time budget ran out (`open`, with the boxes left).
 
 #include <limits>
 #include <optional>
@@ -50,14 +44,11 @@ struct ProofOptions {
 };
 
 /// One box of the proof: the time interval, the error box, the true
-/// plant's parameters over it, how often the region was halved to get it,
-/// and the bound lambda_max(Qc) + rho(Qr) of its last test (NaN where the
-/// closed loop could not be enclosed on it).
+/// plant's parameters over it, and how often the region was halved to get it.
 struct ProofBox {
   Interval t;
   IVec e, de, theta;
   int depth = 0;
-  double bound = std::numeric_limits<double>::quiet_NaN();
 };
 
 /// A point of the region (the centre of a box).
@@ -97,8 +88,13 @@ struct ProofResult {
 ProofResult prove_contraction(const Problem& problem, const ControllerSpec& spec, const CertifyOptions& options,
                               const Mat& M, double beta, const StudyControl& control = {});
 
-/// The box test: true when lambda_max(Qc) + rho(Qr) + margin < 0 for
-/// Q = A' M + M A + beta M over the interval matrix A; *bound gets that sum.
-bool interval_metric_test(const IMat& A, const Mat& M, double beta, double* bound);
+/// The box test: true when Q = A' M + M A + beta M is certainly negative
+/// definite for every A in the interval matrix A. The 8 widest entries of A
+/// are enumerated at their 2^8 vertices (Q is affine in A, lambda_max convex:
+/// its maximum over their box is at a vertex), the others bounded by the
+/// spectral radius of their radius matrix |M| Ar + Ar' |M|; each vertex is
+/// tested by Cholesky with a margin for rounding. `worst` (optional; slower):
+/// the largest eigenvalue over the vertices, shifted by that bound.
+bool interval_metric_test(const IMat& A, const Mat& M, double beta, double* worst = nullptr);
 
 }  // namespace contrail
