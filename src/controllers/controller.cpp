@@ -55,8 +55,8 @@ bool Controller::input_jacobian(double t, CVecRef q, CVecRef qd, const Reference
   return u.allFinite();
 }
 
-bool Controller::input_jacobian_interval(const IVec&, const IVec&, const IVec&, const IVec&, const IVec&, IVec&,
-                                         IMat&, IMat&) const {
+bool Controller::input_jacobian_interval(const IVec&, const IVec&, const IVec&, const IVec&, const IVec&, IVec&, IMat&,
+                                         IMat&) const {
   return false;
 }
 

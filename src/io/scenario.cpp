@@ -606,8 +606,8 @@ class Loader {
     const std::string P = "certify";
     r_.check_keys(m, P,
                   {"metric", "paper_metric", "beta", "samples", "seed", "e_box", "de_box", "period", "stride",
-                   "disturbance_bound", "xi", "synthesize", "max_condition", "prove", "proof_budget", "proof_rate",
-                   "proof_rate_fraction", "proof_threads"});
+                   "disturbance_bound", "xi", "synthesize", "max_condition", "region_scale", "prove", "proof_budget",
+                   "proof_rate", "proof_rate_fraction", "proof_threads"});
     s_.locations[P] = r_.location(key_node(root_, P), P);
     if (m["stride"].IsDefined()) s_.locations[P + ".stride"] = r_.location(m["stride"], P + ".stride");
     const int n = s_.model->dof();
@@ -649,6 +649,9 @@ class Loader {
     }
     o.synthesis.max_condition = r_.number_or(m, "max_condition", P, o.synthesis.max_condition);
     if (!(o.synthesis.max_condition >= 1.0)) r_.fail(m["max_condition"], P + ".max_condition", "must be >= 1");
+    o.region_scale = r_.number_or(m, "region_scale", P, o.region_scale);
+    if (!(o.region_scale >= 0.0) || !std::isfinite(o.region_scale))
+      r_.fail(m["region_scale"], P + ".region_scale", "must be >= 0");
     if (m["prove"].IsDefined()) {
       const std::string v = r_.string(m["prove"], P + ".prove");
       if (v != "true" && v != "false") r_.fail(m["prove"], P + ".prove", "expected true or false");

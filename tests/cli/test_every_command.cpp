@@ -50,6 +50,13 @@ TEST_P(EveryCommand, ExitsZeroWithCompleteOutputs) {
     const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
     EXPECT_NE(text.find("\"find_region\""), std::string::npos);
     EXPECT_NE(text.find("\"failed_scale\""), std::string::npos);
+    // --prove: CBR is not certified at scale 1 (nothing to prove), LBR has no interval extension.
+    ASSERT_EQ(sh("certify " + file + quick + " --samples 20 --prove --proof-budget 5 --out " + name + "_prove"), 0);
+    std::ifstream pin(kDir / (name + "_prove") / "certificate.json");
+    const std::string proof((std::istreambuf_iterator<char>(pin)), std::istreambuf_iterator<char>());
+    EXPECT_NE(proof.find("\"status\": \"not_attempted\""), std::string::npos);
+    EXPECT_NE(proof.find("\"status\": \"unsupported\""), std::string::npos);
+    EXPECT_NE(proof.find("controller type 'lbr' has no interval extension"), std::string::npos);
   }
   ASSERT_EQ(sh("montecarlo " + file + quick + " --samples 3 --threads 2 --out " + name + "_mc"), 0);
   for (const char* f : {"samples.csv", "summary.json"}) EXPECT_TRUE(fs::exists(kDir / (name + "_mc") / f)) << f;

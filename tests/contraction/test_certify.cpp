@@ -204,6 +204,12 @@ TEST(Certify, BadSettingsAreOneLineErrorsNamingTheKey) {
       std::string::npos);
   EXPECT_NE(error_of("certify: {e_box: [0.5, -0.1]}\n").find("certify.e_box"), std::string::npos);
   EXPECT_NE(error_of("certify: {sample: 10}\n").find("did you mean 'samples'"), std::string::npos);
+  EXPECT_NE(error_of("certify: {prove: maybe}\n").find("certify.prove: expected true or false"), std::string::npos);
+  EXPECT_NE(error_of("certify: {proof_budget: 0}\n").find("certify.proof_budget: must be > 0"), std::string::npos);
+  EXPECT_NE(error_of("certify: {proof_rate: -1}\n").find("certify.proof_rate: must be >= 0"), std::string::npos);
+  EXPECT_NE(error_of("certify: {proof_rate_fraction: 1.5}\n").find("certify.proof_rate_fraction: must be in (0, 1]"),
+            std::string::npos);
+  EXPECT_NE(error_of("certify: {proof_threads: -1}\n").find("certify.proof_threads"), std::string::npos);
   const std::string m = error_of("certify: {beta: -1}\n");
   EXPECT_EQ(m.find('\n'), std::string::npos);
   EXPECT_EQ(m.rfind("bad.yaml:", 0), 0u) << m;
@@ -214,6 +220,60 @@ TEST(Certify, BadSettingsAreOneLineErrorsNamingTheKey) {
   o = {};
   o.metric = -Mat::Identity(4, 4);
   EXPECT_THROW(validate(o, 2), Error);
+  o = {};
+  o.proof.budget_s = -1.0;
+  EXPECT_THROW(validate(o, 2), Error);
+  o = {};
+  o.proof.rate_fraction = 0.0;
+  EXPECT_THROW(validate(o, 2), Error);
+}
+
+TEST(Certify, ProveWritesTheProofOfAScenarioWithExpressions) {
+  // Expressions in the scenario (a time-varying true mass, an expression
+  // reference) reach the proof through their interval extensions: computed
+  // torque on a chain whose first mass varies, 1 + 0.1 sin t, is proven over
+  // the region, and certificate.json says so.
+  const std::string yaml =
+      "name: linear_tv\n"
+      "model: {type: linear, dof: 2, parameters: {m1: 1, m2: 2, d1: 0, d2: 0, k1: 0, k2: 0}}\n"
+      "plant: {parameters: {m1: \"1 + 0.1 * sin(t)\", m2: 2, d1: 0, d2: 0, k1: 0, k2: 0}}\n"
+      "reference: {type: expression, q: [\"sin(t)\", \"0.5 * cos(2 * t)\"], dq: [\"cos(t)\", \"-sin(2 * t)\"],\n"
+      "            ddq: [\"-sin(t)\", \"-2 * cos(2 * t)\"]}\n"
+      "initial_state: {q: [0.1, 0.4], dq: [1, 0]}\n"
+      "simulation: {horizon: 3, output_dt: 0.01}\n"
+      "controllers:\n  - {name: ct, type: computed_torque, Kp: 4, Kd: 5}\n"
+      "certify: {samples: 300, prove: true, proof_budget: 30, proof_threads: 1}\n";
+  const nlohmann::json j = certify(yaml, "prove_tv");
+  const auto& c = j["controllers"][0];
+  ASSERT_TRUE(c["certified"].get<bool>());
+  ASSERT_TRUE(c["proof"].is_object());
+  EXPECT_EQ(c["proof"]["status"], "proven") << c["proof"]["message"];
+  EXPECT_EQ(c["certificate"], "proven");
+  EXPECT_GE(c["proof"]["boxes_evaluated"].get<long>(), 1);
+  EXPECT_DOUBLE_EQ(c["proof"]["proven_fraction"].get<double>(), 1.0);
+  EXPECT_DOUBLE_EQ(c["proof"]["beta"].get<double>(),
+                   0.1 * c["region"]["worst_rate"].get<double>());  // the default fraction
+  EXPECT_TRUE(j["settings"]["prove"].get<bool>());
+  // Without prove there is no proof, and the certificate is sampled.
+  std::string sampled = yaml;
+  sampled.replace(sampled.find("prove: true"), 11, "prove: false");
+  const nlohmann::json k = certify(sampled, "sampled_tv");
+  EXPECT_TRUE(k["controllers"][0]["proof"].is_null());
+  EXPECT_EQ(k["controllers"][0]["certificate"], "sampled");
+}
+
+TEST(Certify, AnExpressionWithoutIntervalExtensionMakesTheProofUnsupported) {
+  // rint() has no interval extension: the proof says so instead of guessing.
+  const std::string yaml = linear_scenario(4.0, 5.0, 0.0, "certify: {samples: 100, prove: true}\n");
+  std::string tv = yaml;
+  const std::string key = "plant: {parameters: {m1: 1";
+  ASSERT_NE(tv.find(key), std::string::npos);
+  tv.replace(tv.find(key), key.size(), "plant: {parameters: {m1: \"1 + 0.01 * rint(t)\"");
+  const nlohmann::json j = certify(tv, "prove_rint");
+  const auto& p = j["controllers"][0]["proof"];
+  ASSERT_TRUE(p.is_object());
+  EXPECT_EQ(p["status"], "unsupported");
+  EXPECT_EQ(j["controllers"][0]["certificate"], "sampled");
 }
 
 TEST(Certify, FindRegionOfALinearLoopReachesTheLargestScale) {

@@ -250,7 +250,7 @@ TEST(Proof, AConstantClosedLoopIsProvenInOneBox) {
   EXPECT_STREQ(cc.status(), "proven");
   EXPECT_EQ(cc.proof->boxes_evaluated, 1);
   EXPECT_DOUBLE_EQ(cc.proof->proven_fraction, 1.0);
-  EXPECT_DOUBLE_EQ(cc.proof->beta, 0.5 * cc.region.worst_rate);
+  EXPECT_DOUBLE_EQ(cc.proof->beta, o.proof.rate_fraction * cc.region.worst_rate);
   EXPECT_TRUE(cc.proof->open_boxes.empty());
 }
 
@@ -271,6 +271,7 @@ TEST(Proof, ARateAboveTheClosedLoopsIsRefutedWithACounterexample) {
 CertifyOptions paper_options(double scale) {
   CertifyOptions o;
   o.samples = 400;
+  o.period = 1.0;  // t in [0, 1] s: fewer boxes, so that the sanitizer build stays quick
   o.region_scale = scale;
   o.paper_condition = false;
   o.proof.enabled = true;
@@ -280,9 +281,9 @@ CertifyOptions paper_options(double scale) {
 }
 
 TEST(Proof, ThePaperCbrIsProvenOnASmallRegion) {
-  // CBR (J = P = 400, eps = 4) on the paper's model: the whole period of the
-  // reference, the declared M and l boxes, e and ed within 0.01 of the
-  // reference. Every box passes (measured: docs/method.md §10.8).
+  // CBR (J = P = 400, eps = 4) on the paper's model: t in [0, 1] s, the
+  // declared M and l boxes, e and ed within 0.01 of the reference. Every box
+  // passes (the whole period and larger boxes: docs/method.md §10.8).
   const Problem p = testing::paper_problem();
   const ControllerCertificate cc = certify_controller(p, p.controllers[0], paper_options(0.02));
   ASSERT_TRUE(cc.certified());

@@ -224,7 +224,7 @@ struct RegionSearchOptions {
   int max_steps = 16;       ///< certificates computed at most, per controller
   /// With options.proof.enabled: proofs attempted at most, per controller
   /// (each with the proof's budget), searching the largest proven scale.
-  int max_proof_steps = 6;
+  int max_proof_steps = 8;
 };
 
 struct RegionSearchStep {

@@ -37,10 +37,13 @@ struct ProofOptions {
   /// The rate beta to prove; NaN: rate_fraction times the sampled certified
   /// rate (a proof of the sampled minimum itself cannot succeed: it is attained).
   double rate = std::numeric_limits<double>::quiet_NaN();
-  double rate_fraction = 0.5;  ///< in (0, 1]
-  int threads = 0;             ///< worker threads; 0: the hardware's
-  int max_listed_boxes = 16;   ///< open boxes listed in the result (the largest)
-  int max_depth = 64;          ///< a box halved this often is left open, not split
+  /// In (0, 1]. The default trades rate for region: on the paper's example a
+  /// tenth proves a region 3.5 times larger within 60 s than a half does
+  /// (docs/method.md §10.8); below it the gain is small.
+  double rate_fraction = 0.1;
+  int threads = 0;            ///< worker threads; 0: the hardware's
+  int max_listed_boxes = 16;  ///< open boxes listed in the result (the largest)
+  int max_depth = 64;         ///< a box halved this often is left open, not split
 };
 
 /// One box of the proof: the time interval, the error box, the true
