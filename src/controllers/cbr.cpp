@@ -284,8 +284,7 @@ bool IncrementalController::input_jacobian_interval(const IVec& qr, const IVec& 
                                                     const IVec& ed, IVec& u, IMat& du_de, IMat& du_ded) const {
   using DI = DualT<Interval>;
   const Plant& p = *plant_;
-  const Model& model = p.model();
-  if (!model.has_interval_extension()) return false;
+  if (!p.model().has_interval_extension()) return false;
   const int n = dof();
   // v = Gx [e; ed]: gain_term is linear in (e, ed), so its matrix is its value
   // at the unit directions, applied to the box with interval arithmetic.
@@ -303,26 +302,9 @@ bool IncrementalController::input_jacobian_interval(const IVec& qr, const IVec& 
     for (int k = 0; k < n; ++k) vi += Gx(i, k) * e[k] + Gx(i, n + k) * ed[k];
     v[i] = vi;
   }
-  // u* = R^-1 (N(qr) qrdd + C(qr, qrd) qrd + G(qr)) over the reference box.
-  std::vector<Interval> theta(p.theta().data(), p.theta().data() + p.theta().size());
-  std::vector<DI> qv(n), qdv(n), N(n * n), C(n * n), G(n);
-  for (int i = 0; i < n; ++i) qv[i] = DI(qr[i]), qdv[i] = DI(qrd[i]);
-  if (!model.eval_interval(theta.data(), qv.data(), qdv.data(), N.data(), C.data(), G.data())) return false;
-  IVec tmp(n), ustar(n);
-  for (int i = 0; i < n; ++i) {
-    Interval ti = G[i].v;
-    for (int j = 0; j < n; ++j) ti += N[i + j * n].v * qrdd[j] + C[i + j * n].v * qrd[j];
-    tmp[i] = ti;
-  }
-  for (int i = 0; i < n; ++i) {
-    if (p.R_is_identity()) {
-      ustar[i] = tmp[i];
-    } else {
-      Interval ui(0.0);
-      for (int j = 0; j < n; ++j) ui += p.R_inv()(i, j) * tmp[j];
-      ustar[i] = ui;
-    }
-  }
+  // u* = ID(qr, qrd, qrdd) over the reference box.
+  IVec ustar;
+  if (!p.enclose_inverse_dynamics(qr, qrd, qrdd, ustar)) return false;
   Workspace ws(p);
   Eigen::Matrix<DI, Eigen::Dynamic, 1> ex(n), edx(n), vx(n), ux(n);
   u.resize(n);
@@ -513,14 +495,11 @@ bool CbrLinear::incremental_gain(CVecRef q, CVecRef, CVecRef, Mat& K) const {
 
 bool CbrLinear::input_jacobian_interval(const IVec& qr, const IVec& qrd, const IVec& qrdd, const IVec& e,
                                         const IVec& ed, IVec& u, IMat& du_de, IMat& du_ded) const {
-  using DI = DualT<Interval>;
   const Plant& p = *plant_;
-  if (!p.model().has_interval_extension()) return false;
   const int n = dof();
-  std::vector<Interval> theta(p.theta().data(), p.theta().data() + p.theta().size());
-  std::vector<DI> qv(n), qdv(n), N(n * n), C(n * n), G(n);
-  for (int i = 0; i < n; ++i) qv[i] = DI(qr[i]), qdv[i] = DI(qrd[i]);
-  if (!p.model().eval_interval(theta.data(), qv.data(), qdv.data(), N.data(), C.data(), G.data())) return false;
+  IMat N;
+  IVec h;
+  if (!p.enclose_inertia_bias(qr, qrd, N, h)) return false;
   const double c = 1.0 + eps_;
   const Mat PPh = P_ + Ph_;
   IVec a(n), r(n);  // a = qrdd - c (J e + (P + Ph) ed); r = N a + h
@@ -531,12 +510,12 @@ bool CbrLinear::input_jacobian_interval(const IVec& qr, const IVec& qrd, const I
   }
   IMat NJ(n, n), NP(n, n);  // N J, N (P + Ph)
   for (int i = 0; i < n; ++i) {
-    Interval ri = G[i].v;
-    for (int j = 0; j < n; ++j) ri += N[i + j * n].v * a[j] + C[i + j * n].v * qrd[j];
+    Interval ri = h[i];
+    for (int j = 0; j < n; ++j) ri += N(i, j) * a[j];
     r[i] = ri;
     for (int k = 0; k < n; ++k) {
       Interval s1(0.0), s2(0.0);
-      for (int j = 0; j < n; ++j) s1 += N[i + j * n].v * J_(j, k), s2 += N[i + j * n].v * PPh(j, k);
+      for (int j = 0; j < n; ++j) s1 += N(i, j) * J_(j, k), s2 += N(i, j) * PPh(j, k);
       NJ(i, k) = s1;
       NP(i, k) = s2;
     }

@@ -1,6 +1,7 @@
 #include "contrail/models/plant.hpp"
 
 #include <sstream>
+#include <vector>
 
 #include "contrail/core/error.hpp"
 
@@ -103,6 +104,50 @@ void Plant::forward_dynamics_derivatives(CVecRef q, CVecRef qd, CVecRef u, MatRe
 double Plant::energy(CVecRef q, CVecRef qd) const {
   const auto data = model_->make_data();
   return 0.5 * qd.dot(N(q) * qd) + model_->potential_energy(*data, theta_, q);
+}
+
+bool Plant::enclose_inertia_bias(const IVec& q, const IVec& qd, IMat& N, IVec& h) const {
+  using DI = DualT<Interval>;
+  const int n = n_;
+  std::vector<Interval> theta(theta_.data(), theta_.data() + theta_.size());
+  std::vector<DI> qv(n), qdv(n), Nv(n * n), Cv(n * n), Gv(n);
+  for (int i = 0; i < n; ++i) qv[i] = DI(q[i]), qdv[i] = DI(qd[i]);
+  if (!model_->eval_interval(theta.data(), qv.data(), qdv.data(), Nv.data(), Cv.data(), Gv.data())) return false;
+  N.resize(n, n);
+  h.resize(n);
+  for (int i = 0; i < n; ++i) {
+    Interval hi = Gv[i].v;
+    for (int j = 0; j < n; ++j) {
+      hi += Cv[i + j * n].v * qd[j];
+      N(i, j) = Nv[i + j * n].v;
+    }
+    h[i] = hi;
+  }
+  return true;
+}
+
+bool Plant::enclose_inverse_dynamics(const IVec& q, const IVec& qd, const IVec& qdd, IVec& u) const {
+  IMat N;
+  IVec h;
+  if (!enclose_inertia_bias(q, qd, N, h)) return false;
+  const int n = n_;
+  IVec r(n);
+  for (int i = 0; i < n; ++i) {
+    Interval ri = h[i];
+    for (int j = 0; j < n; ++j) ri += N(i, j) * qdd[j];
+    r[i] = ri;
+  }
+  u.resize(n);
+  for (int i = 0; i < n; ++i) {
+    if (R_identity_) {
+      u[i] = r[i];
+    } else {
+      Interval ui(0.0);
+      for (int j = 0; j < n; ++j) ui += R_inv_(i, j) * r[j];
+      u[i] = ui;
+    }
+  }
+  return true;
 }
 
 }  // namespace contrail

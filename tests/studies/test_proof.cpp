@@ -37,10 +37,16 @@ namespace {
 }
 
 TEST(IntervalClosedLoop, EnclosesThePointJacobiansOfRandomBoxes) {
-  // The paper's model under CBR and computed torque: random small boxes of
-  // (t, e, ed, M, l), the true plant's m = 1.1 and g = 9.8 + sin t over the
-  // box's time interval; every sampled point's exact Jacobian lies inside.
-  const Problem pb = testing::paper_problem();
+  // The paper's model under direct, dual and linear CBR and computed torque:
+  // random small boxes of (t, e, ed, M, l), the true plant's m = 1.1 and
+  // g = 9.8 + sin t over the box's time interval; every sampled point's exact
+  // Jacobian lies inside.
+  Problem pb = testing::paper_problem();
+  const Mat I = Mat::Identity(2, 2);
+  pb.controllers.push_back(
+      {"dual", "cbr_dual", std::make_shared<CbrDual>(pb.nominal, DualMetric{}, 1.0, 400.0 * I, 4.0)});
+  pb.controllers.push_back(
+      {"linear", "cbr_linear", std::make_shared<CbrLinear>(pb.nominal, 400.0 * I, 400.0 * I, 0.0 * I, 4.0)});
   std::mt19937_64 rng(7);
   std::uniform_real_distribution<double> U(0.0, 1.0);
   const TruePlant plant = pb.make_true_plant();

@@ -49,6 +49,12 @@ class Plant {
   void forward_dynamics_derivatives(CVecRef q, CVecRef qd, CVecRef u, MatRef dfd_dq, MatRef dfd_dqd) const;
   /// Total energy 0.5 qd' N qd + V(q).
   double energy(CVecRef q, CVecRef qd) const;
+  /// N(q) and h(q, qd) enclosed over the box q x qd (Model::eval_interval at
+  /// this plant's theta; for proofs, docs/method.md §10.8). False when the
+  /// model has no interval extension. The outputs are resized.
+  bool enclose_inertia_bias(const IVec& q, const IVec& qd, IMat& N, IVec& h) const;
+  /// ID(q, qd, qdd) = R^-1 (N(q) qdd + h(q, qd)) enclosed over the box q x qd x qdd.
+  bool enclose_inverse_dynamics(const IVec& q, const IVec& qd, const IVec& qdd, IVec& u) const;
 
  private:
   std::shared_ptr<const Model> model_;
