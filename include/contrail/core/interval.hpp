@@ -9,10 +9,14 @@
 /// half-ulp rounding error of +, -, *, / and sqrt and the documented accuracy
 /// of glibc's exp, log, sin, cos and tanh (< 1 ulp; they are widened by two).
 ///
-/// An operation that leaves its domain (a quotient by an interval containing
-/// 0, sqrt or log of an interval reaching below 0) returns an unbounded or NaN
-/// interval; a consumer that needs a finite result checks is_finite(), so
-/// such a box fails its test instead of passing on garbage.
+/// An operation that leaves its domain returns an unbounded or NaN interval:
+/// a quotient by an interval containing 0 is unbounded, sqrt or log of an
+/// interval wholly below 0 is NaN, log of one reaching 0 is unbounded below. A
+/// consumer that needs a finite result checks is_finite(), so such a box
+/// fails its test instead of passing on garbage. sqrt and log of an interval
+/// that straddles 0 enclose the function over the part where it is defined
+/// (the points below 0 have no value to enclose); the library's own square
+/// roots (Cholesky pivots) check that the argument is certainly positive first.
 ///
 /// Interval is an Eigen scalar (the NumTraits below) and nests in DualT
 /// (core/dual.hpp): DualT<Interval> encloses a value and a directional
