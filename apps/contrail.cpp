@@ -220,9 +220,9 @@ void add_certify_command(CLI::App& app, std::function<int()>& action) {
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
   cmd->add_flag("--prove", args->prove,
-                "Also try to prove each sampled certificate over its whole region (interval branch and bound; "
-                "with --find-region, at the scale found): certificate \"proven\" or \"sampled\" with the open "
-                "boxes (overrides certify.prove)");
+                "Also try to prove each sampled certificate over its whole region (interval branch and bound): "
+                "certificate \"proven\" or \"sampled\" with the open boxes; with --find-region, also the "
+                "largest proven scale at or below the certified one (overrides certify.prove)");
   cmd->add_option("--proof-budget", args->proof_budget,
                   "Wall-clock seconds per controller's proof (overrides certify.proof_budget; default 60)")
       ->check(CLI::PositiveNumber);
