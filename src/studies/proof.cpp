@@ -186,21 +186,6 @@ ProofResult prove_contraction(const Problem& pb, const ControllerSpec& spec, con
     }
     return true;
   };
-  {  // the enclosures of time functions (checked once, on the whole region)
-    Worker w(pb, spec, set);
-    Box root;
-    root.x.assign(static_cast<std::size_t>(1 + 2 * n + U), Interval(0.0));
-    root.x[0] = Interval(pb.simulation.t0, pb.simulation.t0 + period);
-    for (int j = 0; j < U; ++j)
-      root.x[static_cast<std::size_t>(1 + 2 * n + j)] = Interval(0.5 - 0.5 * ps, 0.5 + 0.5 * ps);
-    IVec th;
-    if (!theta_of(w, root, th)) {
-      res.status = "unsupported";
-      res.message = "a time-varying parameter of the true plant or of the uncertainty set has no interval extension";
-      return res;
-    }
-  }
-
   Box root;
   root.x.resize(static_cast<std::size_t>(1 + 2 * n + U));
   root.x[0] = Interval(pb.simulation.t0, pb.simulation.t0 + period);
@@ -210,6 +195,20 @@ ProofResult prove_contraction(const Problem& pb, const ControllerSpec& spec, con
   }
   for (int j = 0; j < U; ++j)
     root.x[static_cast<std::size_t>(1 + 2 * n + j)] = Interval(0.5 - 0.5 * ps, 0.5 + 0.5 * ps);
+  {  // the enclosures of time functions (checked once, on the whole region)
+    Worker w(pb, spec, set);
+    IVec th;
+    if (!theta_of(w, root, th)) {
+      res.status = "unsupported";
+      res.message = "a time-varying parameter of the true plant or of the uncertainty set has no interval extension";
+      return res;
+    }
+  }
+  // The error box of a box.
+  auto state_of = [n](const Box& b, IVec& e, IVec& ed) {
+    for (int i = 0; i < n; ++i)
+      e[i] = b.x[static_cast<std::size_t>(1 + i)], ed[i] = b.x[static_cast<std::size_t>(1 + n + i)];
+  };
   // Where to split: the enclosure's width grows about linearly with each
   // dimension's width, at a rate measured once at the region's centre (the
   // box wide in dimension k alone); a box is halved along the dimension with
@@ -225,8 +224,7 @@ ProofResult prove_contraction(const Problem& pb, const ControllerSpec& spec, con
       Box b = root;
       for (std::size_t j = 0; j < b.x.size(); ++j)
         if (j != k) b.x[j] = Interval(root.x[j].mid());
-      for (int i = 0; i < n; ++i)
-        e[i] = b.x[static_cast<std::size_t>(1 + i)], ed[i] = b.x[static_cast<std::size_t>(1 + n + i)];
+      state_of(b, e, ed);
       double width = std::numeric_limits<double>::infinity();
       if (theta_of(w, b, theta) && w.loop.jacobian(b.x[0], e, ed, theta, A)) {
         width = 0.0;
@@ -284,8 +282,7 @@ ProofResult prove_contraction(const Problem& pb, const ControllerSpec& spec, con
         stack.pop_back();
         ++busy;
       }
-      for (int i = 0; i < n; ++i)
-        e[i] = b.x[static_cast<std::size_t>(1 + i)], ed[i] = b.x[static_cast<std::size_t>(1 + n + i)];
+      state_of(b, e, ed);
       bool pass = false;
       if (theta_of(w, b, theta) && w.loop.jacobian(b.x[0], e, ed, theta, A))
         pass = interval_metric_test(A, M, beta, nullptr);
