@@ -81,6 +81,7 @@ struct RunArgs {
   std::string out = "results";
   bool quiet = false;
   bool no_figures = false;
+  int threads = 0;
 };
 
 int run_command(const RunArgs& args) {
@@ -90,6 +91,7 @@ int run_command(const RunArgs& args) {
   options.progress = ::isatty(STDERR_FILENO) != 0;
   options.cancel = &g_cancel;
   options.figures = !args.no_figures;
+  options.threads = args.threads;
   const contrail::RunReport report = contrail::run_scenario(scenario, args.out, options);
   if (!args.quiet) std::cerr << "results written to " << report.out_dir << "\n";
   return report.exit_code();
@@ -106,6 +108,11 @@ void add_run_command(CLI::App& app, std::function<int()>& action) {
   cmd->add_flag("--quiet,-q", args->quiet, "No progress or per-run lines on stderr");
   cmd->add_flag("--no-figures", args->no_figures,
                 "Skip comparison.csv and the figures (render them later with `contrail plot DIR`)");
+  cmd->add_option("--threads,-j", args->threads,
+                  "Controllers simulated at once, one thread each (0: one per controller, at most the "
+                  "machine's cores; results do not depend on it)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
   cmd->footer(kExitCodes);
   cmd->callback([args, &action] { action = [args] { return run_command(*args); }; });
 }

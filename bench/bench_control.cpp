@@ -8,6 +8,7 @@
 
 #include "contrail/controllers/cbr.hpp"
 #include "contrail/controllers/computed_torque.hpp"
+#include "contrail/io/scenario.hpp"
 #include "contrail/models/builtin.hpp"
 
 namespace {
@@ -69,6 +70,15 @@ void BM_ComputedTorque(benchmark::State& s) {
   run_steps(s, c);
 }
 
+/// The paper scenario's own controllers (built-in default), LBR with its
+/// automatic bound rho over the 4 vertices of the uncertainty set at t = 0.
+void BM_PaperScenarioController(benchmark::State& s) {
+  static const Scenario sc = load_scenario_string(default_scenario_yaml(), "<built-in>");
+  run_steps(s, *sc.controllers[static_cast<std::size_t>(s.range(0))].controller);
+  s.SetLabel(sc.controllers[static_cast<std::size_t>(s.range(0))].name);
+}
+
+BENCHMARK(BM_PaperScenarioController)->Arg(0)->Arg(1);
 BENCHMARK(BM_CbrDirectEuler10);
 BENCHMARK(BM_CbrDirectMidpoint10);
 BENCHMARK(BM_CbrDirectRk4_10);

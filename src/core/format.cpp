@@ -13,4 +13,18 @@ std::string format_double(double v) {
   return std::string(buf, r.ptr);
 }
 
+void append_double(std::string& out, double v) {
+  if (std::isnan(v)) {
+    out += "nan";
+    return;
+  }
+  if (std::isinf(v)) {
+    out += v > 0 ? "inf" : "-inf";
+    return;
+  }
+  char buf[32];  // the longest shortest-round-trip double has 24 characters
+  const auto r = std::to_chars(buf, buf + sizeof buf, v);
+  out.append(buf, r.ptr);
+}
+
 }  // namespace contrail

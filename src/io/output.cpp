@@ -21,24 +21,53 @@ namespace contrail {
 namespace fs = std::filesystem;
 
 void write_trajectory_csv(const std::string& path, const TrajectoryRecorder& trajectory) {
+  TextFileWriter out(path);
+  out.put(TrajectoryRecorder::csv_header(trajectory.dof()));
+  out.put('\n');
   const std::vector<double>& data = trajectory.data();
-  std::string text = TrajectoryRecorder::csv_header(trajectory.dof()) + "\n";
-  text.reserve(text.size() + data.size() * 22);
   const std::size_t c = static_cast<std::size_t>(trajectory.columns());
   for (std::size_t k = 0; k < data.size(); ++k) {
-    text += format_double(data[k]);
-    text += (k % c == c - 1) ? '\n' : ',';
+    out.put_double(data[k]);
+    out.put((k % c == c - 1) ? '\n' : ',');
   }
-  write_text_file(path, text);
+  out.close();
 }
 
 void write_text_file(const std::string& path, const std::string& text) {
-  std::FILE* f = std::fopen(path.c_str(), "wb");
-  if (!f) throw Error(ErrorKind::kIo, "cannot write " + path + ": " + std::strerror(errno));
-  const bool ok = std::fwrite(text.data(), 1, text.size(), f) == text.size();
-  const int saved = errno;
-  if (std::fclose(f) != 0 || !ok)
-    throw Error(ErrorKind::kIo, "cannot write " + path + ": " + std::strerror(ok ? errno : saved));
+  TextFileWriter out(path);
+  out.put(text);
+  out.close();
+}
+
+TextFileWriter::TextFileWriter(const std::string& path) : path_(path), file_(std::fopen(path.c_str(), "wb")) {
+  if (!file_) throw Error(ErrorKind::kIo, "cannot write " + path + ": " + std::strerror(errno));
+  buf_.reserve(kChunk + 64);
+}
+
+TextFileWriter::~TextFileWriter() {
+  if (file_) std::fclose(file_);
+}
+
+void TextFileWriter::fail(int err) {
+  if (file_) std::fclose(file_);
+  file_ = nullptr;
+  throw Error(ErrorKind::kIo, "cannot write " + path_ + ": " + std::strerror(err));
+}
+
+void TextFileWriter::flush() {
+  if (!file_) throw Error(ErrorKind::kIo, "cannot write " + path_ + ": the file is closed");
+  if (!buf_.empty() && std::fwrite(buf_.data(), 1, buf_.size(), file_) != buf_.size()) fail(errno);
+  buf_.clear();
+}
+
+void TextFileWriter::close() {
+  flush();
+  std::FILE* f = file_;
+  file_ = nullptr;
+  if (std::fclose(f) != 0) {
+    const int err = errno;
+    throw Error(ErrorKind::kIo, "cannot write " + path_ + ": " + std::strerror(err));
+  }
 }
 
 namespace {

@@ -4,9 +4,14 @@
 #include "contrail/io/run.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
+#include <exception>
 #include <filesystem>
+#include <mutex>
+#include <optional>
 #include <ostream>
+#include <thread>
 
 #include "contrail/core/error.hpp"
 #include "contrail/io/progress.hpp"
@@ -23,11 +28,17 @@ bool RunReport::all_ok() const {
 int RunReport::exit_code() const { return all_ok() ? 0 : static_cast<int>(ErrorKind::kNumerical); }
 
 void write_assumptions_csv(const std::string& path, const std::vector<InertiaRatioSample>& samples) {
-  std::string text = "t,true_inertia_norm,nominal_inertia_norm,ratio\n";
-  for (const auto& s : samples)
-    text += format_double(s.t) + "," + format_double(s.true_norm) + "," + format_double(s.nominal_norm) + "," +
-            format_double(s.ratio) + "\n";
-  write_text_file(path, text);
+  TextFileWriter out(path);
+  out.put("t,true_inertia_norm,nominal_inertia_norm,ratio\n");
+  for (const auto& s : samples) {
+    for (double v : {s.t, s.true_norm, s.nominal_norm}) {
+      out.put_double(v);
+      out.put(',');
+    }
+    out.put_double(s.ratio);
+    out.put('\n');
+  }
+  out.close();
 }
 
 OutputEstimate estimate_run_output(const Scenario& scenario, const RunOptions& options) {
@@ -66,20 +77,83 @@ RunReport run_scenario(const Scenario& scenario, const std::string& out_dir, con
   AtomicDirectory dir(out_dir);
   RunReport report;
   report.out_dir = dir.target();
-  RunStudyOptions study;
-  study.control =
+  const StudyControl control =
       run_progress(options.log, options.progress, scenario.simulation.t0, scenario.simulation.horizon, options.cancel);
-  for (const auto& spec : scenario.controllers) {
-    ControllerRun run = run_controller(scenario, spec, study);
-    const std::string staged = dir.path() + "/" + spec.name;
-    std::error_code ec;
-    std::filesystem::create_directory(staged, ec);
-    if (ec) throw Error(ErrorKind::kIo, "cannot create " + staged + ": " + ec.message());
-    write_trajectory_csv(staged + "/trajectory.csv", *run.trajectory);
-    write_summary_json(staged + "/summary.json", run.summary);
-    write_assumptions_csv(staged + "/assumptions.csv", run.inertia);
-    report.dirs.push_back(dir.target() + "/" + spec.name);
-    report.runs.push_back(std::move(run));
+  if (options.threads < 0)
+    throw Error(ErrorKind::kUsage, "run: threads must be >= 0 (got " + std::to_string(options.threads) + ")");
+  const std::size_t count = scenario.controllers.size();
+  std::size_t threads = options.threads > 0 ? static_cast<std::size_t>(options.threads)
+                                            : std::max(1U, std::thread::hardware_concurrency());
+  threads = std::max<std::size_t>(1, std::min(threads, count));
+
+  // Every slot is filled by one worker; the per-run lines go to the log in the
+  // controllers' order, each as soon as it and those before it are done.
+  std::vector<std::optional<ControllerRun>> runs(count);
+  std::vector<std::string> lines(count);
+  std::vector<char> done(count, 0);
+  std::vector<std::exception_ptr> errors(count);
+  std::size_t released = 0;
+  std::mutex mutex;
+  std::atomic<std::size_t> next{0};
+  std::atomic<bool> failed{false};
+  auto finish = [&](std::size_t i) {
+    std::lock_guard<std::mutex> lock(mutex);
+    done[i] = 1;
+    for (; released < count && done[released]; ++released)
+      if (!lines[released].empty() && control.progress) {
+        StudyProgress p;
+        p.study = "run";
+        p.item = scenario.controllers[released].name;
+        p.fraction = 1.0;
+        p.message = lines[released];
+        control.progress(p);
+      }
+  };
+  auto work = [&] {
+    while (!failed) {
+      const std::size_t i = next++;
+      if (i >= count) break;
+      try {
+        const ControllerSpec& spec = scenario.controllers[i];
+        RunStudyOptions study;
+        study.control.cancel = control.cancel;
+        if (control.progress)
+          study.control.progress = [&, i](const StudyProgress& p) {
+            std::lock_guard<std::mutex> lock(mutex);
+            if (p.message.empty())
+              control.progress(p);
+            else
+              lines[i] = p.message;  // released in order by finish()
+          };
+        ControllerRun run = run_controller(scenario, spec, study);
+        const std::string staged = dir.path() + "/" + spec.name;
+        std::error_code ec;
+        std::filesystem::create_directory(staged, ec);
+        if (ec) throw Error(ErrorKind::kIo, "cannot create " + staged + ": " + ec.message());
+        write_trajectory_csv(staged + "/trajectory.csv", *run.trajectory);
+        write_summary_json(staged + "/summary.json", run.summary);
+        write_assumptions_csv(staged + "/assumptions.csv", run.inertia);
+        runs[i] = std::move(run);
+      } catch (...) {
+        errors[i] = std::current_exception();
+        failed = true;
+      }
+      finish(i);
+    }
+  };
+  if (threads == 1) {
+    work();
+  } else {
+    std::vector<std::thread> pool;
+    pool.reserve(threads);
+    for (std::size_t t = 0; t < threads; ++t) pool.emplace_back(work);
+    for (auto& t : pool) t.join();
+  }
+  for (const auto& e : errors)
+    if (e) std::rethrow_exception(e);  // the first controller's error, in order
+  for (std::size_t i = 0; i < count; ++i) {
+    report.dirs.push_back(dir.target() + "/" + scenario.controllers[i].name);
+    report.runs.push_back(std::move(*runs[i]));
   }
   write_text_file(dir.path() + "/scenario.yaml", scenario.yaml);
   if (options.figures) {

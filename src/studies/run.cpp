@@ -59,6 +59,7 @@ void synthesize_run_metric(const std::vector<Mat>& kept, const std::vector<doubl
 TrajectoryRecorder::TrajectoryRecorder(int n) : n_(n) {}
 
 void TrajectoryRecorder::on_sample(const Sample& s) {
+  // push_back into the reserved room: no zero-fill before the values.
   data_.push_back(s.t);
   for (int i = 0; i < n_; ++i) data_.push_back(s.q[i]);
   for (int i = 0; i < n_; ++i) data_.push_back(s.qd[i]);
@@ -90,6 +91,12 @@ ControllerRun run_controller(const Problem& problem, const ControllerSpec& spec,
   MetricsAccumulator metrics(n, problem.simulation.t0, problem.simulation.horizon, mo,
                              mo.contraction_stride > 0 ? &loop : nullptr);
   auto trajectory = std::make_shared<TrajectoryRecorder>(options.record ? n : 0);
+  if (options.record) {
+    // Up to 64 MiB up front; a longer grid grows as before.
+    const double row_bytes = 8.0 * trajectory->columns();
+    const double rows = std::min(output_rows(problem.simulation), 64.0 * 1024 * 1024 / row_bytes);
+    if (rows > 0) trajectory->reserve(static_cast<std::size_t>(rows) + 1);
+  }
   InertiaRatioRecorder inertia(plant, *problem.nominal, 10);
   Tee tee(options.record ? std::vector<Observer*>{&metrics, trajectory.get(), &inertia, extra}
                          : std::vector<Observer*>{&metrics, extra});

@@ -6,8 +6,10 @@
 /// Numbers are written in shortest round-trip form, so outputs are
 /// deterministic and lossless.
 
+#include <cstdio>
 #include <limits>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "contrail/core/format.hpp"
@@ -26,6 +28,41 @@ std::string summary_json(const RunSummary& s);
 void write_summary_json(const std::string& path, const RunSummary& s);
 /// Writes `text` to `path`; throws Error(kIo, "cannot write PATH: reason").
 void write_text_file(const std::string& path, const std::string& text);
+
+/// A text file written in chunks: text and numbers (format_double's form) are
+/// appended to a buffer that goes to disk whenever it holds kChunk bytes, so a
+/// large CSV never exists in memory whole and is formatted while it is
+/// written. Errors throw Error(kIo, "cannot write PATH: reason"); a writer
+/// destroyed without close() (an exception on the way) closes the file
+/// silently, and the caller's atomic folder discards it.
+class TextFileWriter {
+ public:
+  static constexpr std::size_t kChunk = 1 << 18;
+  explicit TextFileWriter(const std::string& path);
+  ~TextFileWriter();
+  TextFileWriter(const TextFileWriter&) = delete;
+  TextFileWriter& operator=(const TextFileWriter&) = delete;
+
+  void put(std::string_view text) {
+    buf_ += text;
+    if (buf_.size() >= kChunk) flush();
+  }
+  void put(char c) { buf_ += c; }
+  /// Appends format_double(v).
+  void put_double(double v) {
+    append_double(buf_, v);
+    if (buf_.size() >= kChunk) flush();
+  }
+  /// Writes what is buffered and closes the file; throws on any write error.
+  void close();
+
+ private:
+  void flush();
+  [[noreturn]] void fail(int err);
+  std::string path_;
+  std::FILE* file_ = nullptr;
+  std::string buf_;
+};
 
 /// Bytes counted per number written as text in an output estimate: the
 /// longest shortest-round-trip double ("-2.2250738585072014e-308", 24

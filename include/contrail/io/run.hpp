@@ -40,6 +40,11 @@ struct RunOptions {
   const std::atomic<bool>* cancel = nullptr;
   /// Write DIR/comparison.csv and DIR/figures/ (gnuplot) after the runs.
   bool figures = true;
+  /// Controllers simulated at the same time, each on its own thread (which
+  /// also writes that controller's files). 0: one per controller, at most the
+  /// machine's hardware threads. The results do not depend on it; the
+  /// per-run lines in the log keep the controllers' order.
+  int threads = 0;
   /// Called after all runs with the *staging* folder (which becomes out_dir
   /// on success) and the report: the hook for extra files, which are then
   /// part of the atomic output.
@@ -56,7 +61,7 @@ void write_assumptions_csv(const std::string& path, const std::vector<InertiaRat
 /// plot data and the figures; numbers at kBytesPerNumber bytes each.
 OutputEstimate estimate_run_output(const Scenario& scenario, const RunOptions& options);
 
-/// Runs every controller in order and writes the output folder atomically
+/// Runs every controller (options.threads at a time) and writes the output folder atomically
 /// (see AtomicDirectory): per run DIR/<name>/{trajectory.csv, summary.json,
 /// assumptions.csv}, then DIR/scenario.yaml, DIR/comparison.csv and the
 /// figures in DIR/figures/ (options.figures). A run that does not reach the horizon is recorded

@@ -23,6 +23,9 @@ class TrajectoryRecorder final : public Observer {
  public:
   explicit TrajectoryRecorder(int n);
   void on_sample(const Sample& s) override;
+  /// Room for `rows` samples up front (the output grid's size, output_rows()),
+  /// so that recording never reallocates and copies what it holds.
+  void reserve(std::size_t rows) { data_.reserve(rows * static_cast<std::size_t>(columns())); }
   int dof() const { return n_; }
   /// Values per row: 1 + 7 n, in the order of csv_header().
   int columns() const { return 1 + 7 * n_; }
