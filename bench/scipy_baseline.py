@@ -5,21 +5,44 @@ What a user without contrail would write: the cart with an inverted pendulum
 (docs/method.md §3.1, model A), the paper's sinusoidal reference, and the direct
 CBR controller of Theorem 1, eq. (16), integrated along the straight-line
 geodesic with the paper's left-point Euler rule (docs/method.md §5.1, eq. (24)),
-simulated with scipy.integrate.solve_ivp (RK45 = Dormand-Prince 5(4)).
+simulated with scipy.integrate.solve_ivp.
 
 Written from the method description, docs/method.md (§3.1, §4, §5, §5.1, §11), not
 from contrail's C++ sources, so that it is an independent check of the numbers
 as well as a timing baseline. Only numpy and scipy are used.
 
-Output: one JSON object on stdout with e(t) at t = 1, 2, 3, 5 s, the wall time
-of solve_ivp alone ("wall_solve_s"), of the whole script up to the print
-("wall_total_s", including the imports), and solve_ivp's nfev.
+The closed loop is stiff (its fast mode is near -2000 1/s), so an expert picks an
+implicit or stiffness-switching method: the default is LSODA. Every method runs
+at the scenario's tolerances, rtol 1e-8 and atol 1e-10, unless --rtol/--atol say
+otherwise. The implicit methods (LSODA, BDF, Radau) use SciPy's own
+finite-difference Jacobian (jac=None, the default): the controller's Jacobian
+would need the derivative of the geodesic integration, which is not something a
+user writes by hand, and no sparsity hint helps (the two acceleration rows depend
+on all four states, so the 4x4 Jacobian has no zero structure to exploit).
+
+Usage:
+  scipy_baseline.py [--method LSODA|BDF|Radau|RK45|DOP853] [--rtol R] [--atol A]
+                    [--reference REF.json]
+REF.json is this script's own output from a tight run, e.g.
+  scipy_baseline.py --method Radau --rtol 1e-12 --atol 1e-14 > REF.json
+(the same right-hand side, so the difference is the integration error alone).
+
+Output: one JSON object on stdout with the method and tolerances, e(t) at
+t = 1, 2, 3, 5 s, the wall time of solve_ivp alone ("wall_solve_s"), of the
+whole script up to the print ("wall_total_s", including the imports),
+solve_ivp's counters (nfev, njev, nlu; note that SciPy's BDF and Radau do not
+count the finite-difference Jacobian's evaluations in nfev, LSODA does) and
+"rhs_calls", every call of the right-hand side counted here (Jacobian columns
+included). With --reference: "ref" (the reference's method and tolerances) and
+"ref_diff", t -> max over the two coordinates of |e - e_ref|, and its maximum
+"ref_diff_max".
 """
 
 import time
 
 T_START = time.perf_counter()  # "total" includes importing numpy and scipy
 
+import argparse
 import json
 import math
 import sys
@@ -160,25 +183,45 @@ def cbr_direct(t, q, qd):
     return u
 
 
+RHS_CALLS = 0
+
+
 def closed_loop(t, y):
     """State y = [q, qd] of the TRUE plant under the CBR input."""
+    global RHS_CALLS
+    RHS_CALLS += 1
     q, qd = y[:2], y[2:]
     u = cbr_direct(t, q, qd)
     qdd = forward_dynamics(q, qd, u, true_params(t))
     return np.concatenate((qd, qdd))
 
 
-def main():
+METHODS = ("LSODA", "BDF", "Radau", "RK45", "DOP853")
+
+
+def parse_args(argv):
+    ap = argparse.ArgumentParser(description="SciPy baseline for contrail's paper scenario.")
+    ap.add_argument("--method", choices=METHODS, default="LSODA",
+                    help="solve_ivp method (default LSODA: the loop is stiff)")
+    ap.add_argument("--rtol", type=float, default=1e-8, help="default 1e-8, the scenario's")
+    ap.add_argument("--atol", type=float, default=1e-10, help="default 1e-10, the scenario's")
+    ap.add_argument("--reference", metavar="REF.json",
+                    help="output of a tight run of this script; adds ref_diff")
+    return ap.parse_args(argv)
+
+
+def main(argv=None):
+    args = parse_args(sys.argv[1:] if argv is None else argv)
     n_out = int(round(HORIZON / OUTPUT_DT)) + 1
     t_eval = np.linspace(0.0, HORIZON, n_out)        # 1 ms grid, ends at the horizon
     y0 = np.concatenate((Q0, QD0))
 
     t0 = time.perf_counter()
-    sol = solve_ivp(closed_loop, (0.0, HORIZON), y0, method="RK45",
-                    rtol=1e-8, atol=1e-10, dense_output=False, t_eval=t_eval)
+    sol = solve_ivp(closed_loop, (0.0, HORIZON), y0, method=args.method,
+                    rtol=args.rtol, atol=args.atol, dense_output=False, t_eval=t_eval)
     wall_solve = time.perf_counter() - t0
     if not sol.success:
-        print(json.dumps({"status": "failed", "message": sol.message}))
+        print(json.dumps({"status": "failed", "method": args.method, "message": sol.message}))
         return 1
 
     errors = {}
@@ -190,17 +233,31 @@ def main():
 
     result = {
         "status": "ok",
-        "method": "RK45",
-        "rtol": 1e-8,
-        "atol": 1e-10,
+        "method": args.method,
+        "rtol": args.rtol,
+        "atol": args.atol,
+        "jacobian": "finite differences (scipy default)" if args.method in ("LSODA", "BDF", "Radau")
+                    else "none (explicit)",
         "e": errors,                       # t -> [e_1, e_2]
         "nfev": int(sol.nfev),
+        "njev": int(sol.njev),
+        "nlu": int(sol.nlu),
+        "rhs_calls": RHS_CALLS,
         "wall_solve_s": wall_solve,
+    }
+    if args.reference:
+        with open(args.reference) as f:
+            ref = json.load(f)
+        result["ref"] = {k: ref[k] for k in ("method", "rtol", "atol")}
+        result["ref_diff"] = {t: max(abs(errors[t][i] - ref["e"][t][i]) for i in range(2))
+                              for t in errors}
+        result["ref_diff_max"] = max(result["ref_diff"].values())
+    result.update({
         "wall_total_s": time.perf_counter() - T_START,
         "python": sys.version.split()[0],
         "numpy": np.__version__,
         "scipy": __import__("scipy").__version__,
-    }
+    })
     print(json.dumps(result))
     return 0
 
