@@ -3,28 +3,65 @@
 #
 # Times `contrail run` on the paper scenario with only the direct CBR controller
 # against bench/scipy_baseline.py (an independent numpy/scipy implementation of
-# the same scenario), checks that both give the same tracking error, and prints
-# the speed ratios and a Markdown table.
+# the same scenario) with three solve_ivp methods, all at the scenario's
+# tolerances (rtol 1e-8, atol 1e-10):
+#   LSODA : the headline (the loop is stiff; what an expert picks), SciPy's
+#           finite-difference Jacobian;
+#   BDF   : the second row, SciPy's finite-difference Jacobian;
+#   RK45  : explicit Dormand-Prince 5(4), the method of the first baseline; kept
+#           as a secondary row, run fewer times because it is slow (~25 s).
+# It checks that every method gives the same tracking error as contrail, measures
+# the accuracy every run reached against a tight reference, and prints the speed
+# ratios and Markdown tables.
 #
 # Usage: bench/compare_scipy.sh [PATH/TO/contrail]   (default build/apps/contrail)
 # Builds nothing. Environment knobs (defaults are the issue's):
-#   CONTRAIL_RUNS=5  SCIPY_RUNS=3  TOL=1e-4  PYTHON=<python3 that has scipy>
+#   CONTRAIL_RUNS=5     runs of each contrail configuration (median)
+#   SCIPY_RUNS=3        runs of SciPy LSODA and of SciPy BDF (median)
+#   SCIPY_RK45_RUNS=1   runs of SciPy RK45 (0 leaves the row out)
+#   TOL=1e-4            agreement tolerance |e_contrail - e_scipy| for every method;
+#   TOL_LSODA, TOL_BDF, TOL_RK45   override it for one method
+#   REF_TOL=1e-9        agreement of contrail dopri5 at rtol 1e-12 with the reference
+#   TARGET=300          the issue's target: contrail's simulation at least TARGET
+#                       times faster than SciPy LSODA's solve_ivp
+#   SCIPY_REF=FILE      reuse a reference (output of scipy_baseline.py --method Radau
+#                       --rtol 1e-12 --atol 1e-14) instead of computing it (~15 s)
+#   PYTHON=<python3 that has numpy and scipy>  (default /usr/bin/python3 when it has them;
+#                       Debian: apt-get install python3-scipy, not in scripts/packages.txt)
 #
 # Two contrail configurations are timed:
 #   dopri5   : --set simulation.integrator=dopri5, the same method family and
-#              tolerances as the baseline (Dormand-Prince 5(4), rtol 1e-8, atol 1e-10);
+#              tolerances as RK45 (Dormand-Prince 5(4), rtol 1e-8, atol 1e-10);
 #   default  : the scenario's own integrator (cvode_bdf), what a user gets.
-# Exit status: 0 when e agrees within TOL at t = 1, 2, 3, 5 s for both
-# configurations, 1 when it does not, 2 on a setup or run failure.
+# Ratios: contrail's whole process against each SciPy process, and contrail's
+# simulation alone (wall_time_s in summary.json) against solve_ivp alone.
+#
+# Accuracy reached: |e - e_ref| at t = 1, 2, 3, 5 s, e_ref from the script itself
+# with Radau at rtol 1e-12, atol 1e-14 (the same right-hand side, so the
+# difference is the integration error alone, not a difference between the two
+# implementations of the model); one untimed contrail dopri5 run at rtol 1e-12,
+# atol 1e-14 cross-checks that reference (within REF_TOL).
+#
+# Exit status: 0 when e agrees within the method's tolerance at t = 1, 2, 3, 5 s
+# for every SciPy method and both contrail configurations and the reference
+# cross-check holds, 1 when not, 2 on a setup or run failure. The speed target
+# is reported ("met" / "not met"), it does not change the exit status.
 set -euo pipefail
 
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 bin="${1:-build/apps/contrail}"
 contrail_runs="${CONTRAIL_RUNS:-5}"
 scipy_runs="${SCIPY_RUNS:-3}"
+rk45_runs="${SCIPY_RK45_RUNS:-1}"
 tol="${TOL:-1e-4}"
+tol_lsoda="${TOL_LSODA:-$tol}"
+tol_bdf="${TOL_BDF:-$tol}"
+tol_rk45="${TOL_RK45:-$tol}"
+ref_tol="${REF_TOL:-1e-9}"
+target="${TARGET:-300}"
 
 [[ -x "$bin" ]] || { echo "compare_scipy: no contrail binary at '$bin' (build it first)" >&2; exit 2; }
+((scipy_runs >= 1)) || { echo "compare_scipy: SCIPY_RUNS must be at least 1" >&2; exit 2; }
 
 # The python3 first on PATH may be a pyenv one without scipy; Debian's has it.
 if [[ -z "${PYTHON:-}" ]]; then
@@ -32,7 +69,7 @@ if [[ -z "${PYTHON:-}" ]]; then
     if "$cand" -c 'import numpy, scipy' 2>/dev/null; then PYTHON="$cand"; break; fi
   done
 fi
-[[ -n "${PYTHON:-}" ]] || { echo "compare_scipy: no python3 with numpy and scipy found" >&2; exit 2; }
+[[ -n "${PYTHON:-}" ]] || { echo "compare_scipy: no python3 with numpy and scipy found (Debian: apt-get install python3-scipy)" >&2; exit 2; }
 
 work="$(mktemp -d "${TMPDIR:-/tmp}/compare_scipy.XXXXXX")"
 trap 'rm -rf "$work"' EXIT
@@ -43,14 +80,14 @@ common=(run --quiet --no-figures --set "$cbr_only" --set metrics.contraction_str
 
 now() { date +%s.%N; }
 
-# time_contrail LABEL [extra --set args...]
-# Runs contrail $contrail_runs times; appends "process_wall summary_wall" lines to
+# time_contrail LABEL RUNS [extra --set args...]
+# Runs contrail RUNS times; appends "process_wall summary_wall" lines to
 # $work/LABEL.times and keeps the last run's output folder as $work/LABEL.out.
 time_contrail() {
-  local label="$1"; shift
+  local label="$1" runs="$2"; shift 2
   local out="$work/$label.out"
   : > "$work/$label.times"
-  for ((i = 0; i < contrail_runs; i++)); do
+  for ((i = 0; i < runs; i++)); do
     rm -rf "$out"
     local t0 t1
     t0="$(now)"
@@ -64,38 +101,79 @@ EOF
   done
 }
 
-echo "compare_scipy: contrail = $bin, python = $PYTHON, runs: contrail $contrail_runs, scipy $scipy_runs" >&2
-echo "compare_scipy: command (dopri5): $bin ${common[*]} --out DIR --set simulation.integrator=dopri5" >&2
-
-time_contrail dopri5 --set simulation.integrator=dopri5
-time_contrail default
-
-# SciPy: $scipy_runs runs, each one JSON line plus the process wall measured here.
-: > "$work/scipy.jsonl"
-for ((i = 0; i < scipy_runs; i++)); do
-  t0="$(now)"
-  "$PYTHON" "$here/scipy_baseline.py" > "$work/scipy.one" || { echo "compare_scipy: scipy baseline failed" >&2; exit 2; }
-  t1="$(now)"
-  "$PYTHON" - "$t0" "$t1" "$work/scipy.one" >> "$work/scipy.jsonl" <<'EOF'
+# time_scipy METHOD RUNS: RUNS runs of the baseline, each one JSON line (with the
+# accuracy against the reference) plus the process wall measured here.
+time_scipy() {
+  local method="$1" runs="$2"
+  : > "$work/scipy_$method.jsonl"
+  for ((i = 0; i < runs; i++)); do
+    local t0 t1
+    t0="$(now)"
+    "$PYTHON" "$here/scipy_baseline.py" --method "$method" --reference "$ref" > "$work/scipy.one" ||
+      { echo "compare_scipy: scipy baseline ($method) failed" >&2; exit 2; }
+    t1="$(now)"
+    "$PYTHON" - "$t0" "$t1" "$work/scipy.one" >> "$work/scipy_$method.jsonl" <<'EOF'
 import json, sys
 d = json.load(open(sys.argv[3]))
 d["wall_process_s"] = float(sys.argv[2]) - float(sys.argv[1])
 print(json.dumps(d))
 EOF
-done
+  done
+}
 
-# Medians, agreement, ratios, table.
-"$PYTHON" - "$work" "$tol" <<'EOF'
+echo "compare_scipy: contrail = $bin, python = $PYTHON, runs: contrail $contrail_runs, scipy LSODA/BDF $scipy_runs, RK45 $rk45_runs" >&2
+echo "compare_scipy: command (dopri5): $bin ${common[*]} --out DIR --set simulation.integrator=dopri5" >&2
+echo "compare_scipy: command (scipy):  $PYTHON $here/scipy_baseline.py --method METHOD --reference REF.json" >&2
+
+time_contrail dopri5 "$contrail_runs" --set simulation.integrator=dopri5
+time_contrail default "$contrail_runs"
+# Untimed: the cross-check of the reference by the independent implementation.
+time_contrail dopri5_tight 1 --set simulation.integrator=dopri5 --set simulation.rtol=1e-12 --set simulation.atol=1e-14
+
+if [[ -n "${SCIPY_REF:-}" ]]; then
+  ref="$SCIPY_REF"
+  [[ -r "$ref" ]] || { echo "compare_scipy: SCIPY_REF '$ref' not readable" >&2; exit 2; }
+else
+  ref="$work/reference.json"
+  echo "compare_scipy: reference: scipy_baseline.py --method Radau --rtol 1e-12 --atol 1e-14" >&2
+  "$PYTHON" "$here/scipy_baseline.py" --method Radau --rtol 1e-12 --atol 1e-14 > "$ref" ||
+    { echo "compare_scipy: reference run failed" >&2; exit 2; }
+fi
+
+methods=(LSODA BDF)
+time_scipy LSODA "$scipy_runs"
+time_scipy BDF "$scipy_runs"
+if ((rk45_runs > 0)); then
+  time_scipy RK45 "$rk45_runs"
+  methods+=(RK45)
+fi
+
+# Medians, accuracy, agreement, ratios, tables.
+"$PYTHON" - "$work" "$ref" "$target" "$ref_tol" "LSODA=$tol_lsoda" "BDF=$tol_bdf" "RK45=$tol_rk45" "${methods[@]}" <<'EOF'
 import csv, json, statistics, sys
 
-work, tol = sys.argv[1], float(sys.argv[2])
+work, ref_path, target, ref_tol = sys.argv[1], sys.argv[2], float(sys.argv[3]), float(sys.argv[4])
+tols = {k: float(v) for k, v in (a.split("=") for a in sys.argv[5:8])}
+methods = sys.argv[8:]
 REPORT_TIMES = ("1", "2", "3", "5")
+OLD_TARGET = 100   # the first baseline's target, against RK45
 
-scipy = [json.loads(line) for line in open(f"{work}/scipy.jsonl")]
-e_scipy = scipy[-1]["e"]   # deterministic: every run gives the same e
-sc_proc = statistics.median(r["wall_process_s"] for r in scipy)
-sc_solve = statistics.median(r["wall_solve_s"] for r in scipy)
-sc_total = statistics.median(r["wall_total_s"] for r in scipy)
+ref = json.load(open(ref_path))
+e_ref = ref["e"]
+ref_label = f"{ref['method']} rtol {ref['rtol']:g}, atol {ref['atol']:g}"
+
+def dmax(a, b):
+    return max(abs(a[i] - b[i]) for i in range(2))
+
+scipy = {}
+for m in methods:
+    runs = [json.loads(line) for line in open(f"{work}/scipy_{m}.jsonl")]
+    last = runs[-1]   # deterministic: every run gives the same e and counters
+    scipy[m] = dict(n=len(runs), last=last, e=last["e"],
+                    proc=statistics.median(r["wall_process_s"] for r in runs),
+                    solve=statistics.median(r["wall_solve_s"] for r in runs),
+                    total=statistics.median(r["wall_total_s"] for r in runs),
+                    acc={t: dmax(last["e"][t], e_ref[t]) for t in REPORT_TIMES})
 
 def contrail_e(label):
     """e_1, e_2 at the report times from trajectory.csv (1 ms grid)."""
@@ -108,50 +186,117 @@ def contrail_e(label):
                 found[wanted[k]] = [float(row["e_1"]), float(row["e_2"])]
     return found
 
-ok = True
-results = {}
-for label in ("dopri5", "default"):
+contrail = {}
+for label in ("dopri5", "default", "dopri5_tight"):
     times = [tuple(map(float, l.split())) for l in open(f"{work}/{label}.times")]
-    proc = statistics.median(t[0] for t in times)
-    sim = statistics.median(t[1] for t in times)
     summary = json.load(open(f"{work}/{label}.out/cbr/summary.json"))
     e = contrail_e(label)
-    diffs = {t: max(abs(e[t][i] - e_scipy[t][i]) for i in range(2)) for t in REPORT_TIMES}
-    agree = all(d <= tol for d in diffs.values())
-    ok &= agree
-    results[label] = dict(proc=proc, sim=sim, e=e, diffs=diffs, agree=agree,
-                          method=summary["integrator"]["method"], stats=summary["stats"])
+    contrail[label] = dict(proc=statistics.median(t[0] for t in times),
+                           sim=statistics.median(t[1] for t in times), e=e,
+                           method=summary["integrator"]["method"], stats=summary["stats"],
+                           acc={t: dmax(e[t], e_ref[t]) for t in REPORT_TIMES})
+timed = ("dopri5", "default")
 
-print(f"SciPy RK45 (median of {len(scipy)}): process {sc_proc:.3f} s, solve_ivp {sc_solve:.3f} s, "
-      f"script total {sc_total:.3f} s, nfev {scipy[-1]['nfev']}; "
-      f"python {scipy[-1]['python']}, numpy {scipy[-1]['numpy']}, scipy {scipy[-1]['scipy']}")
-for label, r in results.items():
-    print(f"contrail {label} ({r['method']}, median): process {r['proc']:.4f} s, simulation "
-          f"(summary wall_time_s) {r['sim']:.4f} s, rhs evaluations {r['stats']['rhs_evaluations']}; "
-          f"ratio SciPy/contrail: process {sc_proc / r['proc']:.0f}x, solve {sc_solve / r['sim']:.0f}x")
+ok = True
+agreement = {}
+for m in methods:
+    for c in timed:
+        diffs = {t: dmax(contrail[c]["e"][t], scipy[m]["e"][t]) for t in REPORT_TIMES}
+        good = all(d <= tols[m] for d in diffs.values())
+        ok &= good
+        agreement[(m, c)] = (diffs, good)
+ref_check = max(contrail["dopri5_tight"]["acc"].values())
+ref_ok = ref_check <= ref_tol
+ok &= ref_ok
+
+s0 = next(iter(scipy.values()))["last"]
+print(f"python {s0['python']}, numpy {s0['numpy']}, scipy {s0['scipy']}; every SciPy method at rtol "
+      f"{s0['rtol']:g}, atol {s0['atol']:g}, Jacobian of the implicit ones by SciPy's finite differences")
+for m, s in scipy.items():
+    l = s["last"]
+    print(f"SciPy {m} (median of {s['n']}): process {s['proc']:.3f} s, solve_ivp {s['solve']:.3f} s, "
+          f"script total {s['total']:.3f} s; nfev {l['nfev']}, njev {l['njev']}, nlu {l['nlu']}, "
+          f"rhs calls {l['rhs_calls']}; max |e - e_ref| {max(s['acc'].values()):.1e}")
+for label in timed:
+    r = contrail[label]
+    print(f"contrail {label} ({r['method']}, median of {len(open(f'{work}/{label}.times').readlines())}): "
+          f"process {r['proc']:.4f} s, simulation (summary wall_time_s) {r['sim']:.4f} s, "
+          f"rhs evaluations {r['stats']['rhs_evaluations']}; max |e - e_ref| {max(r['acc'].values()):.1e}")
+print(f"reference: scipy_baseline.py {ref_label} ({ref['rhs_calls']} rhs calls, solve_ivp "
+      f"{ref['wall_solve_s']:.1f} s); cross-check, contrail dopri5 at rtol 1e-12, atol 1e-14: "
+      f"max |e - e_ref| {ref_check:.1e} (tolerance {ref_tol:g}: {'ok' if ref_ok else 'FAILED'})")
+
+def verdict(x, goal):
+    return "met" if x >= goal else "not met"
 
 print()
-print("| contrail integrator | contrail process [s] | contrail simulation [s] | SciPy process [s] "
-      "| SciPy solve_ivp [s] | ratio, process | ratio, solve | target >= 100x (solve / process) |")
-print("|---|---:|---:|---:|---:|---:|---:|---|")
-for label, r in results.items():
-    rp, rs = sc_proc / r["proc"], sc_solve / r["sim"]
-    verdict = lambda x: "met" if x >= 100 else "not met"
-    print(f"| {r['method']} | {r['proc']:.4f} | {r['sim']:.4f} | {sc_proc:.2f} | {sc_solve:.2f} "
-          f"| {rp:.0f}x | {rs:.0f}x | {verdict(rs)} / {verdict(rp)} |")
+print("| SciPy method | SciPy process [s] | SciPy solve_ivp [s] | contrail integrator | contrail process [s] "
+      "| contrail simulation [s] | ratio, process | ratio, simulation / solve_ivp | target |")
+print("|---|---:|---:|---|---:|---:|---:|---:|---|")
+for m, s in scipy.items():
+    for c in timed:
+        r = contrail[c]
+        rp, rs = s["proc"] / r["proc"], s["solve"] / r["sim"]
+        if m == "LSODA":
+            goal = f">= {target:g}x (simulation): {verdict(rs, target)}"
+        elif m == "RK45":
+            goal = f"old >= {OLD_TARGET}x (simulation / process): {verdict(rs, OLD_TARGET)} / {verdict(rp, OLD_TARGET)}"
+        else:
+            goal = "-"
+        print(f"| {m} (median of {s['n']}) | {s['proc']:.2f} | {s['solve']:.3f} | {r['method']} "
+              f"| {r['proc']:.4f} | {r['sim']:.4f} | {rp:.0f}x | {rs:.0f}x | {goal} |")
 
 print()
-print(f"Agreement, |e_contrail - e_scipy| (max over the 2 coordinates), tolerance {tol:g}:")
+print("Work per solve: SciPy nfev / njev / nlu / every rhs call (FD Jacobian included); contrail rhs evaluations.")
 print()
-print("| t [s] | e_scipy (e_1, e_2) | e_contrail dopri5 | diff dopri5 | e_contrail cvode_bdf | diff cvode_bdf |")
-print("|---:|---|---|---:|---|---:|")
+print("| run | nfev | njev | nlu | rhs calls |")
+print("|---|---:|---:|---:|---:|")
+for m, s in scipy.items():
+    l = s["last"]
+    print(f"| SciPy {m} | {l['nfev']} | {l['njev']} | {l['nlu']} | {l['rhs_calls']} |")
+for c in timed:
+    print(f"| contrail {contrail[c]['method']} | | | | {contrail[c]['stats']['rhs_evaluations']} |")
+
+print()
+print(f"Accuracy reached, |e - e_ref| (max over the 2 coordinates), e_ref from {ref_label}:")
+print()
+cols = [f"SciPy {m}" for m in scipy] + [f"contrail {contrail[c]['method']}" for c in timed] \
+       + ["contrail dopri5 rtol 1e-12"]
+print("| t [s] | e_ref (e_1, e_2) | " + " | ".join(cols) + " |")
+print("|---:|---|" + "---:|" * len(cols))
+fmt = lambda v: f"{v[0]:.9f}, {v[1]:.9f}"
 for t in REPORT_TIMES:
-    d5, dd = results["dopri5"], results["default"]
-    fmt = lambda v: f"{v[0]:.9f}, {v[1]:.9f}"
-    print(f"| {t} | {fmt(e_scipy[t])} | {fmt(d5['e'][t])} | {d5['diffs'][t]:.1e} "
-          f"| {fmt(dd['e'][t])} | {dd['diffs'][t]:.1e} |")
+    vals = [scipy[m]["acc"][t] for m in scipy] + [contrail[c]["acc"][t] for c in (*timed, "dopri5_tight")]
+    print(f"| {t} | {fmt(e_ref[t])} | " + " | ".join(f"{v:.1e}" for v in vals) + " |")
+
 print()
+print("e at the report times (e_1, e_2):")
+print()
+cols = [f"SciPy {m}" for m in scipy] + [f"contrail {contrail[c]['method']}" for c in timed]
+print("| t [s] | " + " | ".join(cols) + " |")
+print("|---:|" + "---|" * len(cols))
+for t in REPORT_TIMES:
+    vals = [scipy[m]["e"][t] for m in scipy] + [contrail[c]["e"][t] for c in timed]
+    print(f"| {t} | " + " | ".join(fmt(v) for v in vals) + " |")
+
+print()
+print("Agreement, |e_contrail - e_scipy| (max over the 2 coordinates):")
+print()
+print("| SciPy method | contrail integrator | " + " | ".join(f"t = {t} s" for t in REPORT_TIMES)
+      + " | tolerance | agreement |")
+print("|---|---|" + "---:|" * len(REPORT_TIMES) + "---:|---|")
+for (m, c), (diffs, good) in agreement.items():
+    print(f"| {m} | {contrail[c]['method']} | " + " | ".join(f"{diffs[t]:.1e}" for t in REPORT_TIMES)
+          + f" | {tols[m]:g} | {'ok' if good else 'FAILED'} |")
+
+print()
+if "LSODA" in scipy:
+    for c in timed:
+        rs = scipy["LSODA"]["solve"] / contrail[c]["sim"]
+        print(f"target: contrail {contrail[c]['method']} simulation {rs:.0f}x faster than SciPy LSODA's "
+              f"solve_ivp, >= {target:g}x: {verdict(rs, target)}")
 print("agreement: " + ("ok" if ok else "FAILED") + " (" +
-      ", ".join(f"{l}: {'ok' if r['agree'] else 'FAILED'}" for l, r in results.items()) + ")")
+      ", ".join(f"{m}/{contrail[c]['method']}: {'ok' if g else 'FAILED'}" for (m, c), (_, g) in agreement.items())
+      + f", reference cross-check: {'ok' if ref_ok else 'FAILED'})")
 sys.exit(0 if ok else 1)
 EOF
