@@ -138,6 +138,7 @@ std::string summary_json(const RunSummary& s) {
       {"h_max", num(o.h_max)},
       {"output_dt", num(o.output_dt)},
       {"control_rate", num(o.control_rate)},
+      {"output_input", to_string(o.output_input)},
       {"state_bound", num(o.state_bound)},
   };
   J coords = J::array();

@@ -73,14 +73,14 @@ OutputEstimate estimate_run_output(const Scenario& scenario, const RunOptions& o
 
 RunReport run_scenario(const Scenario& scenario, const std::string& out_dir, const RunOptions& options) {
   // Before anything is written (AtomicDirectory creates folders).
+  if (options.threads < 0)
+    throw Error(ErrorKind::kUsage, "run: threads must be >= 0 (got " + std::to_string(options.threads) + ")");
   check_output_size(estimate_run_output(scenario, options), out_dir, scenario.max_output_bytes);
   AtomicDirectory dir(out_dir);
   RunReport report;
   report.out_dir = dir.target();
   const StudyControl control =
       run_progress(options.log, options.progress, scenario.simulation.t0, scenario.simulation.horizon, options.cancel);
-  if (options.threads < 0)
-    throw Error(ErrorKind::kUsage, "run: threads must be >= 0 (got " + std::to_string(options.threads) + ")");
   const std::size_t count = scenario.controllers.size();
   std::size_t threads = options.threads > 0 ? static_cast<std::size_t>(options.threads)
                                             : std::max(1U, std::thread::hardware_concurrency());

@@ -540,7 +540,8 @@ class Loader {
     const std::string P = "simulation";
     const std::vector<std::string> keys = {"t0",           "horizon",     "integrator", "dt",
                                            "rtol",         "atol",        "h_max",      "output_dt",
-                                           "control_rate", "state_bound", "max_steps",  "max_output_bytes"};
+                                           "control_rate", "state_bound", "max_steps",  "max_output_bytes",
+                                           "output_input"};
     r_.check_keys(m, P, keys);
     s_.locations[P] = r_.location(key_node(root_, P), P);
     for (const auto& k : keys)
@@ -567,6 +568,10 @@ class Loader {
     nonneg("h_max", o.h_max, "0: no limit");
     positive("output_dt", o.output_dt);
     nonneg("control_rate", o.control_rate, "in Hz, 0: continuous control");
+    if (m["output_input"].IsDefined()) {
+      const std::string name = r_.string(m["output_input"], P + ".output_input");
+      r_.wrap(m["output_input"], P + ".output_input", [&] { o.output_input = parse_output_input(name); });
+    }
     positive("state_bound", o.state_bound);
     o.max_steps = r_.integer_or(m, "max_steps", P, o.max_steps, 1, ConfigReader::kMaxInteger);
     positive("max_output_bytes", s_.max_output_bytes);

@@ -103,12 +103,13 @@ TruePlant::TruePlant(std::shared_ptr<const Model> model, Mat R, ParameterSchedul
       schedule_(std::move(schedule)),
       disturbances_(std::move(disturbances)) {
   check_input_matrix(R_, model_->dof(), "plant.R");
+  R_inv_ = R_.partialPivLu().inverse();
   if (schedule_.size() != static_cast<int>(model_->parameters().size()))
     throw_usage("plant.parameters: expected " + std::to_string(model_->parameters().size()) + " values, got " +
                 std::to_string(schedule_.size()));
 }
 
-TruePlant::TruePlant(const TruePlant& o) : model_(o.model_), R_(o.R_), schedule_(o.schedule_) {
+TruePlant::TruePlant(const TruePlant& o) : model_(o.model_), R_(o.R_), R_inv_(o.R_inv_), schedule_(o.schedule_) {
   for (const auto& d : o.disturbances_) disturbances_.push_back(d->clone());
 }
 
@@ -133,6 +134,17 @@ bool TruePlant::acceleration(double t, CVecRef q, CVecRef qd, CVecRef u, TruePla
   qdd = ws.rhs;
   ws.llt.solveInPlace(qdd);
   return true;
+}
+
+void TruePlant::input(double t, CVecRef q, CVecRef qd, CVecRef qdd, TruePlantWorkspace& ws, VecRef u) const {
+  schedule_.eval(t, ws.theta);
+  model_->inertia_bias(*ws.data, ws.theta, q, qd, ws.N, ws.h);
+  ws.F.setZero();
+  for (const auto& d : disturbances_) d->add(t, q, qd, ws.F);
+  ws.rhs = ws.h;
+  ws.rhs.noalias() += ws.N * qdd;
+  ws.rhs += ws.F;
+  u.noalias() = R_inv_ * ws.rhs;
 }
 
 Mat TruePlant::inertia(double t, CVecRef q) const {

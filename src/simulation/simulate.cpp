@@ -35,6 +35,14 @@ std::string to_string(IntegratorKind kind) {
   return "?";
 }
 
+OutputInput parse_output_input(const std::string& name) {
+  if (name == "controller") return OutputInput::kController;
+  if (name == "dynamics") return OutputInput::kDynamics;
+  throw_usage("simulation.output_input: unknown source '" + name + "' (expected controller or dynamics)");
+}
+
+std::string to_string(OutputInput kind) { return kind == OutputInput::kDynamics ? "dynamics" : "controller"; }
+
 std::string to_string(RunStatus status) {
   switch (status) {
     case RunStatus::kOk:
@@ -172,12 +180,14 @@ class Runner {
         u_(n_),
         qdd_(n_) {
     const int m = 2 * n_;
-    for (auto* v : {&k1_, &k2_, &k3_, &k4_, &k5_, &k6_, &k7_, &ytmp_, &ynew_, &yerr_, &r2_, &r3_, &r4_, &r5_, &yout_})
+    for (auto* v :
+         {&k1_, &k2_, &k3_, &k4_, &k5_, &k6_, &k7_, &ytmp_, &ynew_, &yerr_, &r2_, &r3_, &r4_, &r5_, &yout_, &ydout_})
       v->resize(m);
     tf_ = o.t0 + o.horizon;
     const double ratio = o.horizon / o.output_dt;
     n_out_ = static_cast<long>(std::floor(ratio + 1e-9));
     extra_final_ = std::abs(ratio - static_cast<double>(n_out_)) > 1e-9;
+    dynamics_input_ = o.output_input == OutputInput::kDynamics;
   }
 
   SimulationResult run(CVecRef q0, CVecRef qd0) {
@@ -200,7 +210,7 @@ class Runner {
       if (o_.control_rate > 0.0 && seg > 1) {
         // u(t) = u_j on [t_j, t_j+1): a grid point at t_j shows the new input.
         sample_control(t_, y);
-        emit_range(t_, t_, y, [](double, Vec&) {});
+        emit_range(t_, t_, y, nullptr, [](double, Vec&, Vec*) {});
       }
       bool ok = false;
       switch (o_.integrator) {
@@ -256,20 +266,31 @@ class Runner {
   }
   long last_index() const { return extra_final_ ? n_out_ + 1 : n_out_; }
 
-  void emit(double t, const Vec& y) {
+  /// The sample at (t, y). `yd`: the integrator's derivative at t (its dense
+  /// output's, or f itself at a step end), or nullptr. With
+  /// OutputInput::kDynamics and yd given, the continuous loop's input is the
+  /// one under which the true plant has that acceleration; otherwise the
+  /// controller is called at (t, y).
+  void emit(double t, const Vec& y, const Vec* yd) {
     ref_.eval(t, qr_, qrd_, qrdd_);
     if (!hold_) {
-      ctrl_.compute(t, y.head(n_), y.tail(n_), ReferenceSample{qr_, qrd_, qrdd_}, *cws_, u_);
-      ++stats_.controller_evaluations;
+      if (yd && dynamics_input_) {
+        plant_.input(t, y.head(n_), y.tail(n_), yd->tail(n_), pws_, u_);
+      } else {
+        ctrl_.compute(t, y.head(n_), y.tail(n_), ReferenceSample{qr_, qrd_, qrdd_}, *cws_, u_);
+        ++stats_.controller_evaluations;
+      }
     }
     obs_.on_sample(Sample{t, y.head(n_), y.tail(n_), qr_, qrd_, qrdd_, u_});
     ++stats_.output_samples;
   }
 
   /// Emits every grid point with time <= t1 not yet emitted, interpolating in
-  /// the step [t0s, t1] with `interp(theta)` (nullptr: only t1 itself, exact).
+  /// the step [t0s, t1] with `interp(theta, y, yd)` (yd: nullptr, or the
+  /// interpolant's time derivative to fill); yd1: the derivative at t1 or
+  /// nullptr.
   template <class Interp>
-  void emit_range(double t0s, double t1, const Vec& y1, Interp&& interp) {
+  void emit_range(double t0s, double t1, const Vec& y1, const Vec* yd1, Interp&& interp) {
     const double hstep = t1 - t0s;
     while (next_out_ <= last_index()) {
       const double tk = grid_time(next_out_);
@@ -277,16 +298,17 @@ class Runner {
       if (tk >= seg_end_ - 1e-12 * std::max(1.0, std::abs(seg_end_))) break;
       const double theta = hstep > 0 ? (tk - t0s) / hstep : 1.0;
       if (theta >= 1.0 - 1e-12) {
-        emit(tk, y1);
+        emit(tk, y1, yd1);
       } else {
-        interp(theta, yout_);
-        emit(tk, yout_);
+        Vec* yd = dynamics_input_ && !hold_ ? &ydout_ : nullptr;
+        interp(theta, yout_, yd);
+        emit(tk, yout_, yd);
       }
       ++next_out_;
     }
   }
   void emit_until(double t, const Vec& y, std::nullptr_t) {
-    emit_range(t, t, y, [](double, Vec&) {});
+    emit_range(t, t, y, nullptr, [](double, Vec&, Vec*) {});
   }
 
   bool check_state(const Vec& y, SimulationResult& res) {
@@ -349,10 +371,13 @@ class Runner {
       t_ = t1;
       if (!check_state(ynew_, res)) return false;
       // Cubic Hermite interpolation (order 4, consistent with RK4).
-      emit_range(t0s, t1, ynew_, [&](double th, Vec& out) {
+      emit_range(t0s, t1, ynew_, &k7_, [&](double th, Vec& out, Vec* dout) {
         const double th2 = th * th, th3 = th2 * th;
         out = (2 * th3 - 3 * th2 + 1) * y + (th3 - 2 * th2 + th) * h * k1_ + (-2 * th3 + 3 * th2) * ynew_ +
               (th3 - th2) * h * k7_;
+        if (dout)  // d/dt = (1/h) d/dth
+          *dout = ((6 * th2 - 6 * th) / h) * y + (3 * th2 - 4 * th + 1) * k1_ + ((6 * th - 6 * th2) / h) * ynew_ +
+                  (3 * th2 - 2 * th) * k7_;
       });
       y.swap(ynew_);
       k1_.swap(k7_);
@@ -443,9 +468,16 @@ class Runner {
         plant_fail_ = false;
         t_fail_plant_ = std::numeric_limits<double>::quiet_NaN();
         if (!check_state(ynew_, res)) return false;
-        emit_range(t0s, t_, ynew_, [&](double th, Vec& out) {
+        emit_range(t0s, t_, ynew_, &k7_, [&](double th, Vec& out, Vec* dout) {
           const double th1 = 1.0 - th;
           out = y + th * (r2_ + th1 * (r3_ + th * (r4_ + th1 * r5_)));
+          if (dout) {  // the interpolant's derivative, d/dt = (1/h) d/dth
+            const double hs = t_ - t0s;
+            ytmp_ = r3_ + th * (r4_ + th1 * r5_);                         // B(th)
+            *dout = r2_ + th1 * ytmp_;                                    // C(th)
+            *dout += th * (-ytmp_ + th1 * (r4_ + th1 * r5_ - th * r5_));  // + th C'(th)
+            *dout /= hs;
+          }
         });
         y.swap(ynew_);
         k1_.swap(k7_);
@@ -517,7 +549,15 @@ class Runner {
       plant_fail_ = false;
       t_fail_plant_ = std::numeric_limits<double>::quiet_NaN();
       if (!check_state(y, res)) return false;
-      emit_range(t_, t_, y, [](double, Vec&) {});
+      const Vec* yd = nullptr;
+      if (dynamics_input_ && !hold_ && next_out_ <= last_index()) {
+        // CVODE's interpolant's derivative at tret (its Nordsieck history).
+        if (CVodeGetDky(c.mem, tret, 1, c.dky) == CV_SUCCESS) {
+          ydout_ = Eigen::Map<const Vec>(N_VGetArrayPointer(c.dky), y.size());
+          yd = &ydout_;
+        }
+      }
+      emit_range(t_, t_, y, yd, [](double, Vec&, Vec*) {});
     }
     return true;
   }
@@ -538,6 +578,7 @@ class Runner {
       SUNContext_Create(nullptr, &ctx);
       y = N_VNew_Serial(m, ctx);
       N_VConst(0.0, y);
+      dky = N_VNew_Serial(m, ctx);
       A = SUNDenseMatrix(m, m, ctx);
       LS = SUNLinSol_Dense(y, A, ctx);
       mem = CVodeCreate(CV_BDF, ctx);
@@ -555,6 +596,7 @@ class Runner {
       SUNLinSolFree(LS);
       SUNMatDestroy(A);
       N_VDestroy(y);
+      N_VDestroy(dky);
       SUNContext_Free(&ctx);
     }
     Cvode(const Cvode&) = delete;
@@ -579,6 +621,7 @@ class Runner {
     }
     SUNContext ctx = nullptr;
     N_Vector y = nullptr;
+    N_Vector dky = nullptr;  ///< the interpolant's derivative (OutputInput::kDynamics)
     SUNMatrix A = nullptr;
     SUNLinearSolver LS = nullptr;
     void* mem = nullptr;
@@ -596,8 +639,9 @@ class Runner {
   TruePlantWorkspace pws_;
   std::unique_ptr<ControllerWorkspace> cws_;
   Vec qr_, qrd_, qrdd_, u_, qdd_;
-  Vec k1_, k2_, k3_, k4_, k5_, k6_, k7_, ytmp_, ynew_, yerr_, r2_, r3_, r4_, r5_, yout_;
+  Vec k1_, k2_, k3_, k4_, k5_, k6_, k7_, ytmp_, ynew_, yerr_, r2_, r3_, r4_, r5_, yout_, ydout_;
   bool hold_ = false;
+  bool dynamics_input_ = false;
   bool plant_fail_ = false;
   double t_fail_plant_ = std::numeric_limits<double>::quiet_NaN();
   double t_ = 0.0, tf_ = 0.0, h_ = 0.0, t_fail_ = 0.0;

@@ -8,8 +8,12 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <limits>
 #include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+#include <vector>
 
 #include "contrail/core/error.hpp"
 #include "contrail/io/output.hpp"
@@ -269,6 +273,95 @@ TEST(Output, DivergedRunIsRecordedNotThrown) {
   const auto j = nlohmann::json::parse(in);
   EXPECT_EQ(j["status"], to_string(report.runs[0].summary.result.status));
   EXPECT_NE(j["status"], "ok");
+}
+
+TEST(Output, LargeCsvIsWrittenInChunksAndReadsBack) {
+  // Over TextFileWriter::kChunk bytes: several flushes; every number round-trips.
+  TrajectoryRecorder rec(1);
+  Vec q(1), qd(1), qr(1), qrd(1), qrdd(1), u(1);
+  for (int k = 0; k < 20000; ++k) {
+    q << std::sin(0.001 * k) / 3.0;
+    qd << -std::exp(-1e-4 * k);
+    qr << 1e-300 * k;
+    qrd << 1e300 / (k + 1);
+    qrdd.setZero();
+    u << (k % 7 == 0 ? std::numeric_limits<double>::quiet_NaN() : 1.0 / (k + 3));
+    rec.on_sample(Sample{0.001 * k, q, qd, qr, qrd, qrdd, u});
+  }
+  const fs::path dir = scratch("bigcsv");
+  write_trajectory_csv((dir / "t.csv").string(), rec);
+  ASSERT_GT(fs::file_size(dir / "t.csv"), 2 * TextFileWriter::kChunk);
+  std::ifstream in(dir / "t.csv");
+  std::string line;
+  std::getline(in, line);
+  EXPECT_EQ(line, TrajectoryRecorder::csv_header(1));
+  std::size_t row = 0;
+  while (std::getline(in, line)) {
+    std::size_t col = 0, at = 0;
+    for (;;) {
+      const std::size_t end = std::min(line.find(',', at), line.size());
+      const std::string cell = line.substr(at, end - at);
+      const double want = rec.at(row, static_cast<int>(col));
+      if (std::isnan(want))
+        EXPECT_EQ(cell, "nan");
+      else
+        EXPECT_EQ(std::stod(cell), want) << row << "," << col;
+      ++col;
+      if (end == line.size()) break;
+      at = end + 1;
+    }
+    ASSERT_EQ(col, 8u);
+    ++row;
+  }
+  EXPECT_EQ(row, rec.rows());
+}
+
+TEST(Output, UnwritableFileIsAnIoError) {
+  try {
+    write_text_file("/nonexistent-dir/x.csv", "x");
+    FAIL() << "no error";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.kind(), ErrorKind::kIo);
+    EXPECT_NE(std::string(e.what()).find("cannot write /nonexistent-dir/x.csv"), std::string::npos);
+  }
+}
+
+TEST(Output, RunScenarioOnThreadsWritesTheSameFiles) {
+  // One thread per controller or one for all: byte-identical outputs, and the
+  // per-run lines in the controllers' order.
+  const fs::path root = scratch("threads");
+  const Scenario s =
+      load_scenario_file(kSrc + "/examples/two_link_arm.yaml", {"simulation.horizon=1", "simulation.output_dt=0.01"});
+  std::vector<std::string> logs;
+  for (int threads : {1, 2}) {
+    RunOptions opt;
+    opt.figures = false;
+    opt.threads = threads;
+    std::ostringstream log;
+    opt.log = &log;
+    const RunReport r = run_scenario(s, (root / std::to_string(threads)).string(), opt);
+    ASSERT_EQ(r.runs.size(), 2u);
+    EXPECT_EQ(r.runs[0].summary.controller, s.controllers[0].name);
+    logs.push_back(log.str());
+  }
+  for (const auto& c : s.controllers)
+    for (const char* f : {"trajectory.csv", "assumptions.csv"}) {
+      std::ifstream a(root / "1" / c.name / f), b(root / "2" / c.name / f);
+      const std::string ta((std::istreambuf_iterator<char>(a)), {}), tb((std::istreambuf_iterator<char>(b)), {});
+      EXPECT_FALSE(ta.empty());
+      EXPECT_EQ(ta, tb) << c.name << "/" << f;
+    }
+  // "cbr: ok, ..." then "computed_torque: ok, ..." in both logs.
+  for (const auto& log : logs) {
+    const auto first = log.find(s.controllers[0].name + ": "), second = log.find(s.controllers[1].name + ": ");
+    ASSERT_NE(first, std::string::npos) << log;
+    ASSERT_NE(second, std::string::npos) << log;
+    EXPECT_LT(first, second) << log;
+  }
+  RunOptions bad;
+  bad.threads = -1;
+  EXPECT_THROW(run_scenario(s, (root / "bad").string(), bad), Error);
+  EXPECT_FALSE(fs::exists(root / "bad"));
 }
 
 }  // namespace

@@ -601,5 +601,106 @@ TEST(PaperScenario, CbrDirectTracksTheUncertainPlant) {
   EXPECT_LT(r.error_norm(r.t.size() - 1), 0.01 * r.error_norm(0));
 }
 
+// --- The input at output samples (SimulationOptions::output_input) ---------------
+
+TEST(OutputInput, TruePlantInputInvertsItsAcceleration) {
+  // A non-identity input matrix, a disturbance and a time-varying parameter.
+  std::vector<ParameterSource> src(4);
+  src[0].value = 11.0;
+  src[1].value = 1.1;
+  src[2].value = 0.9;
+  src[3].fn = Expression("9.8 + sin(t)", {"t"}, "g");
+  Mat R(2, 2);
+  R << 1.0, 0.3, -0.2, 2.0;
+  std::vector<std::unique_ptr<Disturbance>> d;
+  d.push_back(std::make_unique<SinusoidDisturbance>(vec({0.5, -0.2}), vec({3.0, 1.0}), vec({0.1, 0.0})));
+  const TruePlant tp(cart(), R, ParameterSchedule(src), std::move(d));
+  auto ws = tp.make_workspace();
+  Vec qdd(2), back(2);
+  for (int k = 0; k < 20; ++k) {
+    const double t = 0.37 * k;
+    const Vec q = vec({std::sin(1.3 * k), 0.9 * std::cos(0.7 * k)}), qd = vec({0.5 * k - 4.0, std::sin(k)});
+    const Vec u = vec({30.0 * std::cos(k), -12.0 + k});
+    ASSERT_TRUE(tp.acceleration(t, q, qd, u, ws, qdd));
+    tp.input(t, q, qd, qdd, ws, back);
+    EXPECT_LT((back - u).norm(), 1e-12 * (1.0 + u.norm())) << "k = " << k;
+  }
+}
+
+/// The paper's CBR run on one integrator with either source of u.
+struct OutputInputRun {
+  OutputInputRun(IntegratorKind kind, double rtol, OutputInput source) {
+    const testing::PaperExample ex;
+    const CbrDirect c(ex.plant, 400.0 * Mat::Identity(2, 2), 400.0 * Mat::Identity(2, 2), 4.0,
+                      GeodesicOptions{10, GeodesicRule::kEuler});
+    SimulationOptions o;
+    o.horizon = 3.0;
+    o.integrator = kind;
+    o.rtol = rtol;
+    o.atol = rtol * 1e-2;
+    o.output_input = source;
+    result = simulate(ex.true_plant(), ex.ref, c, ex.q0, ex.dq0, o, rec);
+  }
+  Recorder rec;
+  SimulationResult result;
+};
+
+double max_input_difference(const Recorder& a, const Recorder& b) {
+  double d = 0.0;
+  for (std::size_t k = 0; k < a.u.size(); ++k) d = std::max(d, (a.u[k] - b.u[k]).cwiseAbs().maxCoeff());
+  return d;
+}
+
+TEST(OutputInput, DynamicsAgreesWithTheControllerAndCallsItOnlyInTheRightHandSide) {
+  for (IntegratorKind kind : {IntegratorKind::kCvodeBdf, IntegratorKind::kDopri5, IntegratorKind::kRk4}) {
+    SCOPED_TRACE(to_string(kind));
+    const OutputInputRun ctl(kind, 1e-8, OutputInput::kController), dyn(kind, 1e-8, OutputInput::kDynamics);
+    ASSERT_TRUE(ctl.result.ok() && dyn.result.ok());
+    // The source of u does not touch the integration: the states are identical.
+    ASSERT_EQ(ctl.rec.t.size(), dyn.rec.t.size());
+    for (std::size_t k = 0; k < ctl.rec.t.size(); ++k) {
+      ASSERT_EQ(ctl.rec.q[k], dyn.rec.q[k]);
+      ASSERT_EQ(ctl.rec.qd[k], dyn.rec.qd[k]);
+    }
+    // Only the initial sample calls the controller outside the right-hand side.
+    EXPECT_EQ(dyn.result.stats.controller_evaluations, dyn.result.stats.rhs_evaluations + 1);
+    EXPECT_EQ(ctl.result.stats.controller_evaluations,
+              ctl.result.stats.rhs_evaluations + ctl.result.stats.output_samples);
+    // The initial sample is the controller's in both.
+    EXPECT_EQ(ctl.rec.u[0], dyn.rec.u[0]);
+    // |u| reaches 2.3e4 at t = 0. RK4's output times are its step ends, where u
+    // is the one its right-hand side used (to rounding); the adaptive methods
+    // interpolate, and agree to about the integration's accuracy (|du| ~ gain
+    // x state error ~ 1e3 x 1e-8 ... 1e-7).
+    const double tol = kind == IntegratorKind::kRk4 ? 1e-8 : (kind == IntegratorKind::kDopri5 ? 5e-3 : 1e-3);
+    EXPECT_LT(max_input_difference(ctl.rec, dyn.rec), tol);
+  }
+}
+
+TEST(OutputInput, TheDifferenceShrinksWithTheTolerance) {
+  // Both sources converge to the exact input: their gap falls with rtol.
+  const double loose =
+      max_input_difference(OutputInputRun(IntegratorKind::kCvodeBdf, 1e-7, OutputInput::kController).rec,
+                           OutputInputRun(IntegratorKind::kCvodeBdf, 1e-7, OutputInput::kDynamics).rec);
+  const double tight =
+      max_input_difference(OutputInputRun(IntegratorKind::kCvodeBdf, 1e-10, OutputInput::kController).rec,
+                           OutputInputRun(IntegratorKind::kCvodeBdf, 1e-10, OutputInput::kDynamics).rec);
+  EXPECT_GT(loose, 0.0);
+  EXPECT_LT(tight, 0.1 * loose) << "rtol 1e-7: " << loose << ", rtol 1e-10: " << tight;
+}
+
+TEST(OutputInput, ParsesItsNames) {
+  EXPECT_EQ(parse_output_input("dynamics"), OutputInput::kDynamics);
+  EXPECT_EQ(parse_output_input("controller"), OutputInput::kController);
+  EXPECT_EQ(to_string(OutputInput::kDynamics), "dynamics");
+  try {
+    parse_output_input("spline");
+    FAIL() << "no error";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.kind(), ErrorKind::kUsage);
+    EXPECT_NE(std::string(e.what()).find("simulation.output_input: unknown source 'spline'"), std::string::npos);
+  }
+}
+
 }  // namespace
 }  // namespace contrail

@@ -153,6 +153,10 @@ class TruePlant {
   /// qdd = N^(q)^-1 (R u - h^(q, qd) - F^(t, q, qd)). Returns false (qdd left
   /// unspecified) when N^ is not positive definite at this state and time.
   bool acceleration(double t, CVecRef q, CVecRef qd, CVecRef u, TruePlantWorkspace& ws, VecRef qdd) const;
+  /// The inverse of acceleration(): the input u = R^-1 (N^(q) qdd + h^(q, qd)
+  /// + F^(t, q, qd)) under which the plant has acceleration qdd (R is
+  /// invertible, checked at construction). Does not allocate.
+  void input(double t, CVecRef q, CVecRef qd, CVecRef qdd, TruePlantWorkspace& ws, VecRef u) const;
   /// The true plant's inertia N^(q) at time t. Allocates (its result and a
   /// temporary ModelData); for analysis and tests.
   Mat inertia(double t, CVecRef q) const;
@@ -162,6 +166,7 @@ class TruePlant {
  private:
   std::shared_ptr<const Model> model_;
   Mat R_;
+  Mat R_inv_;
   ParameterSchedule schedule_;
   std::vector<std::unique_ptr<Disturbance>> disturbances_;
 };

@@ -35,6 +35,23 @@ enum class RunStatus {
 };
 std::string to_string(RunStatus status);
 
+/// Where a continuous loop's input u at an output sample comes from. The
+/// state there is the integrator's dense output (an interpolant between its
+/// steps), so no RHS evaluation was made at it.
+enum class OutputInput {
+  /// The controller, called at the sample's (interpolated) state: one call per
+  /// output sample.
+  kController,
+  /// The integrator's own values: the interpolant's derivative gives qdd, and
+  /// u is the input under which the true plant has that acceleration,
+  /// R^-1 (N^ qdd + h^ + F^) (TruePlant::input). No controller call; the
+  /// interpolant is the one the state comes from, so u is consistent with it
+  /// to the integrator's accuracy (see docs/scenario-format.md).
+  kDynamics,
+};
+OutputInput parse_output_input(const std::string& name);  ///< "controller" | "dynamics"
+std::string to_string(OutputInput kind);
+
 struct SimulationOptions {
   double t0 = 0.0;
   double horizon = 10.0;  ///< simulated time [s], > 0
@@ -47,7 +64,10 @@ struct SimulationOptions {
   double h_max = 0.0;         ///< largest adaptive step [s]; 0: no limit
   double output_dt = 1e-3;    ///< output grid spacing [s]
   double control_rate = 0.0;  ///< sampled-data rate [Hz] (zero-order hold); 0: continuous
-  double state_bound = 1e6;   ///< |q_i|, |qd_i| beyond this: diverged
+  /// The input at output samples of a continuous loop (a sampled loop records
+  /// the held input). The initial sample always calls the controller.
+  OutputInput output_input = OutputInput::kDynamics;
+  double state_bound = 1e6;  ///< |q_i|, |qd_i| beyond this: diverged
   long max_steps = 100'000'000;
   /// Called now and then with the fraction of the horizon done (may be empty).
   std::function<void(double)> progress;
