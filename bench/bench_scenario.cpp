@@ -74,11 +74,13 @@ class NullObserver final : public Observer {
   void on_sample(const Sample& s) override { benchmark::DoNotOptimize(s.t); }
 };
 
-/// Args: controller (0 cbr, 1 lbr), integrator (0 rk4, 1 dopri5, 2 cvode_bdf), -log10 rtol, metrics (0/1).
+/// Args: controller (0 cbr, 1 lbr), integrator (0 rk4, 1 dopri5, 2 cvode_bdf), -log10 rtol, metrics (0/1),
+/// the input at output samples (0: the integrator's, dynamics; 1: a controller call each).
 void BM_PaperScenario(benchmark::State& state) {
   const int controller = static_cast<int>(state.range(0));
-  const SimulationOptions o = options(static_cast<int>(state.range(1)), static_cast<int>(state.range(2)));
+  SimulationOptions o = options(static_cast<int>(state.range(1)), static_cast<int>(state.range(2)));
   const bool with_metrics = state.range(3) != 0;
+  if (state.range(4) != 0) o.output_input = OutputInput::kController;
   const Scenario& sc = paper();
   const Controller& ctrl = *sc.controllers[static_cast<std::size_t>(controller)].controller;
   SimulationResult res;
@@ -98,7 +100,7 @@ void BM_PaperScenario(benchmark::State& state) {
   }
   state.SetLabel(sc.controllers[static_cast<std::size_t>(controller)].name + " " + to_string(o.integrator) +
                  (o.integrator == IntegratorKind::kRk4 ? " dt 1e-4" : " rtol 1e-" + std::to_string(state.range(2))) +
-                 (with_metrics ? " +metrics" : ""));
+                 (with_metrics ? " +metrics" : "") + " u:" + to_string(o.output_input));
   state.counters["steps"] = static_cast<double>(res.stats.steps);
   state.counters["rhs_evals"] = static_cast<double>(res.stats.rhs_evaluations);
   state.counters["ctrl_evals"] = static_cast<double>(res.stats.controller_evaluations);
@@ -107,12 +109,13 @@ void BM_PaperScenario(benchmark::State& state) {
 
 void Cases(benchmark::internal::Benchmark* b) {
   for (int c : {0, 1}) {
-    b->Args({c, 0, 8, 0});
+    b->Args({c, 0, 8, 0, 0});
     for (int integ : {1, 2})
-      for (int r : {6, 8}) b->Args({c, integ, r, 0});
+      for (int r : {6, 8}) b->Args({c, integ, r, 0, 0});
+    b->Args({c, 2, 8, 0, 1});  // u at the output samples from controller calls (simulation.output_input)
   }
-  b->Args({0, 2, 8, 1});
-  b->Args({0, 1, 8, 1});
+  b->Args({0, 2, 8, 1, 0});
+  b->Args({0, 1, 8, 1, 0});
 }
 
 BENCHMARK(BM_PaperScenario)->Apply(Cases)->Unit(benchmark::kMillisecond);

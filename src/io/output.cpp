@@ -24,7 +24,7 @@ void write_trajectory_csv(const std::string& path, const TrajectoryRecorder& tra
   TextFileWriter out(path);
   out.put(TrajectoryRecorder::csv_header(trajectory.dof()));
   out.put('\n');
-  const std::vector<double>& data = trajectory.data();
+  const auto& data = trajectory.data();
   const std::size_t c = static_cast<std::size_t>(trajectory.columns());
   for (std::size_t k = 0; k < data.size(); ++k) {
     out.put_double(data[k]);
@@ -39,13 +39,25 @@ void write_text_file(const std::string& path, const std::string& text) {
   out.close();
 }
 
+namespace {
+// One chunk buffer per thread, handed from writer to writer: fresh memory
+// costs page faults, which are slow on virtual machines (core/large_buffer.hpp).
+thread_local std::string t_spare_chunk;
+}  // namespace
+
 TextFileWriter::TextFileWriter(const std::string& path) : path_(path), file_(std::fopen(path.c_str(), "wb")) {
   if (!file_) throw Error(ErrorKind::kIo, "cannot write " + path + ": " + std::strerror(errno));
+  buf_.swap(t_spare_chunk);
+  buf_.clear();
   buf_.reserve(kChunk + 64);
 }
 
 TextFileWriter::~TextFileWriter() {
   if (file_) std::fclose(file_);
+  if (buf_.capacity() > t_spare_chunk.capacity()) {
+    buf_.clear();
+    buf_.swap(t_spare_chunk);
+  }
 }
 
 void TextFileWriter::fail(int err) {

@@ -13,6 +13,7 @@
 
 #include "contrail/analysis/assumptions.hpp"
 #include "contrail/contraction/synthesis.hpp"
+#include "contrail/core/large_buffer.hpp"
 #include "contrail/studies/control.hpp"
 #include "contrail/studies/problem.hpp"
 
@@ -30,8 +31,10 @@ class TrajectoryRecorder final : public Observer {
   /// Values per row: 1 + 7 n, in the order of csv_header().
   int columns() const { return 1 + 7 * n_; }
   std::size_t rows() const { return data_.size() / static_cast<std::size_t>(columns()); }
-  /// Row-major samples.
-  const std::vector<double>& data() const { return data_; }
+  /// Row-major samples (in huge pages where the OS offers them: see
+  /// core/large_buffer.hpp).
+  using Storage = std::vector<double, LargeBufferAllocator<double>>;
+  const Storage& data() const { return data_; }
   double at(std::size_t row, int column) const { return data_[row * columns() + column]; }
   /// The column names, comma-separated:
   /// "t,q_1,..,q_n,dq_1,..,dq_n,qr_1,..,dqr_1,..,e_1,..,de_1,..,u_1,..,u_n".
@@ -39,7 +42,7 @@ class TrajectoryRecorder final : public Observer {
 
  private:
   int n_;
-  std::vector<double> data_;
+  Storage data_;
 };
 
 /// What one run reports (the application writes it as summary.json).
