@@ -5,6 +5,7 @@
 
 #include "contrail/contraction/synthesis.hpp"
 
+#include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 #include <Eigen/LU>
 #include <algorithm>
@@ -106,6 +107,12 @@ struct Test {
   } kind = kFailed;
   Mat M;
   std::string why;
+  /// A rate rejected by the dual certificate of one of the test's DSDP runs
+  /// (scaled units; +infinity if none): see Synthesizer::dual_rate_bound.
+  double upper = std::numeric_limits<double>::infinity();
+  /// Newton estimate of the working-set optimum from the deciding run when
+  /// it converged, beta + t / <M, S> (NaN if none): the next test point.
+  double newton = std::numeric_limits<double>::quiet_NaN();
 };
 
 /// What one DSDP run returned.
@@ -119,6 +126,8 @@ struct Solve {
   double t = 0.0;
   double pobj = 0.0, dobj = 0.0;  ///< DSDP's primal (upper bound on t* for a feasible X) and dual objectives
   double pinfeas = 0.0;           ///< primal infeasibility of X
+  double upper = std::numeric_limits<double>::infinity();   ///< dual_rate_bound of DSDP's X (+infinity if none)
+  double slope = std::numeric_limits<double>::quiet_NaN();  ///< <M, S>: minus the derivative of t* in beta
   std::string why;
 };
 
@@ -159,30 +168,143 @@ class Synthesizer {
   int working_set_size() const { return static_cast<int>(W_.size()); }
 
   /// Is the LMI feasible at beta on all samples? Cutting-plane loop over the
-  /// working set; every accepted M is verified on all samples.
-  Test test(double beta) {
+  /// working set; every accepted M is verified on all samples. optimal: solve
+  /// every SDP to optimality (the M then has the largest margin t on W, and
+  /// DSDP's X the tightest dual bound); otherwise the first run stops as soon
+  /// as t > 0. Test::upper is the best dual bound of all the runs.
+  Test test(double beta, bool optimal) {
+    double upper = std::numeric_limits<double>::infinity();
     for (;;) {
       Test r;
       double best_pobj = std::numeric_limits<double>::infinity();
       std::string last_why;
       for (Config cfg : kConfigs) {
+        if (optimal && cfg == Config::kEarlyStop) continue;
         const Solve s = solve(beta, cfg);
+        upper = std::min(upper, s.upper);
         r = judge(beta, s);
+        if (s.converged && s.slope > 0.0) r.newton = beta + s.t / s.slope;
         if (r.kind != Test::kUndecided) break;
         last_why = r.why;
         if (!s.error && s.pinfeas <= kPrimalInfeasTol) best_pobj = std::min(best_pobj, s.pobj);
       }
       if (r.kind == Test::kCut) continue;
       if (r.kind == Test::kUndecided && best_pobj < kResolutionT)
-        return {Test::kResolution,
-                {},
-                "DSDP could not decide (" + last_why + "); its primal bound t* <= " + fmt(best_pobj) +
-                    " is below its resolution"};
+        r = {Test::kResolution,
+             {},
+             "DSDP could not decide (" + last_why + "); its primal bound t* <= " + fmt(best_pobj) +
+                 " is below its resolution"};
+      r.upper = upper;
       return r;
     }
   }
 
+  /// The largest rate beta <= beta_max that M itself certifies on all samples,
+  /// beta(M) = min_i lambda_min(-L^-1 (A_i'M + M A_i) L^-T) (M = L L'),
+  /// confirmed by the same Eigen check as a DSDP point; -infinity if M is
+  /// not positive definite or the check fails.
+  double certified_rate(const Mat& M, double beta_max) const {
+    const double none = -std::numeric_limits<double>::infinity();
+    Eigen::LLT<Mat> llt(M);
+    if (llt.info() != Eigen::Success) return none;
+    double b = beta_max;
+    Mat S(m_, m_);
+    Eigen::SelfAdjointEigenSolver<Mat> es(m_);
+    for (const Mat& a : A_) {
+      S.noalias() = a.transpose() * M;
+      S += S.transpose().eval();
+      // B = -L^-1 S L^-T
+      Mat B = llt.matrixL().solve(S);
+      B = llt.matrixL().solve(B.transpose()).eval();
+      B = -0.5 * (B + B.transpose());
+      es.compute(B, Eigen::EigenvaluesOnly);
+      b = std::min(b, es.eigenvalues()(0));
+    }
+    if (!std::isfinite(b)) return none;
+    return verified(M, b) ? b : none;
+  }
+
  private:
+  /// The Eigen check of the file comment: M > 0 and max_i lambda_max(A_i'M +
+  /// M A_i + beta M) <= margin * lambda_max(M) * (2 + |beta|) (scaled units).
+  bool verified(const Mat& M, double beta) const {
+    Eigen::SelfAdjointEigenSolver<Mat> esM(M, Eigen::EigenvaluesOnly);
+    if (!(esM.eigenvalues().minCoeff() > 0.0)) return false;
+    const double tol = margin_ * esM.eigenvalues().cwiseAbs().maxCoeff() * (2.0 + std::abs(beta));
+    const std::vector<double> r = residuals(M, beta);
+    return *std::max_element(r.begin(), r.end()) <= tol;
+  }
+
+  /// Weak duality for the working-set SDP, from the LMI blocks' dual matrices
+  /// X_w >= 0 of a DSDP run (any PSD X_w with sum_w tr X_w = 1 will do, so
+  /// the bound does not rely on DSDP having converged). For every M with
+  /// a I <= M <= b I (a = c^-1/2, b = c^1/2, the scaled normalisation) and
+  /// every t with -(A_w'M + M A_w + beta M) - t I >= 0 on W,
+  ///     t = t sum_w tr X_w <= -sum_w <A_w'M + M A_w + beta M, X_w> = -<M, G(beta)>,
+  ///     G(beta) = sum_w (A_w X_w + X_w A_w') + beta S,  S = sum_w X_w,
+  /// and max over the normalisation of -<M, G> is
+  ///     phi(beta) = -a tr G(beta)_+ + b tr G(beta)_-
+  /// (eigen-decompose G: M takes a on its positive and b on its negative
+  /// eigenvalues). phi is convex and non-increasing in beta (S >= 0); any
+  /// beta with phi(beta) < 0 admits no M on W, hence none on all samples.
+  /// Returns such a beta (the smallest up to a bisection on phi's sign),
+  /// +infinity if none is found.
+  /// slope: <M, S> for DSDP's M, the derivative of -t* in beta at an optimum
+  /// (the Newton step's denominator).
+  double dual_rate_bound(const std::vector<Mat>& X, double beta, const Mat& M, double& slope) const {
+    const double inf = std::numeric_limits<double>::infinity();
+    Mat G0 = Mat::Zero(m_, m_), S = Mat::Zero(m_, m_);
+    double trace = 0.0;
+    for (std::size_t w = 0; w < X.size(); ++w) {
+      // Project X_w onto the PSD cone (DSDP's X is PSD up to round-off).
+      Eigen::SelfAdjointEigenSolver<Mat> es(X[w]);
+      if (es.info() != Eigen::Success) return inf;
+      const Vec d = es.eigenvalues().cwiseMax(0.0);
+      const Mat Xw = es.eigenvectors() * d.asDiagonal() * es.eigenvectors().transpose();
+      const Mat AX = A_[W_[w]] * Xw;
+      G0 += AX + AX.transpose();
+      S += Xw;
+      trace += d.sum();
+    }
+    if (!(trace > 0.0) || !std::isfinite(trace)) return inf;
+    G0 /= trace;
+    S /= trace;
+    slope = (M.array() * S.array()).sum();
+    const double a = 1.0 / std::sqrt(c_), b = std::sqrt(c_);
+    // Round-off in G and its eigenvalues: O(1e-16 * b * |G|); demand a margin.
+    const double guard = 1e-12 * b * (G0.norm() + S.norm() * (std::abs(beta) + 1.0));
+    Eigen::SelfAdjointEigenSolver<Mat> es(m_);
+    auto phi = [&](double x) {
+      es.compute(G0 + x * S, Eigen::EigenvaluesOnly);
+      double v = 0.0;
+      for (int i = 0; i < m_; ++i) {
+        const double e = es.eigenvalues()(i);
+        v += e > 0.0 ? -a * e : -b * e;
+      }
+      return v;
+    };
+    // The slope of phi is in [-b, -a] (tr S = 1), so phi(x) < 0 for
+    // x > beta + (phi(beta) + guard) / a; bisect [beta_neg_lo, x_hi] on the sign.
+    const double p0 = phi(beta);
+    if (!std::isfinite(p0)) return inf;
+    double x_ok, x_bad;  // phi(x_ok) >= -guard (not rejected), phi(x_bad) < -guard
+    if (p0 < -guard) {
+      x_bad = beta;
+      x_ok = beta + (p0 + guard) / a;  // phi(x_ok) >= p0 - a (x_ok - beta)... only a guess
+      if (phi(x_ok) < -guard) return x_ok;
+    } else {
+      x_ok = beta;
+      x_bad = beta + (p0 + guard) / a + 1e-12;
+      for (int k = 0; k < 60 && !(phi(x_bad) < -guard); ++k) x_bad = beta + 2.0 * (x_bad - beta) + 1e-12;
+      if (!(phi(x_bad) < -guard)) return inf;
+    }
+    for (int k = 0; k < 100 && x_bad - x_ok > 1e-13 * (1.0 + std::abs(x_bad)); ++k) {
+      const double x = 0.5 * (x_ok + x_bad);
+      (phi(x) < -guard ? x_bad : x_ok) = x;
+    }
+    return x_bad;
+  }
+
   /// Residuals r_i = lambda_max(A_i'M + M A_i + beta M) over all samples.
   std::vector<double> residuals(const Mat& M, double beta) const {
     std::vector<double> r(A_.size());
@@ -354,6 +476,21 @@ class Synthesizer {
       out.error = true;
       out.why = "DSDP returned a non-finite point (" + reason_name(out.reason) + ")";
     }
+    // DSDP's primal matrices of the LMI blocks: a dual certificate, whatever
+    // the run's status (dual_rate_bound checks it independently).
+    if (DSDPComputeX(dsdp.get()) == 0) {
+      std::vector<Mat> X(W_.size(), Mat(m_, m_));
+      bool ok = true;
+      for (std::size_t w = 0; w < W_.size() && ok; ++w) {
+        double* xx = nullptr;
+        int nn = 0;
+        ok = SDPConeGetXArray(cone, static_cast<int>(w), &xx, &nn) == 0 && xx != nullptr && nn == p_;
+        for (int i = 0; i < m_ && ok; ++i)
+          for (int j = 0; j <= i; ++j) X[w](i, j) = X[w](j, i) = xx[packed(i, j)];
+        ok = ok && X[w].allFinite();
+      }
+      if (ok) out.upper = dual_rate_bound(X, beta, out.M, out.slope);
+    }
     return out;
   }
 
@@ -495,6 +632,20 @@ MetricSynthesisResult synthesize_metric(const std::vector<Mat>& A_in, const Metr
   // With max_condition = 1, M = I is the only candidate (no SDP needed).
   const bool identity_only = opts.max_condition <= 1.0 + 1e-12;
   std::string notes;
+  // Bracket steps (file comment): every verified M moves lo to the rate it
+  // certifies by itself, every DSDP run's dual certificate may lower hi.
+  const bool steps = opts.bracket_steps;
+  auto accept = [&](Test& r, double at) {
+    lo = std::max(lo, at);
+    M_lo = std::move(r.M);
+    if (steps) {
+      const double b = syn.certified_rate(M_lo, hi);
+      if (b > lo) lo = b;
+    }
+  };
+  auto bound = [&](const Test& r) {
+    if (steps && r.upper < hi) hi = std::max(r.upper, lo);
+  };
   auto decided = [&](const Test& r, double at) -> bool {
     if (r.kind == Test::kResolution) {
       ++res.unresolved_tests;
@@ -516,7 +667,8 @@ MetricSynthesisResult synthesize_metric(const std::vector<Mat>& A_in, const Metr
                                                       " exceeds the rate of M = I, the only metric with max_condition "
                                                       "= 1 (" +
                                                       fmt(lo * scale) + ")");
-    Test r = syn.test(mb);
+    Test r = syn.test(mb, steps && opts.max_bisections > 0);
+    if (r.kind == Test::kFeasible) bound(r);
     if (!decided(r, mb)) {
       fill_check();
       return finish(SynthesisStatus::kSolverFailed, "DSDP failed at beta = " + fmt(opts.min_beta) + ": " + r.why +
@@ -528,27 +680,47 @@ MetricSynthesisResult synthesize_metric(const std::vector<Mat>& A_in, const Metr
                                                       " achieves min_beta = " + fmt(opts.min_beta) + " (" + r.why +
                                                       ")");
     }
-    lo = mb;
-    M_lo = r.M;
+    accept(r, mb);
   }
 
-  // Bisection on [lo, hi]: lo always has a verified metric M_lo.
+  // Bisection on [lo, hi]: lo always has a verified metric M_lo. With bracket
+  // steps the test point is the Newton estimate of the previous test when it
+  // lies in the bracket (at least a tenth of the way up), else lo itself
+  // after a test that halved the bracket, else the midpoint.
   if (identity_only) hi = lo;
+  bool at_lo = steps;
+  double newton = std::numeric_limits<double>::quiet_NaN();
   while ((hi - lo) * scale > opts.beta_tolerance && res.bisections < opts.max_bisections) {
-    const double mid = 0.5 * (lo + hi);
-    Test r = syn.test(mid);
+    const double mid = 0.5 * (lo + hi), width = hi - lo;
+    double x = at_lo ? lo : mid;
+    if (steps && newton > lo && newton < hi) x = std::max(newton, lo + 0.1 * width);
+    Test r = syn.test(x, steps);
     ++res.bisections;
-    if (!decided(r, mid)) {
+    bound(r);
+    newton = r.newton;
+    if (x <= lo && r.kind != Test::kFeasible) {
+      // lo is verified: a run that does not confirm it says nothing about the
+      // bracket (beyond the dual bound above); bisect instead.
+      at_lo = false;
+      continue;
+    }
+    if (x != mid && (r.kind == Test::kUndecided || r.kind == Test::kFailed)) {
+      // DSDP could not decide at a Newton point (near the optimum, where
+      // t* is tiny): fall back to the midpoint rather than fail.
+      at_lo = false;
+      newton = std::numeric_limits<double>::quiet_NaN();
+      continue;
+    }
+    if (!decided(r, x)) {
       fill_check();
-      return finish(SynthesisStatus::kSolverFailed, "DSDP failed at beta = " + fmt(mid * scale) + ": " + r.why +
+      return finish(SynthesisStatus::kSolverFailed, "DSDP failed at beta = " + fmt(x * scale) + ": " + r.why +
                                                         "; M and beta hold the best pair verified before");
     }
-    if (r.kind == Test::kFeasible) {
-      lo = mid;
-      M_lo = std::move(r.M);
-    } else {
-      hi = mid;
-    }
+    if (r.kind == Test::kFeasible)
+      accept(r, x);
+    else
+      hi = x;
+    at_lo = steps && hi - lo <= 0.5 * width;
   }
   fill_check();
   const bool converged = (hi - lo) * scale <= opts.beta_tolerance;

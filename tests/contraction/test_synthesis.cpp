@@ -8,6 +8,7 @@
 #include <iostream>
 #include <limits>
 #include <random>
+#include <string>
 
 #include "contrail/contraction/synthesis.hpp"
 #include "contrail/core/error.hpp"
@@ -332,6 +333,95 @@ TEST(MetricSynthesis, LargeSampleSets) {
     RecordProperty("seconds_K" + std::to_string(K), std::to_string(secs));
     EXPECT_LT(secs, 60.0);  // generous: the machine is shared; see the printed time
   }
+}
+
+TEST(MetricSynthesis, BracketStepsReachTheBisectionRateWithFewerSolves) {
+  // The bracket steps (Dinkelbach lower end, dual-certificate upper end,
+  // Newton test points) against plain bisection on the same samples: both
+  // brackets are valid, so they overlap, and both are beta_tolerance wide.
+  struct Case {
+    std::string name;
+    std::vector<Mat> A;
+    double max_condition;
+  };
+  Mat coupled(2, 2);
+  coupled << -1.0, 100.0, 0.0, -2.0;
+  const std::vector<Case> cases = {
+      {"single non-normal", {make_matrix(random_basis(7), -0.5, 2.0, -3.0, -1.5)}, 1e4},
+      {"polytope",
+       {make_matrix(random_basis(3), -0.8, 1.0, -2.0, -3.0), make_matrix(random_basis(4), -1.2, 3.0, -0.9, -2.5),
+        make_matrix(random_basis(5), -2.0, 0.5, -1.1, -4.0)},
+       1e4},
+      {"not contracting",
+       {make_matrix(random_basis(10), -1.0, 1.0, -2.0, -1.0), make_matrix(random_basis(9), 0.3, 1.0, -2.0, -1.0)},
+       1e4},
+      {"condition bound active", {coupled}, 1e4},
+      {"needs cuts", perturbed_samples(400, 5), 1e4},
+  };
+  int plain_solves = 0, step_solves = 0;
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.name);
+    MetricSynthesisOptions plain;
+    plain.max_condition = c.max_condition;
+    plain.bracket_steps = false;
+    MetricSynthesisOptions steps = plain;
+    steps.bracket_steps = true;
+    const auto rp = synthesize_metric(c.A, plain);
+    const auto rs = synthesize_metric(c.A, steps);
+    ASSERT_TRUE(rp.status == SynthesisStatus::kOk || rp.status == SynthesisStatus::kNotContracting) << rp.message;
+    ASSERT_EQ(rs.status, rp.status) << rs.message;
+    expect_certificate(c.A, rp);
+    expect_certificate(c.A, rs);
+    EXPECT_LE(rs.condition_number, c.max_condition * (1 + 1e-6));
+    EXPECT_LE(rs.beta_upper - rs.beta, steps.beta_tolerance);
+    EXPECT_LE(rp.beta_upper - rp.beta, plain.beta_tolerance);
+    // Overlapping brackets (a margin for DSDP's resolution rejections).
+    EXPECT_LE(rs.beta, rp.beta_upper + 1e-7);
+    EXPECT_LE(rp.beta, rs.beta_upper + 1e-7);
+    EXPECT_NEAR(rs.beta, rp.beta, steps.beta_tolerance + 1e-7);
+    EXPECT_LE(rs.beta_upper, rs.beta_spectral_bound + 1e-12);
+    if (c.name == "needs cuts") {
+      EXPECT_GT(rs.working_set_size, 2);  // the two initial samples were not enough
+    }
+    std::cout << "[ steps    ] " << c.name << ": beta " << rs.beta << " / " << rp.beta << " (plain), " << rs.bisections
+              << " / " << rp.bisections << " tests, " << rs.solver_calls << " / " << rp.solver_calls
+              << " DSDP solves, working set " << rs.working_set_size << " / " << rp.working_set_size << "\n";
+    plain_solves += rp.solver_calls;
+    step_solves += rs.solver_calls;
+  }
+  EXPECT_LT(2 * step_solves, plain_solves);
+}
+
+TEST(MetricSynthesis, BracketStepsNeverRejectAnAchievableRate) {
+  // The upper end comes from DSDP's dual matrices: it must stay above every
+  // rate a metric within the condition bound is known to achieve.
+  Mat A(2, 2);
+  A << -1.0, 100.0, 0.0, -2.0;
+  for (double c : {100.0, 1e4, 1e8}) {
+    MetricSynthesisOptions opts;
+    opts.max_condition = c;
+    const auto r = synthesize_metric({A}, opts);
+    SCOPED_TRACE("max_condition " + std::to_string(c) + ": " + r.message);
+    // M = diag(1, c) achieves 3 - sqrt(1 + 1e4 / c) (see ConditionBound... above).
+    EXPECT_GE(r.beta_upper, 3.0 - std::sqrt(1.0 + 1e4 / c) - 1e-9);
+    EXPECT_LE(r.beta, r.beta_upper);
+  }
+  // Shared eigenvectors: the common optimum 1.4 is achieved exactly.
+  const Mat V = random_basis(21);
+  const std::vector<Mat> S = {make_matrix(V, -0.7, 1.0, -2.0, -3.0), make_matrix(V, -1.5, 4.0, -0.9, -2.5),
+                              make_matrix(V, -2.0, 0.5, -1.1, -0.8)};
+  const auto r = synthesize_metric(S);
+  ASSERT_EQ(r.status, SynthesisStatus::kOk) << r.message;
+  EXPECT_GE(r.beta_upper, 1.4 - 1e-9);
+  EXPECT_GE(r.beta, 1.4 - 1e-4);
+  // A min_beta below the optimum starts there and still reaches it.
+  MetricSynthesisOptions from;
+  from.min_beta = 1.0;
+  const auto rm = synthesize_metric(S, from);
+  ASSERT_EQ(rm.status, SynthesisStatus::kOk) << rm.message;
+  EXPECT_GE(rm.beta, 1.4 - 1e-4);
+  EXPECT_GE(rm.beta_upper, 1.4 - 1e-9);
+  expect_certificate(S, rm);
 }
 
 TEST(DiscreteMetricSynthesis, NormalMapsReachTheSpectralBound) {

@@ -79,6 +79,42 @@
 /// A rejection only ever lowers the upper end of the bracket; no rate is
 /// reported that the Eigen check did not accept.
 ///
+/// Bracket steps (MetricSynthesisOptions::bracket_steps, the default). Each
+/// test is then solved to optimality (no early stop), and a test moves the
+/// ends of the bracket by more than its own point:
+///  - Lower end: a verified M certifies by itself, on all samples, the rate
+///        beta(M) = min_i lambda_min(-L^-1 (A_i'M + M A_i) L^-T),  M = L L',
+///    (the largest beta with A_i'M + M A_i + beta M <= 0 for all i; at least
+///    beta + t / lambda_max(M) for the M of a test with margin t). beta(M) is
+///    confirmed by the same Eigen check before lo moves there (a
+///    Dinkelbach step for this generalized-eigenvalue problem).
+///  - Upper end: DSDP's primal matrices X_w >= 0 of the LMI blocks (any
+///    run, converged or not; projected onto the PSD cone and scaled to
+///    sum_w tr X_w = 1) are a dual certificate. For every M in the scaled
+///    normalisation a I <= M <= b I (a = c^-1/2, b = c^1/2) and every t that
+///    satisfies the LMI blocks at a rate beta',
+///        t <= -sum_w <A_w'M + M A_w + beta' M, X_w> = -<M, G(beta')>
+///          <= phi(beta') = -a tr G(beta')_+ + b tr G(beta')_-,
+///        G(beta') = sum_w (A_w X_w + X_w A_w') + beta' sum_w X_w,
+///    so every beta' with phi(beta') < 0 (minus a round-off guard) is
+///    infeasible on W, hence on all samples. phi is convex and non-increasing
+///    in beta', and its root (found by bisection, with Eigen only) lowers hi.
+///    This holds whatever DSDP reports, for the tested beta and any other.
+///  - Next point: DSDP's optimum also gives the derivative of t* in beta,
+///    -<M, S> (S = sum_w X_w), and with it the Newton estimate
+///    beta + t* / <M, S> of the working-set optimum. The next test is there
+///    when it lies inside the bracket (but at least a tenth of the way up
+///    from lo); otherwise lo itself after a test that halved the bracket
+///    (its optimal M moves lo again), otherwise the midpoint. A test at lo
+///    that does not confirm lo, or a Newton point DSDP cannot decide, only
+///    switches to the midpoint; a rejected Newton point is a rejection like
+///    a midpoint's.
+/// The stopping rule (bracket width <= beta_tolerance) and the meaning of
+/// beta and beta_upper are the same as for plain bisection; bisections then
+/// counts all feasibility tests (midpoints, lo and Newton points). On the
+/// default certify scenario this takes about a fifth of the DSDP solves, and
+/// the optimal M's violate fewer samples outside W, so W stays smaller.
+///
 /// Result. M is returned scaled to lambda_min(M) = 1 (so I <= M <= cond(M) I,
 /// cond(M) <= c); beta is the largest accepted rate, within beta_tolerance of
 /// the smallest rejected one (beta_upper) unless max_bisections ran out.
@@ -107,8 +143,8 @@ struct MetricSynthesisOptions {
   /// Bisection stops when the bracket [feasible beta, rejected beta] is at
   /// most this wide (absolute, in the units of the samples, 1/s). > 0.
   double beta_tolerance = 1e-4;
-  /// Upper limit on the number of bisection steps (SDP feasibility tests
-  /// at a midpoint). >= 0.
+  /// Upper limit on the number of feasibility tests (SDPs at one rate:
+  /// bisection midpoints and bracket-step points). >= 0.
   int max_bisections = 60;
   /// Relative tolerance of the independent Eigen check (see file comment):
   /// a pair (M, beta) is accepted iff max_i lambda_max(A_i'M + M A_i + beta M)
@@ -122,6 +158,12 @@ struct MetricSynthesisOptions {
   double min_beta = -std::numeric_limits<double>::infinity();
   /// Most samples added to the DSDP working set per cutting-plane round. >= 1.
   int max_cuts_per_round = 4;
+  /// true (default): the bracket steps of the file comment (each test solved
+  /// to optimality; the verified metric's own rate raises the lower end, the
+  /// dual certificate lowers the upper end, tests alternate between the lower
+  /// end and the midpoint). false: plain bisection with feasibility runs that
+  /// stop at the first t > 0 (the reference the steps are tested against).
+  bool bracket_steps = true;
 };
 
 /// Outcome of synthesize_metric().
@@ -151,7 +193,9 @@ struct MetricSynthesisResult {
   /// Independent check, over all samples: max_i lambda_max(A_i' M + M A_i + beta M).
   double max_residual_eigenvalue = std::numeric_limits<double>::quiet_NaN();
   double min_eigenvalue_M = std::numeric_limits<double>::quiet_NaN();  ///< lambda_min(M) (> 0 for a valid M)
-  int bisections = 0;                                                  ///< feasibility tests at bisection midpoints
+  /// Feasibility tests (an SDP at one rate, with its cutting-plane rounds):
+  /// bisection midpoints and, with bracket_steps, the lo and Newton points.
+  int bisections = 0;
   int solver_calls = 0;      ///< DSDP solves (several per test when cutting planes are added)
   int working_set_size = 0;  ///< samples in the DSDP working set at the end
   /// Bisection tests whose sign DSDP could not decide with any of its
