@@ -199,15 +199,16 @@ class Synthesizer {
     }
   }
 
-  /// The largest rate beta <= beta_max that M itself certifies on all samples,
-  /// beta(M) = min_i lambda_min(-L^-1 (A_i'M + M A_i) L^-T) (M = L L'),
-  /// confirmed by the same Eigen check as a DSDP point; -infinity if M is
-  /// not positive definite or the check fails.
-  double certified_rate(const Mat& M, double beta_max) const {
+  /// The rate beta(M) - slack (at most beta_max) that M itself certifies on
+  /// all samples, beta(M) = min_i lambda_min(-L^-1 (A_i'M + M A_i) L^-T)
+  /// (M = L L'), confirmed by the same Eigen check as a DSDP point;
+  /// -infinity if M is not positive definite or the check fails. The slack
+  /// keeps the reported residual strictly negative, as for a midpoint.
+  double certified_rate(const Mat& M, double beta_max, double slack) const {
     const double none = -std::numeric_limits<double>::infinity();
     Eigen::LLT<Mat> llt(M);
     if (llt.info() != Eigen::Success) return none;
-    double b = beta_max;
+    double b = std::numeric_limits<double>::infinity();
     Mat S(m_, m_);
     Eigen::SelfAdjointEigenSolver<Mat> es(m_);
     for (const Mat& a : A_) {
@@ -220,6 +221,7 @@ class Synthesizer {
       es.compute(B, Eigen::EigenvaluesOnly);
       b = std::min(b, es.eigenvalues()(0));
     }
+    b = std::min(b, beta_max + slack) - slack;
     if (!std::isfinite(b)) return none;
     return verified(M, b) ? b : none;
   }
@@ -639,7 +641,8 @@ MetricSynthesisResult synthesize_metric(const std::vector<Mat>& A_in, const Metr
     lo = std::max(lo, at);
     M_lo = std::move(r.M);
     if (steps) {
-      const double b = syn.certified_rate(M_lo, hi);
+      // A thousandth of the tolerance below M's own rate (scaled units).
+      const double b = syn.certified_rate(M_lo, hi, 1e-3 * opts.beta_tolerance / scale);
       if (b > lo) lo = b;
     }
   };

@@ -380,6 +380,7 @@ TEST(MetricSynthesis, BracketStepsReachTheBisectionRateWithFewerSolves) {
     EXPECT_LE(rp.beta, rs.beta_upper + 1e-7);
     EXPECT_NEAR(rs.beta, rp.beta, steps.beta_tolerance + 1e-7);
     EXPECT_LE(rs.beta_upper, rs.beta_spectral_bound + 1e-12);
+    EXPECT_LT(rs.max_residual_eigenvalue, 0.0);  // the Dinkelbach step stays a little below M's own rate
     if (c.name == "needs cuts") {
       EXPECT_GT(rs.working_set_size, 2);  // the two initial samples were not enough
     }
