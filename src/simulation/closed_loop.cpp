@@ -61,12 +61,21 @@ double discrete_contraction_rate(CMatRef Phi, CMatRef M, double h) {
 }
 
 ClosedLoop::ClosedLoop(const TruePlant& plant, const Reference& ref, const Controller& controller)
+    : ClosedLoop(plant, ref, controller, controller.make_workspace(), nullptr) {}
+
+ClosedLoop::ClosedLoop(const TruePlant& plant, const Reference& ref, const Controller& controller,
+                       ControllerWorkspace& controller_ws)
+    : ClosedLoop(plant, ref, controller, nullptr, &controller_ws) {}
+
+ClosedLoop::ClosedLoop(const TruePlant& plant, const Reference& ref, const Controller& controller,
+                       std::unique_ptr<ControllerWorkspace> own, ControllerWorkspace* borrowed)
     : plant_(plant),
       ref_(ref),
       ctrl_(controller),
       n_(plant.dof()),
       pws_(plant.make_workspace()),
-      cws_(controller.make_workspace()),
+      own_cws_(std::move(own)),
+      cws_(borrowed ? borrowed : own_cws_.get()),
       qr_(n_),
       qrd_(n_),
       qrdd_(n_),

@@ -236,7 +236,7 @@ ControllerCertificate certify_controller(const Problem& pb, const ControllerSpec
     std::vector<std::unique_ptr<Disturbance>> dist;
     for (const auto& x : proto.disturbances()) dist.push_back(x->clone());
     const TruePlant pk(pb.model, proto.R(), ParameterSchedule::constant(p.theta), std::move(dist));
-    ClosedLoop loop(pk, *ref, ctrl);
+    ClosedLoop loop(pk, *ref, ctrl, *ws);  // one controller workspace for all samples
     Vec x(2 * n);
     x << p.e, p.de;
     Mat A(2 * n, 2 * n);

@@ -50,6 +50,12 @@ double discrete_contraction_rate(CMatRef Phi, CMatRef M, double h);
 class ClosedLoop {
  public:
   ClosedLoop(const TruePlant& plant, const Reference& ref, const Controller& controller);
+  /// The same, borrowing `controller_ws` (made by controller.make_workspace()
+  /// and outliving this loop) instead of making one: for many short-lived
+  /// loops on one thread (a workspace can be costly to make, e.g. LBR's copy of
+  /// the uncertainty set compiles its expressions).
+  ClosedLoop(const TruePlant& plant, const Reference& ref, const Controller& controller,
+             ControllerWorkspace& controller_ws);
   int dof() const { return n_; }
   /// xdot = F(t, x). Returns false if the true plant's inertia is not SPD.
   bool error_rhs(double t, CVecRef x, VecRef xdot);
@@ -77,12 +83,15 @@ class ClosedLoop {
   long controller_evaluations() const { return controller_evals_; }
 
  private:
+  ClosedLoop(const TruePlant& plant, const Reference& ref, const Controller& controller,
+             std::unique_ptr<ControllerWorkspace> own, ControllerWorkspace* borrowed);
   const TruePlant& plant_;
   const Reference& ref_;
   const Controller& ctrl_;
   int n_;
-  TruePlantWorkspace pws_;  // with the true plant's model data, for every model evaluation here
-  std::unique_ptr<ControllerWorkspace> cws_;
+  TruePlantWorkspace pws_;                        // with the true plant's model data, for every model evaluation here
+  std::unique_ptr<ControllerWorkspace> own_cws_;  // empty when borrowed
+  ControllerWorkspace* cws_;
   Vec qr_, qrd_, qrdd_, q_, qd_, u_, qdd_, xp_, xm_, fp_, fm_;
   /// u, du/dq, du/dqd and the plant's dFD^/dq, dFD^/dqd, N^^-1 R at (t, x):
   /// the linearisation jacobian() and sampled_transition() assemble.

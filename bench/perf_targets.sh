@@ -1,0 +1,77 @@
+#!/usr/bin/env bash
+# The performance targets of issue 17, timed on the CLI (whole processes),
+# for a contrail binary and optionally a baseline binary in the same run
+# (alternating, so that both see the same machine load):
+#   1. `contrail run --no-figures` of the paper scenario (built-in default),
+#      both controllers: as shipped (contraction figures on, metric synthesis),
+#      and with metrics.contraction_stride=0; process wall time, median;
+#   2. `contrail certify` of the paper scenario: wall time, median;
+#   3. Monte Carlo of the paper scenario, both controllers, rtol 1e-6, with the
+#      contraction figures (stride 10), N samples on 2 threads: samples per
+#      second (the whole process, median), and the peak RSS of 1x and 4x N
+#      (flat memory);
+#   4. the process floor: `contrail --help` and /bin/true.
+# Usage: bench/perf_targets.sh NEW_BINARY [BASE_BINARY]
+# Knobs: RUNS=11 (run/help), CERT_RUNS=3, MC_RUNS=3, N=200.
+set -euo pipefail
+new="${1:?usage: bench/perf_targets.sh NEW_BINARY [BASE_BINARY]}"
+base="${2:-}"
+RUNS="${RUNS:-11}"
+CERT_RUNS="${CERT_RUNS:-3}"
+MC_RUNS="${MC_RUNS:-3}"
+N="${N:-200}"
+tmp="$(mktemp -d)"
+trap 'rm -rf "$tmp"' EXIT
+
+bins=("$new")
+[[ -n "$base" ]] && bins+=("$base")
+for b in "${bins[@]}"; do [[ -x "$b" ]] || { echo "perf_targets: no binary at '$b'" >&2; exit 2; }; done
+
+echo "machine: $(nproc) cores, $(lscpu | sed -n 's/^Model name:\s*//p'), load $(cut -d' ' -f1-3 /proc/loadavg)"
+echo "new: $new${base:+, base: $base}"
+
+# median_ms RUNS CMD...: the median wall time of RUNS runs, in ms.
+median_ms() {
+  local runs="$1"; shift
+  python3 - "$runs" "$@" <<'EOF'
+import statistics, subprocess, sys, time
+runs, cmd = int(sys.argv[1]), sys.argv[2:]
+ts = []
+for _ in range(runs):
+    t0 = time.perf_counter()
+    subprocess.run(cmd, check=False, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    ts.append(time.perf_counter() - t0)
+print(f"{statistics.median(ts) * 1000:.1f}")
+EOF
+}
+
+row() {  # row LABEL RUNS ARGS... : one line per binary
+  local label="$1" runs="$2"; shift 2
+  local out=""
+  for b in "${bins[@]}"; do out+=" $(median_ms "$runs" "$b" "$@") ms |"; done
+  echo "| $label |$out"
+}
+
+header="| case | new |"
+[[ -n "$base" ]] && header+=" base |"
+echo
+echo "$header"
+echo "|---|---:|$([[ -n "$base" ]] && echo -n '---:|')"
+row "run --no-figures (default: contraction figures, synthesis), 2 threads" "$RUNS" run --quiet --no-figures --out "$tmp/r"
+row "run --no-figures, contraction_stride=0, 2 threads" "$RUNS" run --quiet --no-figures --out "$tmp/r" --set metrics.contraction_stride=0
+row "run --no-figures, contraction_stride=0, 1 thread" "$RUNS" run --quiet --no-figures --out "$tmp/r" --set metrics.contraction_stride=0 --threads 1
+row "certify" "$CERT_RUNS" certify --out "$tmp/c"
+row "contrail --help" "$RUNS" --help
+echo "| /bin/true | $(median_ms "$RUNS" /bin/true) ms |"
+
+echo
+echo "Monte Carlo: $N samples, 2 threads, rtol 1e-6, atol 1e-8, contraction_stride 10 (samples per second, median of $MC_RUNS)"
+for b in "${bins[@]}"; do
+  ms="$(median_ms "$MC_RUNS" "$b" montecarlo --no-figures --samples "$N" --threads 2 --set simulation.rtol=1e-6 \
+        --set simulation.atol=1e-8 --set metrics.contraction_stride=10 --out "$tmp/mc")"
+  rss1="$(/usr/bin/time -f %M "$b" montecarlo --no-figures --samples "$N" --threads 2 --set simulation.horizon=0.05 \
+        --out "$tmp/m1" 2>&1 >/dev/null | tail -1)"
+  rss4="$(/usr/bin/time -f %M "$b" montecarlo --no-figures --samples "$((4 * N))" --threads 2 --set simulation.horizon=0.05 \
+        --out "$tmp/m4" 2>&1 >/dev/null | tail -1)"
+  python3 -c "print(f'  $b: {$N / ($ms / 1000):.1f} samples/s ({$ms:.0f} ms), peak RSS {$rss1} KB ($N samples) / {$rss4} KB ($((4 * N)), horizon 0.05 s)')"
+done
