@@ -106,10 +106,9 @@ double LbrController::rho_of(double t, CVecRef qd, Workspace& w) const {
   const Model& m = plant_->model();
   double worst = 0.0;
   const long nv = w.set.vertex_count();
-  const int nb = w.set.uncertain_count();
   w.set.vertex(0, t, w.theta);  // the parameters given as functions of t: evaluated once per call
   for (long k = 0; k < nv; ++k) {
-    for (int j = 0; j < nb; ++j) w.theta[w.set.box_index(j)] = ((k >> j) & 1L) ? w.set.hi(j) : w.set.lo(j);
+    w.set.set_vertex(k, w.theta);
     m.inertia_bias(*w.data, w.theta, w.tmp, qd, w.Nv, w.hv);
     w.llt.compute(w.Nv);
     w.phi = w.p1 - w.hv;

@@ -6,11 +6,9 @@
 namespace contrail {
 
 std::string format_double(double v) {
-  if (std::isnan(v)) return "nan";
-  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
-  char buf[64];
-  const auto r = std::to_chars(buf, buf + sizeof buf, v);
-  return std::string(buf, r.ptr);
+  std::string s;
+  append_double(s, v);
+  return s;
 }
 
 void append_double(std::string& out, double v) {

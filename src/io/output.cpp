@@ -76,10 +76,7 @@ void TextFileWriter::close() {
   flush();
   std::FILE* f = file_;
   file_ = nullptr;
-  if (std::fclose(f) != 0) {
-    const int err = errno;
-    throw Error(ErrorKind::kIo, "cannot write " + path_ + ": " + std::strerror(err));
-  }
+  if (std::fclose(f) != 0) fail(errno);
 }
 
 namespace {

@@ -87,6 +87,20 @@ bool FrictionDisturbance::add_enclosure(Interval, const IVec&, const IVec& qd, I
   return true;
 }
 
+namespace {
+
+/// N^, h^ and F^ at (t, q, qd) into ws: what acceleration() and input() share.
+void plant_terms(const Model& model, const ParameterSchedule& schedule,
+                 const std::vector<std::unique_ptr<Disturbance>>& disturbances, double t, CVecRef q, CVecRef qd,
+                 TruePlantWorkspace& ws) {
+  schedule.eval(t, ws.theta);
+  model.inertia_bias(*ws.data, ws.theta, q, qd, ws.N, ws.h);
+  ws.F.setZero();
+  for (const auto& d : disturbances) d->add(t, q, qd, ws.F);
+}
+
+}  // namespace
+
 TruePlantWorkspace::TruePlantWorkspace(const Model& model, int p)
     : data(model.make_data()),
       theta(p),
@@ -122,10 +136,7 @@ TruePlant& TruePlant::operator=(const TruePlant& o) {
 }
 
 bool TruePlant::acceleration(double t, CVecRef q, CVecRef qd, CVecRef u, TruePlantWorkspace& ws, VecRef qdd) const {
-  schedule_.eval(t, ws.theta);
-  model_->inertia_bias(*ws.data, ws.theta, q, qd, ws.N, ws.h);
-  ws.F.setZero();
-  for (const auto& d : disturbances_) d->add(t, q, qd, ws.F);
+  plant_terms(*model_, schedule_, disturbances_, t, q, qd, ws);
   ws.llt.compute(ws.N);
   if (ws.llt.info() != Eigen::Success) return false;
   ws.rhs.noalias() = R_ * u;
@@ -137,10 +148,7 @@ bool TruePlant::acceleration(double t, CVecRef q, CVecRef qd, CVecRef u, TruePla
 }
 
 void TruePlant::input(double t, CVecRef q, CVecRef qd, CVecRef qdd, TruePlantWorkspace& ws, VecRef u) const {
-  schedule_.eval(t, ws.theta);
-  model_->inertia_bias(*ws.data, ws.theta, q, qd, ws.N, ws.h);
-  ws.F.setZero();
-  for (const auto& d : disturbances_) d->add(t, q, qd, ws.F);
+  plant_terms(*model_, schedule_, disturbances_, t, q, qd, ws);
   ws.rhs = ws.h;
   ws.rhs.noalias() += ws.N * qdd;
   ws.rhs += ws.F;

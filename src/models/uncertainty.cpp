@@ -63,6 +63,10 @@ void UncertaintySet::fill_fixed(double t, VecRef theta) const {
 
 void UncertaintySet::vertex(long k, double t, VecRef theta) const {
   fill_fixed(t, theta);
+  set_vertex(k, theta);
+}
+
+void UncertaintySet::set_vertex(long k, VecRef theta) const {
   for (std::size_t j = 0; j < box_.size(); ++j) theta[box_[j]] = ((k >> j) & 1L) ? hi_[j] : lo_[j];
 }
 

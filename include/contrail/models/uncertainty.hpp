@@ -53,6 +53,10 @@ class UncertaintySet {
   long vertex_count() const { return 1L << box_.size(); }
   /// Parameter vector of vertex k at time t (functions of t evaluated at t).
   void vertex(long k, double t, VecRef theta) const;
+  /// Only the box's entries of `theta` set to vertex k: from vertex(j, t,
+  /// theta), this gives vertex(k, t, theta) without evaluating the functions of
+  /// t again (for a loop over the vertices at one time).
+  void set_vertex(long k, VecRef theta) const;
   /// Parameter vector at the unit-box point s in [0, 1]^uncertain_count().
   void point(const double* s, double t, VecRef theta) const;
   /// Ranges of the parameter vector over a sub-box of the unit box and a time
