@@ -46,6 +46,9 @@ command -v dpkg-query >/dev/null || { echo "check-deps: dpkg-query not found (a 
 # Programs run outside CMake's configure step: figures (gnuplot), the format
 # check, the fuzz and sanitizer scripts.
 RUNTIME_PROGRAMS=(gnuplot clang-format clang++ llvm-symbolizer ninja cmake)
+# Python modules the Python package, its tests, the notebook and the benchmarks
+# import, with Debian's interpreter (each module's file maps to its package).
+PYTHON_MODULES=(numpy scipy pytest matplotlib nbconvert ipykernel setuptools wheel pip)
 
 scratch="$(mktemp -d)"
 cleanup() { [ "$keep" -eq 1 ] && echo "check-deps: scratch kept in $scratch" || rm -rf "$scratch"; }
@@ -115,6 +118,16 @@ for prog in "${RUNTIME_PROGRAMS[@]}"; do
     echo "$prog" >>"$scratch/missing-programs.txt"
   fi
 done
+if [ -x /usr/bin/python3 ]; then
+  for mod in "${PYTHON_MODULES[@]}"; do
+    if p="$(/usr/bin/python3 -c "import $mod, os; print(os.path.realpath($mod.__file__))" 2>/dev/null)"; then
+      echo "$p" >>"$found"
+    else
+      echo "check-deps: Python module '$mod' is not installed (scripts/install-deps.sh installs the list)" >&2
+      echo "python3:$mod" >>"$scratch/missing-programs.txt"
+    fi
+  done
+fi
 
 # Keep system files (not the source tree, a build folder or /tmp), resolve links.
 resolved="$scratch/resolved.txt"

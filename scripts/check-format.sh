@@ -9,7 +9,7 @@ command -v clang-format >/dev/null || { echo "check-format: clang-format not fou
 if git rev-parse --is-inside-work-tree >/dev/null 2>&1; then
   mapfile -t files < <(git ls-files -- '*.cpp' '*.hpp' '*.h' '*.cc')
 else
-  mapfile -t files < <(find apps bench examples fuzz include src tests -name '*.cpp' -o -name '*.hpp' -o -name '*.h')
+  mapfile -t files < <(find apps bench examples fuzz include python src tests -name '*.cpp' -o -name '*.hpp' -o -name '*.h')
 fi
 if [ "${1:-}" = "--fix" ]; then
   clang-format -i "${files[@]}"

@@ -86,3 +86,18 @@ set_tests_properties(Deps.CheckDepsNamesMissingPackage PROPERTIES TIMEOUT 300)
 add_test(NAME Robots.DescriptionsAreValidSerialChains COMMAND python3 ${PROJECT_SOURCE_DIR}/scripts/check_urdf.py)
 add_test(NAME Robots.GeneratedChainIsUpToDate COMMAND python3 ${PROJECT_SOURCE_DIR}/scripts/generate_chain.py --check)
 set_tests_properties(Robots.DescriptionsAreValidSerialChains Robots.GeneratedChainIsUpToDate PROPERTIES TIMEOUT 120)
+
+# The Python package's tests (pytest, tests/python/), one ctest entry per file so
+# that ctest -j runs them side by side; with the package of the build tree.
+if(CONTRAIL_BUILD_PYTHON AND TARGET contrail_python AND TARGET contrail_cli)
+  file(GLOB _contrail_python_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/python/test_*.py)
+  foreach(_test IN LISTS _contrail_python_tests)
+    get_filename_component(_name ${_test} NAME_WE)
+    add_test(NAME python.${_name}
+             COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${_test}
+             WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/python)
+    set_tests_properties(python.${_name} PROPERTIES
+      ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;CONTRAIL_CLI=$<TARGET_FILE:contrail_cli>;CONTRAIL_BUILD_DIR=${CMAKE_BINARY_DIR};PYTHONDONTWRITEBYTECODE=1"
+      TIMEOUT 600)
+  endforeach()
+endif()
