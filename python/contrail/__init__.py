@@ -68,11 +68,14 @@ def _override_value(value: Any) -> str:
         return value
     if isinstance(value, _np.ndarray):
         value = value.tolist()
-    if isinstance(value, (_np.floating, _np.integer)):
+    if isinstance(value, _np.generic):
         value = value.item()
     if isinstance(value, float) and not _math.isfinite(value):
         return ".nan" if _math.isnan(value) else (".inf" if value > 0 else "-.inf")
-    return _json.dumps(value)
+    try:
+        return _json.dumps(value, default=_json_default)
+    except (TypeError, ValueError) as exc:
+        raise ScenarioError(f"overrides: cannot express {value!r} as YAML: {exc}") from None
 
 
 def _overrides(overrides: Optional[Union[Mapping[str, Any], Iterable[str]]]) -> List[str]:
@@ -175,7 +178,7 @@ def _is_block(value: Any) -> bool:
 def _json_default(value: Any) -> Any:
     if isinstance(value, _np.ndarray):
         return value.tolist()
-    if isinstance(value, (_np.floating, _np.integer)):
+    if isinstance(value, _np.generic):
         return value.item()
     raise TypeError(f"{type(value).__name__} is not a YAML value")
 
@@ -393,6 +396,8 @@ class MonteCarloResult:
         self.completed: int = raw["completed"]
         self.requested: int = raw["requested"]
         self.partial: bool = raw["partial"]
+        #: The index range run, [first, last): ``last`` is one past the last sample
+        #: (summary.json's ``study.last`` is the last sample itself, ``last - 1``).
         self.first: int = raw["first"]
         self.last: int = raw["last"]
         self.wall_time_s: float = raw["wall_time_s"]

@@ -107,3 +107,11 @@ def test_scenario_from_string_and_dict_and_path(paper, tmp_path):
     assert d.name == "dict" and d.controllers == ["ct"]
     r = contrail.run(d)
     assert r["ct"].ok
+
+
+def test_numpy_values_in_overrides():
+    s = contrail.load_scenario(None, {"controllers.cbr.J": [np.float32(300), np.int64(400)], "simulation.horizon": np.float64(1.5)})
+    assert s.horizon == 1.5
+    np.testing.assert_array_equal(s.controller("cbr").traits["parameters"]["J"], np.diag([300.0, 400.0]))
+    with pytest.raises(contrail.ScenarioError, match="cannot express"):
+        contrail.load_scenario(None, {"simulation.horizon": object()})
