@@ -426,15 +426,16 @@ class PyTruePlant {
 
 py::object make_model(const ScenarioPtr& s) { return py::cast(PyModel(s)); }
 
+const ControllerSpec& find_controller_or_throw(const Scenario& s, const std::string& name) {
+  if (const ControllerSpec* spec = s.find_controller(name)) return *spec;
+  std::string names;
+  for (const auto& c : s.controllers) names += (names.empty() ? "" : ", ") + c.name;
+  throw Error(ErrorKind::kUsage,
+              s.source + ": controllers: no controller named '" + name + "' (the scenario has " + names + ")");
+}
+
 py::object make_controller(const ScenarioPtr& s, const std::string& name) {
-  const ControllerSpec* spec = s->find_controller(name);
-  if (!spec) {
-    std::string names;
-    for (const auto& c : s->controllers) names += (names.empty() ? "" : ", ") + c.name;
-    throw Error(ErrorKind::kUsage,
-                s->source + ": controllers: no controller named '" + name + "' (the scenario has " + names + ")");
-  }
-  return py::cast(PyController(s, spec));
+  return py::cast(PyController(s, &find_controller_or_throw(*s, name)));
 }
 
 py::object make_true_plant(const ScenarioPtr& s) { return py::cast(PyTruePlant(s)); }

@@ -36,8 +36,9 @@ using Array = py::array_t<double, py::array::c_style | py::array::forcecast>;
 /// controllers and results keep it alive).
 using ScenarioPtr = std::shared_ptr<const Scenario>;
 
-/// Raises contrail.ScenarioError (a located message) when `ok` is false.
-[[noreturn]] void raise_value(const std::string& message);
+/// The controller `name` of the scenario, or a usage Error (contrail.ScenarioError)
+/// listing the names it has.
+const ControllerSpec& find_controller_or_throw(const Scenario& s, const std::string& name);
 
 /// One finished study step, or the latest progress, for the Python side.
 struct ProgressEvent {

@@ -45,14 +45,7 @@ ScenarioPtr select_controllers(const ScenarioPtr& s, const std::optional<std::ve
   auto copy = std::make_shared<Scenario>(*s);
   copy->controllers.clear();
   for (const auto& name : *names) {
-    const ControllerSpec* spec = s->find_controller(name);
-    if (!spec) {
-      std::string all;
-      for (const auto& c : s->controllers) all += (all.empty() ? "" : ", ") + c.name;
-      throw Error(ErrorKind::kUsage,
-                  s->source + ": controllers: no controller named '" + name + "' (the scenario has " + all + ")");
-    }
-    copy->controllers.push_back(*spec);
+    copy->controllers.push_back(find_controller_or_throw(*s, name));
   }
   if (copy->controllers.empty()) throw Error(ErrorKind::kUsage, "controllers: give at least one controller name");
   return copy;
@@ -194,8 +187,6 @@ struct MonteCarloOutput {
 Vec optional_vec(const std::optional<Vec>& v) { return v ? *v : Vec(); }
 
 }  // namespace
-
-[[noreturn]] void raise_value(const std::string& message) { throw Error(ErrorKind::kUsage, message); }
 
 py::dict to_dict(const ProgressEvent& e) {
   py::dict d;
