@@ -5,7 +5,9 @@
 # (component python) and `pip install --no-build-isolation ./python` install it.
 set(CONTRAIL_PYTHON_PACKAGE_DIR ${CMAKE_BINARY_DIR}/python/contrail)
 
-pybind11_add_module(contrail_python MODULE src/module.cpp src/bind_models.cpp)
+# NO_EXTRAS: without pybind11's link-time optimisation (it would only reach the
+# two binding files, and GCC's LTO wrapper warns on every build) and stripping.
+pybind11_add_module(contrail_python MODULE NO_EXTRAS src/module.cpp src/bind_models.cpp)
 target_link_libraries(contrail_python PRIVATE contrail::app)
 target_compile_definitions(contrail_python PRIVATE CONTRAIL_VERSION="${PROJECT_VERSION}")
 set_target_properties(contrail_python PROPERTIES
