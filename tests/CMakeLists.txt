@@ -18,6 +18,8 @@ foreach(area IN ITEMS core models references controllers simulation analysis io 
     # which AddressSanitizer owns in a sanitized build: it runs in the normal build only.
     list(FILTER _srcs EXCLUDE REGEX "test_allocations\\.cpp$")
   endif()
+  # The MuJoCo cross-check is an executable of its own (optional, below).
+  list(FILTER _srcs EXCLUDE REGEX "/models/test_mujoco\\.cpp$")
   if(_srcs)
     contrail_add_test(test_${area} ${_srcs})
   endif()
@@ -50,6 +52,23 @@ if(TARGET test_models)
   target_include_directories(test_models PRIVATE ${orocos_kdl_INCLUDE_DIRS})
   target_link_libraries(test_models PRIVATE ${KDL_PARSER_LIBRARY} ${orocos_kdl_LIBRARIES} ${TINYXML2_LIBRARY}
                                             PkgConfig::URDFDOM)
+endif()
+# MuJoCo (libmujoco-dev): a second independent check of the dynamics, N(q) and
+# h(q, qd) against mj_fullM and qfrc_bias (tests/models/test_mujoco.cpp).
+# Optional: without MuJoCo the suite builds and test_mujoco is skipped. The
+# header and the library are found directly: Debian 12's mujocoConfig.cmake
+# cannot be used (its target names /usr/include/libqhull_r/, which no
+# dependency of libmujoco-dev installs, and it requires OpenGL).
+find_path(MUJOCO_INCLUDE_DIR mujoco/mujoco.h)
+find_library(MUJOCO_LIBRARY mujoco)
+if(MUJOCO_INCLUDE_DIR AND MUJOCO_LIBRARY)
+  contrail_add_test(test_mujoco ${CMAKE_CURRENT_SOURCE_DIR}/models/test_mujoco.cpp)
+  target_compile_definitions(test_mujoco PRIVATE CONTRAIL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  target_include_directories(test_mujoco SYSTEM PRIVATE ${MUJOCO_INCLUDE_DIR})
+  target_link_libraries(test_mujoco PRIVATE ${MUJOCO_LIBRARY})
+else()
+  message(STATUS "MuJoCo not found (libmujoco-dev, scripts/packages.txt): test_mujoco, "
+                 "the MuJoCo cross-check of the dynamics, is skipped")
 endif()
 if(TARGET test_controllers)
   target_compile_definitions(test_controllers PRIVATE CONTRAIL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
