@@ -64,19 +64,14 @@
 #include <vector>
 
 #include "contrail/io/urdf.hpp"
+#include "support/robots.hpp"
 
 namespace contrail {
 namespace {
 
 namespace fs = std::filesystem;
 
-std::vector<std::string> shipped_robots() {
-  std::vector<std::string> files;
-  for (const auto& e : fs::directory_iterator(fs::path(CONTRAIL_SOURCE_DIR) / "robots"))
-    if (e.path().extension() == ".urdf") files.push_back(e.path().string());
-  std::sort(files.begin(), files.end());
-  return files;
-}
+using testing::shipped_robots;
 
 std::string read_text(const std::string& path) {
   std::ifstream in(path, std::ios::binary);

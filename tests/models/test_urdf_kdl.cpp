@@ -18,19 +18,14 @@
 
 #include "contrail/io/urdf.hpp"
 #include "contrail/models/plant.hpp"
+#include "support/robots.hpp"
 
 namespace contrail {
 namespace {
 
 namespace fs = std::filesystem;
 
-std::vector<std::string> shipped_robots() {
-  std::vector<std::string> files;
-  for (const auto& e : fs::directory_iterator(fs::path(CONTRAIL_SOURCE_DIR) / "robots"))
-    if (e.path().extension() == ".urdf") files.push_back(e.path().string());
-  std::sort(files.begin(), files.end());
-  return files;
-}
+using testing::shipped_robots;
 
 /// The KDL chain from the root to the deepest link of a serial URDF.
 KDL::Chain kdl_chain(const std::string& file) {
