@@ -151,7 +151,7 @@ class PyModel {
     Eigen::LLT<Mat> llt(n);
     const double *qp = q.data(), *qdp = qd.data(), *up = u.data();
     double* op = out.mutable_data();
-    std::atomic<bool> singular{false};
+    bool singular = false;
     for_each_state(b, [&](py::ssize_t k) {
       model_->inertia_bias(*data, plant_->theta(), VMap(qp + k * n, n), VMap(qdp + k * n, n), Nm, hv);
       rhs.noalias() = plant_->R() * VMap(up + k * n, n);
