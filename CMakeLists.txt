@@ -55,6 +55,32 @@ pkg_check_modules(URDFDOM REQUIRED IMPORTED_TARGET urdfdom tinyxml console_bridg
 find_package(Threads REQUIRED)
 find_package(SUNDIALS 6 REQUIRED CONFIG)  # CVODE, the stiff (BDF) integrator
 
+# MuJoCo (libmujoco-dev), optional: the true plant integrated by MuJoCo
+# (plant.engine: mujoco, src/engines/mujoco.cpp) and the cross-checks of
+# tests/models/test_mujoco.cpp and tests/engines/. On by default when found.
+# Found directly: Debian 12's mujocoConfig.cmake cannot be used (its target
+# names /usr/include/libqhull_r/, which no dependency of libmujoco-dev
+# installs, and it requires OpenGL).
+find_path(MUJOCO_INCLUDE_DIR mujoco/mujoco.h)
+find_library(MUJOCO_LIBRARY mujoco)
+if(MUJOCO_INCLUDE_DIR AND MUJOCO_LIBRARY AND NOT CONTRAIL_FUZZ)
+  set(_contrail_mujoco_default ON)
+else()
+  set(_contrail_mujoco_default OFF)
+endif()
+option(CONTRAIL_WITH_MUJOCO "MuJoCo as a true plant (libmujoco-dev)" ${_contrail_mujoco_default})
+if(CONTRAIL_WITH_MUJOCO)
+  if(NOT MUJOCO_INCLUDE_DIR OR NOT MUJOCO_LIBRARY)
+    message(FATAL_ERROR "CONTRAIL_WITH_MUJOCO: mujoco/mujoco.h or libmujoco not found (libmujoco-dev)")
+  endif()
+  add_library(contrail::mujoco UNKNOWN IMPORTED GLOBAL)
+  set_target_properties(contrail::mujoco PROPERTIES IMPORTED_LOCATION ${MUJOCO_LIBRARY}
+                                                    INTERFACE_INCLUDE_DIRECTORIES ${MUJOCO_INCLUDE_DIR})
+  message(STATUS "MuJoCo: ${MUJOCO_LIBRARY} (plant.engine: mujoco)")
+else()
+  message(STATUS "MuJoCo: off (libmujoco-dev not found): plant.engine: mujoco reports that it is missing")
+endif()
+
 # The project's warning flags, for every target it builds (library, CLI, tests,
 # benchmarks, examples, fuzz target). CONTRAIL_WERROR=ON (CI) makes them errors.
 function(contrail_warnings target)

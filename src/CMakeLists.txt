@@ -20,6 +20,8 @@ endforeach()
 # Sources are grouped by concept (one folder per include/contrail/<concept>).
 file(GLOB_RECURSE _contrail_sources RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} CONFIGURE_DEPENDS
      ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+# The offscreen renderer needs MuJoCo and a GL library: added below when found.
+list(FILTER _contrail_sources EXCLUDE REGEX "^engines/mujoco_render\\.cpp$")
 set(CONTRAIL_CORE_SOURCES "")
 set(CONTRAIL_SYNTHESIS_SOURCES "")
 set(CONTRAIL_STUDIES_SOURCES "")
@@ -95,6 +97,12 @@ target_include_directories(contrail_app PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(contrail_app
   PUBLIC contrail_studies contrail_synthesis contrail_core
   PRIVATE yaml-cpp nlohmann_json::nlohmann_json PkgConfig::MUPARSER PkgConfig::URDFDOM)
+# MuJoCo (optional, engines/mujoco.cpp): without it the engine reports that it is missing.
+if(CONTRAIL_WITH_MUJOCO)
+  target_link_libraries(contrail_app PRIVATE contrail::mujoco)
+  set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/engines/mujoco.cpp PROPERTIES
+                              COMPILE_DEFINITIONS CONTRAIL_WITH_MUJOCO=1)
+endif()
 
 # The built-in default scenario (contrail scenario print/run without a file) is
 # examples/paper_cart_pendulum.yaml, embedded at build time so the two never drift.

@@ -53,22 +53,19 @@ if(TARGET test_models)
   target_link_libraries(test_models PRIVATE ${KDL_PARSER_LIBRARY} ${orocos_kdl_LIBRARIES} ${TINYXML2_LIBRARY}
                                             PkgConfig::URDFDOM)
 endif()
-# MuJoCo (libmujoco-dev): a second independent check of the dynamics, N(q) and
-# h(q, qd) against mj_fullM and qfrc_bias (tests/models/test_mujoco.cpp).
-# Optional: without MuJoCo the suite builds and test_mujoco is skipped. The
-# header and the library are found directly: Debian 12's mujocoConfig.cmake
-# cannot be used (its target names /usr/include/libqhull_r/, which no
-# dependency of libmujoco-dev installs, and it requires OpenGL).
-find_path(MUJOCO_INCLUDE_DIR mujoco/mujoco.h)
-find_library(MUJOCO_LIBRARY mujoco)
-if(MUJOCO_INCLUDE_DIR AND MUJOCO_LIBRARY)
-  contrail_add_test(test_mujoco ${CMAKE_CURRENT_SOURCE_DIR}/models/test_mujoco.cpp)
+# MuJoCo (libmujoco-dev, CONTRAIL_WITH_MUJOCO): a second independent check of
+# the dynamics, N(q) and h(q, qd) against mj_fullM and qfrc_bias
+# (tests/models/test_mujoco.cpp), and MuJoCo as the true plant
+# (tests/engines/test_mujoco_plant.cpp). Optional: without MuJoCo the suite
+# builds and test_mujoco is skipped.
+if(CONTRAIL_WITH_MUJOCO)
+  contrail_add_test(test_mujoco ${CMAKE_CURRENT_SOURCE_DIR}/models/test_mujoco.cpp
+                                ${CMAKE_CURRENT_SOURCE_DIR}/engines/test_mujoco_plant.cpp)
   target_compile_definitions(test_mujoco PRIVATE CONTRAIL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-  target_include_directories(test_mujoco SYSTEM PRIVATE ${MUJOCO_INCLUDE_DIR})
-  target_link_libraries(test_mujoco PRIVATE ${MUJOCO_LIBRARY})
+  target_link_libraries(test_mujoco PRIVATE contrail::mujoco)
 else()
   message(STATUS "MuJoCo not found (libmujoco-dev, scripts/packages.txt): test_mujoco, "
-                 "the MuJoCo cross-check of the dynamics, is skipped")
+                 "the MuJoCo cross-checks, is skipped")
 endif()
 if(TARGET test_controllers)
   target_compile_definitions(test_controllers PRIVATE CONTRAIL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -179,6 +179,23 @@ std::string summary_json(const RunSummary& s) {
       {"contraction", contraction_json(s)},
       {"wall_time_s", num(s.wall_time_s)},
   };
+  // The engine that integrated the true plant (simulation/engine.hpp): "contrail"
+  // (its own integrators, the "integrator" block) or an external one.
+  if (s.result.engine.empty()) {
+    j["engine"] = {{"name", "contrail"}};
+  } else {
+    const EngineRunStats& e = s.result.engine_stats;
+    j["engine"] = {
+        {"name", s.result.engine},
+        {"description", s.result.engine_description},
+        {"timestep", num(e.timestep)},
+        {"steps", e.steps},
+        {"saturated_steps", e.saturated_steps},
+        {"saturated_time_s", num(e.saturated_time_s)},
+        {"max_demand_ratio", num(e.max_demand_ratio)},
+        {"joint_limit_steps", e.limit_steps},
+    };
+  }
   return j.dump(2) + "\n";
 }
 

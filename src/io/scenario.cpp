@@ -18,6 +18,7 @@
 
 #include "contrail/core/error.hpp"
 #include "contrail/core/format.hpp"
+#include "contrail/engines/mujoco.hpp"
 #include "contrail/expr/expression.hpp"
 #include "contrail/io/registry.hpp"
 #include "contrail/io/urdf.hpp"
@@ -412,6 +413,7 @@ class Loader {
     const YAML::Node at = m["payload"].IsDefined() ? m["payload"] : m["file"];
     const std::string at_path = m["payload"].IsDefined() ? "model.payload" : "model.file";
     r_.wrap(at, at_path, [&] { s_.model = load_urdf_model(resolve(file), urdf_options_); });
+    model_file_ = resolve(file);
   }
 
   /// A path the scenario gives, relative to its folder.
@@ -623,8 +625,21 @@ class Loader {
     for (std::size_t i = 0; i < info.size(); ++i) sources[i].value = s_.nominal_parameters[i];
     std::vector<std::unique_ptr<Disturbance>> dist;
     if (m.IsDefined()) {
-      r_.check_keys(m, "plant", {"type", "file", "parameters", "disturbance"});
-      if (m["type"].IsDefined() || m["file"].IsDefined()) load_plant_urdf(m, sources);
+      r_.check_keys(m, "plant",
+                    {"type", "file", "parameters", "disturbance", "engine", "timestep", "integrator", "extras"});
+      engine_ = m["engine"].IsDefined() ? r_.string(m["engine"], "plant.engine") : "contrail";
+      if (engine_ != "contrail" && engine_ != "mujoco")
+        r_.fail(m["engine"], "plant.engine",
+                "unknown engine '" + engine_ + "' (expected contrail, its own integrators, or mujoco)");
+      if (engine_ != "mujoco")
+        for (const char* key : {"timestep", "integrator", "extras"})
+          if (m[key].IsDefined()) r_.fail(m[key], std::string("plant.") + key, "applies to plant.engine: mujoco only");
+      // A URDF plant file gives the true plant's inertial values (with MuJoCo
+      // too); an MJCF file is MuJoCo's only.
+      const bool urdf_file = m["file"].IsDefined() && m["file"].IsScalar() &&
+                             std::filesystem::path(m["file"].Scalar()).extension() == ".urdf";
+      if (m["type"].IsDefined() || (m["file"].IsDefined() && (engine_ != "mujoco" || urdf_file)))
+        load_plant_urdf(m, sources);
       const YAML::Node p = m["parameters"];
       if (p.IsDefined()) {
         for (const auto& [i, g] : named_parameters(p, "plant.parameters", false))
@@ -642,10 +657,39 @@ class Loader {
         }
       }
     }
+    std::shared_ptr<const PlantEngine> engine;
+    if (engine_ == "mujoco") engine = load_mujoco(m, ParameterSchedule(sources).at(s_.simulation.t0));
     r_.wrap(m.IsDefined() ? m : root_, "plant", [&] {
       s_.true_plant_prototype =
-          std::make_shared<TruePlant>(s_.model, s_.R, ParameterSchedule(std::move(sources)), std::move(dist));
+          std::make_shared<TruePlant>(s_.model, s_.R, ParameterSchedule(std::move(sources)), std::move(dist), engine);
     });
+  }
+
+  /// plant: {engine: mujoco, file, timestep, integrator, extras} (engines/mujoco.hpp).
+  std::shared_ptr<const PlantEngine> load_mujoco(const YAML::Node& m, const Vec& theta) const {
+    auto model = std::dynamic_pointer_cast<const RigidBodyModel>(s_.model);
+    if (!model)
+      r_.fail(m["engine"], "plant.engine",
+              "mujoco needs a robot model (model.type: urdf): the MuJoCo model's bodies take its links' parameters");
+    MujocoPlantOptions o;
+    o.file = m["file"].IsDefined() ? resolve(r_.string(m["file"], "plant.file")) : model_file_;
+    o.timestep = r_.number_or(m, "timestep", "plant.timestep", 0.0);
+    if (m["timestep"].IsDefined() && !(o.timestep > 0.0)) r_.fail(m["timestep"], "plant.timestep", "must be > 0 (s)");
+    o.integrator = r_.string_or(m, "integrator", "plant.integrator", "rk4");
+    if (o.integrator != "rk4" && o.integrator != "euler" && o.integrator != "implicit")
+      r_.fail(m["integrator"], "plant.integrator",
+              "unknown MuJoCo integrator '" + o.integrator + "' (expected " + mujoco_integrators() + ")");
+    if (m["extras"].IsDefined()) {
+      const std::string v = r_.string(m["extras"], "plant.extras");
+      if (v != "true" && v != "false") r_.fail(m["extras"], "plant.extras", "expected true or false");
+      o.extras = v == "true";
+    }
+    const YAML::Node at = m["file"].IsDefined() ? m["file"] : m["engine"];
+    const std::string path = m["file"].IsDefined() ? "plant.file" : "plant.engine";
+    std::shared_ptr<const PlantEngine> engine;
+    r_.wrap(at, path, [&] { engine = make_mujoco_engine(model, theta, o); });
+    r_.wrap(m, "plant", [&] { engine->validate(s_.simulation); });
+    return engine;
   }
 
   /// A number, or an expression in t checked over the horizon.
@@ -915,9 +959,11 @@ class Loader {
     StateFunction f;
   };
   std::vector<DisturbanceCheck> disturbance_checks_;
-  bool allow_outside_ = false;  ///< uncertainty.allow_outside
-  std::string base_dir_;        ///< the scenario file's folder ("" for a text)
-  UrdfOptions urdf_options_;    ///< model.gravity and model.payload of a URDF model
+  bool allow_outside_ = false;       ///< uncertainty.allow_outside
+  std::string model_file_;           // model.file, resolved (a URDF model)
+  std::string engine_ = "contrail";  // plant.engine
+  std::string base_dir_;             ///< the scenario file's folder ("" for a text)
+  UrdfOptions urdf_options_;         ///< model.gravity and model.payload of a URDF model
   int n_ = 0;
 };
 

@@ -111,11 +111,12 @@ TruePlantWorkspace::TruePlantWorkspace(const Model& model, int p)
       llt(model.dof()) {}
 
 TruePlant::TruePlant(std::shared_ptr<const Model> model, Mat R, ParameterSchedule schedule,
-                     std::vector<std::unique_ptr<Disturbance>> disturbances)
+                     std::vector<std::unique_ptr<Disturbance>> disturbances, std::shared_ptr<const PlantEngine> engine)
     : model_(std::move(model)),
       R_(std::move(R)),
       schedule_(std::move(schedule)),
-      disturbances_(std::move(disturbances)) {
+      disturbances_(std::move(disturbances)),
+      engine_(std::move(engine)) {
   check_input_matrix(R_, model_->dof(), "plant.R");
   R_inv_ = R_.partialPivLu().inverse();
   if (schedule_.size() != static_cast<int>(model_->parameters().size()))
@@ -123,7 +124,8 @@ TruePlant::TruePlant(std::shared_ptr<const Model> model, Mat R, ParameterSchedul
                 std::to_string(schedule_.size()));
 }
 
-TruePlant::TruePlant(const TruePlant& o) : model_(o.model_), R_(o.R_), R_inv_(o.R_inv_), schedule_(o.schedule_) {
+TruePlant::TruePlant(const TruePlant& o)
+    : model_(o.model_), R_(o.R_), R_inv_(o.R_inv_), schedule_(o.schedule_), engine_(o.engine_) {
   for (const auto& d : o.disturbances_) disturbances_.push_back(d->clone());
 }
 

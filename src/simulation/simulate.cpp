@@ -13,6 +13,7 @@
 #include <sstream>
 
 #include "contrail/core/error.hpp"
+#include "contrail/simulation/engine.hpp"
 
 namespace contrail {
 
@@ -656,11 +657,13 @@ class Runner {
 SimulationResult simulate(const TruePlant& plant, const Reference& ref, const Controller& controller, CVecRef q0,
                           CVecRef qd0, const SimulationOptions& options, Observer& observer) {
   validate(options);
+  if (plant.engine()) plant.engine()->validate(options);
   const int n = plant.dof();
   if (ref.dof() != n || controller.dof() != n)
     throw_usage("simulation: plant, reference and controller disagree on the number of degrees of freedom");
   if (q0.size() != n || qd0.size() != n)
     throw_usage("initial_state: q and dq must have " + std::to_string(n) + " components");
+  if (plant.engine()) return plant.engine()->simulate(plant, ref, controller, q0, qd0, options, observer);
   const auto start = std::chrono::steady_clock::now();
   SimulationStats stats;
   Runner runner(plant, ref, controller, options, observer, stats);

@@ -136,8 +136,8 @@ Problem sample_problem(const Problem& p, const SampleDraw& d) {
   }
   std::vector<std::unique_ptr<Disturbance>> dist;
   for (const auto& x : proto.disturbances()) dist.push_back(x->clone());
-  out.true_plant_prototype = std::make_shared<const TruePlant>(proto.model_ptr(), proto.R(),
-                                                               ParameterSchedule(std::move(src)), std::move(dist));
+  out.true_plant_prototype = std::make_shared<const TruePlant>(
+      proto.model_ptr(), proto.R(), ParameterSchedule(std::move(src)), std::move(dist), proto.engine());
   out.q0 = d.q0;
   out.dq0 = d.dq0;
   return out;

@@ -20,6 +20,8 @@
 
 namespace contrail {
 
+class PlantEngine;  // simulation/engine.hpp
+
 /// One parameter of the true plant: a constant or a function of t.
 struct ParameterSource {
   double value = 0.0;
@@ -135,8 +137,11 @@ struct TruePlantWorkspace {
 
 class TruePlant {
  public:
+  /// `engine`, when given, integrates this plant in place of contrail's
+  /// integrators (simulation/engine.hpp); the rest stays contrail's model of it.
   TruePlant(std::shared_ptr<const Model> model, Mat R, ParameterSchedule schedule,
-            std::vector<std::unique_ptr<Disturbance>> disturbances = {});
+            std::vector<std::unique_ptr<Disturbance>> disturbances = {},
+            std::shared_ptr<const PlantEngine> engine = nullptr);
   TruePlant(const TruePlant& other);
   TruePlant& operator=(const TruePlant& other);
   TruePlant(TruePlant&&) noexcept = default;
@@ -148,6 +153,8 @@ class TruePlant {
   const Mat& R() const { return R_; }
   const ParameterSchedule& schedule() const { return schedule_; }
   const std::vector<std::unique_ptr<Disturbance>>& disturbances() const { return disturbances_; }
+  /// The external engine that integrates this plant, or nullptr (contrail's own integrators).
+  const std::shared_ptr<const PlantEngine>& engine() const { return engine_; }
   TruePlantWorkspace make_workspace() const { return TruePlantWorkspace(*model_, schedule_.size()); }
 
   /// qdd = N^(q)^-1 (R u - h^(q, qd) - F^(t, q, qd)). Returns false (qdd left
@@ -169,6 +176,7 @@ class TruePlant {
   Mat R_inv_;
   ParameterSchedule schedule_;
   std::vector<std::unique_ptr<Disturbance>> disturbances_;
+  std::shared_ptr<const PlantEngine> engine_;
 };
 
 }  // namespace contrail

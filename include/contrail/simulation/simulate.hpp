@@ -123,11 +123,27 @@ struct SimulationStats {
   double wall_time_s = 0.0;
 };
 
+/// What a run on an external engine (simulation/engine.hpp) adds.
+struct EngineRunStats {
+  double timestep = 0.0;          ///< the engine's step [s]
+  long steps = 0;                 ///< engine steps taken
+  long saturated_steps = 0;       ///< steps with an actuator at its control or force limit
+  double saturated_time_s = 0.0;  ///< saturated_steps x timestep
+  /// The largest ratio |commanded| / limit over the actuators with a limit and
+  /// the run (0: none has one; above 1: the input was clipped).
+  double max_demand_ratio = 0.0;
+  long limit_steps = 0;  ///< steps with a joint-limit constraint active
+};
+
 struct SimulationResult {
   RunStatus status = RunStatus::kOk;
   double t_end = 0.0;   ///< time reached (the failure time if not kOk)
   std::string message;  ///< one line, empty when kOk
   SimulationStats stats;
+  /// The engine that integrated the plant ("mujoco"), empty for contrail's
+  /// own integrators; engine_description: its file, step and integrator.
+  std::string engine, engine_description;
+  EngineRunStats engine_stats;  ///< when `engine` is set
   bool ok() const { return status == RunStatus::kOk; }
 };
 
