@@ -77,7 +77,27 @@ if(CONTRAIL_WITH_MUJOCO)
   set_target_properties(contrail::mujoco PROPERTIES IMPORTED_LOCATION ${MUJOCO_LIBRARY}
                                                     INTERFACE_INCLUDE_DIRECTORIES ${MUJOCO_INCLUDE_DIR})
   message(STATUS "MuJoCo: ${MUJOCO_LIBRARY} (plant.engine: mujoco)")
+  # Offscreen frames (src/engines/mujoco_render.cpp, contrail run --frames):
+  # EGL (libegl-dev) on Mesa's surfaceless platform with llvmpipe
+  # (libgl1-mesa-dri), PNG by lodepng (liblodepng-dev).
+  find_library(EGL_LIBRARY EGL)
+  find_path(EGL_INCLUDE_DIR EGL/egl.h)
+  find_library(LODEPNG_LIBRARY lodepng)
+  find_path(LODEPNG_INCLUDE_DIR lodepng.h)
+  if(EGL_LIBRARY AND EGL_INCLUDE_DIR AND LODEPNG_LIBRARY AND LODEPNG_INCLUDE_DIR)
+    set(CONTRAIL_MUJOCO_RENDER ON)
+    add_library(contrail::egl UNKNOWN IMPORTED GLOBAL)
+    set_target_properties(contrail::egl PROPERTIES IMPORTED_LOCATION ${EGL_LIBRARY}
+                                                   INTERFACE_INCLUDE_DIRECTORIES ${EGL_INCLUDE_DIR})
+    add_library(contrail::lodepng UNKNOWN IMPORTED GLOBAL)
+    set_target_properties(contrail::lodepng PROPERTIES IMPORTED_LOCATION ${LODEPNG_LIBRARY}
+                                                       INTERFACE_INCLUDE_DIRECTORIES ${LODEPNG_INCLUDE_DIR})
+  else()
+    set(CONTRAIL_MUJOCO_RENDER OFF)
+    message(STATUS "MuJoCo offscreen frames: off (libegl-dev or liblodepng-dev not found)")
+  endif()
 else()
+  set(CONTRAIL_MUJOCO_RENDER OFF)
   message(STATUS "MuJoCo: off (libmujoco-dev not found): plant.engine: mujoco reports that it is missing")
 endif()
 

@@ -9,12 +9,14 @@
 #include <CLI/CLI.hpp>
 #include <atomic>
 #include <csignal>
+#include <cstdio>
 #include <functional>
 #include <iostream>
 #include <string>
 #include <vector>
 
 #include "contrail/core/error.hpp"
+#include "contrail/engines/mujoco.hpp"
 #include "contrail/io/certificate.hpp"
 #include "contrail/io/model_report.hpp"
 #include "contrail/io/montecarlo.hpp"
@@ -82,6 +84,9 @@ struct RunArgs {
   bool quiet = false;
   bool no_figures = false;
   int threads = 0;
+  bool frames = false;
+  contrail::FrameOptions frame;
+  std::string frame_size = "640x480";
 };
 
 int run_command(const RunArgs& args) {
@@ -92,6 +97,26 @@ int run_command(const RunArgs& args) {
   options.cancel = &g_cancel;
   options.figures = !args.no_figures;
   options.threads = args.threads;
+  if (args.frames) {
+    const std::string why = contrail::mujoco_frames_unavailable();
+    if (!why.empty()) throw contrail::Error(contrail::ErrorKind::kUsage, "--frames: " + why);
+    contrail::FrameOptions frame = args.frame;
+    if (std::sscanf(args.frame_size.c_str(), "%dx%d", &frame.width, &frame.height) != 2 || frame.width < 1 ||
+        frame.height < 1)
+      throw contrail::Error(contrail::ErrorKind::kUsage,
+                            "--frame-size: expected WIDTHxHEIGHT, e.g. 640x480 (got '" + args.frame_size + "')");
+    // Part of the atomic output: DIR/<controller>/frames/.
+    options.after_runs = [&scenario, frame, log = options.log](const std::string& staging,
+                                                               const contrail::RunReport& report) {
+      for (const auto& run : report.runs) {
+        if (!run.trajectory) continue;
+        const std::string dir = staging + "/" + run.summary.controller + "/frames";
+        const int n =
+            contrail::write_mujoco_frames(scenario.make_true_plant(), scenario.model_file, *run.trajectory, dir, frame);
+        if (log) *log << run.summary.controller << ": " << n << " frames\n";
+      }
+    };
+  }
   const contrail::RunReport report = contrail::run_scenario(scenario, args.out, options);
   if (!args.quiet) std::cerr << "results written to " << report.out_dir << "\n";
   return report.exit_code();
@@ -113,6 +138,13 @@ void add_run_command(CLI::App& app, std::function<int()>& action) {
                   "machine's cores; results do not depend on it)")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
+  cmd->add_flag("--frames", args->frames,
+                "Also render each run with MuJoCo (offscreen) as NAME/frames/frame_00000.png, ... (a robot "
+                "model: the MuJoCo plant, or the model's URDF)");
+  cmd->add_option("--fps", args->frame.fps, "--frames: frames per simulated second")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  cmd->add_option("--frame-size", args->frame_size, "--frames: WIDTHxHEIGHT in pixels")->capture_default_str();
   cmd->footer(kExitCodes);
   cmd->callback([args, &action] { action = [args] { return run_command(*args); }; });
 }

@@ -20,8 +20,10 @@ endforeach()
 # Sources are grouped by concept (one folder per include/contrail/<concept>).
 file(GLOB_RECURSE _contrail_sources RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} CONFIGURE_DEPENDS
      ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
-# The offscreen renderer needs MuJoCo and a GL library: added below when found.
-list(FILTER _contrail_sources EXCLUDE REGEX "^engines/mujoco_render\\.cpp$")
+# The offscreen renderer needs MuJoCo, EGL and lodepng: added below when found.
+if(NOT CONTRAIL_MUJOCO_RENDER)
+  list(FILTER _contrail_sources EXCLUDE REGEX "^engines/mujoco_render\\.cpp$")
+endif()
 set(CONTRAIL_CORE_SOURCES "")
 set(CONTRAIL_SYNTHESIS_SOURCES "")
 set(CONTRAIL_STUDIES_SOURCES "")
@@ -102,6 +104,11 @@ if(CONTRAIL_WITH_MUJOCO)
   target_link_libraries(contrail_app PRIVATE contrail::mujoco)
   set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/engines/mujoco.cpp PROPERTIES
                               COMPILE_DEFINITIONS CONTRAIL_WITH_MUJOCO=1)
+endif()
+if(CONTRAIL_MUJOCO_RENDER)
+  target_link_libraries(contrail_app PRIVATE contrail::egl contrail::lodepng)
+  set_property(SOURCE ${CMAKE_CURRENT_SOURCE_DIR}/engines/mujoco.cpp APPEND PROPERTY
+               COMPILE_DEFINITIONS CONTRAIL_MUJOCO_RENDER=1)
 endif()
 
 # The built-in default scenario (contrail scenario print/run without a file) is

@@ -63,6 +63,12 @@ if(CONTRAIL_WITH_MUJOCO)
                                 ${CMAKE_CURRENT_SOURCE_DIR}/engines/test_mujoco_plant.cpp)
   target_compile_definitions(test_mujoco PRIVATE CONTRAIL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   target_link_libraries(test_mujoco PRIVATE contrail::mujoco)
+  if(CONTRAIL_MUJOCO_RENDER)
+    # The offscreen renderer (src/engines/mujoco_render.hpp: internal).
+    contrail_add_test(test_mujoco_render ${CMAKE_CURRENT_SOURCE_DIR}/engines/test_mujoco_render.cpp)
+    target_include_directories(test_mujoco_render PRIVATE ${PROJECT_SOURCE_DIR}/src)
+    target_link_libraries(test_mujoco_render PRIVATE contrail::mujoco contrail::lodepng)
+  endif()
 else()
   message(STATUS "MuJoCo not found (libmujoco-dev, scripts/packages.txt): test_mujoco, "
                  "the MuJoCo cross-checks, is skipped")
@@ -77,6 +83,13 @@ if(TARGET contrail_cli AND TARGET test_cli)
   target_compile_definitions(test_cli PRIVATE CONTRAIL_CLI="$<TARGET_FILE:contrail_cli>"
     CONTRAIL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   add_dependencies(test_cli contrail_cli)
+  # The MuJoCo plant's command-line checks (tests/cli/test_mujoco_cli.cpp), when built with it.
+  if(CONTRAIL_WITH_MUJOCO)
+    target_compile_definitions(test_cli PRIVATE CONTRAIL_WITH_MUJOCO=1)
+  endif()
+  if(CONTRAIL_MUJOCO_RENDER)
+    target_compile_definitions(test_cli PRIVATE CONTRAIL_MUJOCO_RENDER=1)
+  endif()
 endif()
 
 # The installed package works downstream (find_package(contrail)).

@@ -35,6 +35,7 @@ from ._contrail import (  # noqa: F401  (re-exported)
     TruePlant,
     __version__,
     default_scenario_yaml,
+    mujoco_version,
 )
 from . import _contrail
 
@@ -52,6 +53,7 @@ __all__ = [
     "default_scenario_yaml",
     "load_scenario",
     "montecarlo",
+    "mujoco_version",
     "rate",
     "run",
 ]

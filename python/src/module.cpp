@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "bindings.hpp"
+#include "contrail/engines/mujoco.hpp"
 #include "contrail/io/certificate.hpp"
 #include "contrail/io/output.hpp"
 #include "contrail/io/run.hpp"
@@ -317,6 +318,8 @@ PYBIND11_MODULE(_contrail, m) {
       py::arg("yaml"), py::arg("source"), py::arg("overrides"));
   m.def("default_scenario_yaml", &default_scenario_yaml,
         "The built-in default scenario (the paper's example) as YAML text.");
+  m.def("mujoco_version", &mujoco_version,
+        "MuJoCo's version when this build has it (plant.engine: mujoco), else the empty string.");
 
   m.def(
       "_run",

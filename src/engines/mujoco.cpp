@@ -15,7 +15,9 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <limits>
@@ -28,6 +30,9 @@
 #include "contrail/controllers/controller.hpp"
 #include "contrail/models/true_plant.hpp"
 #include "contrail/references/reference.hpp"
+#if CONTRAIL_MUJOCO_RENDER
+#include "engines/mujoco_render.hpp"
+#endif
 
 namespace contrail {
 
@@ -594,6 +599,60 @@ SimulationResult MujocoEngine::simulate(const TruePlant& plant, const Reference&
 bool mujoco_available() { return true; }
 std::string mujoco_version() { return mj_versionString(); }
 
+std::string mujoco_frames_unavailable() {
+#if CONTRAIL_MUJOCO_RENDER
+  return offscreen_unavailable_reason();
+#else
+  return "this build of contrail cannot render frames (EGL or lodepng was not found when it was configured: "
+         "libegl-dev, liblodepng-dev)";
+#endif
+}
+
+int write_mujoco_frames(const TruePlant& plant, const std::string& model_file, const TrajectoryRecorder& trajectory,
+                        const std::string& dir, const FrameOptions& o) {
+  const std::string why = mujoco_frames_unavailable();
+  if (!why.empty()) throw_usage("--frames: " + why);
+#if CONTRAIL_MUJOCO_RENDER
+  if (!(o.fps > 0.0) || !std::isfinite(o.fps)) throw_usage("--fps: must be > 0");
+  const Vec theta = plant.schedule().at(trajectory.rows() ? trajectory.at(0, 0) : 0.0);
+  std::shared_ptr<const PlantEngine> own;
+  const auto* engine = dynamic_cast<const MujocoEngine*>(plant.engine().get());
+  if (!engine) {
+    auto model = std::dynamic_pointer_cast<const RigidBodyModel>(plant.model_ptr());
+    if (!model || model_file.empty()) throw_usage("--frames: needs a robot (model.type: urdf), which MuJoCo draws");
+    MujocoPlantOptions mo;
+    mo.file = model_file;
+    own = make_mujoco_engine(model, theta, mo);
+    engine = dynamic_cast<const MujocoEngine*>(own.get());
+  }
+  MjModelPtr m = engine->instantiate(theta);
+  MjDataPtr d(mj_makeData(m.get()));
+  OffscreenRenderer renderer(m.get(), o.width, o.height);
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) throw Error(ErrorKind::kIo, dir + ": cannot create the folder (" + ec.message() + ")");
+  const int n = trajectory.dof();
+  const double period = 1.0 / o.fps;
+  double next = -std::numeric_limits<double>::infinity();
+  int frames = 0;
+  for (std::size_t row = 0; row < trajectory.rows(); ++row) {
+    const double t = trajectory.at(row, 0);
+    if (t < next - 1e-9 * period) continue;
+    next = (std::isfinite(next) ? next : t) + period;
+    for (int i = 0; i < n; ++i) d->qpos[engine->qpos()[static_cast<std::size_t>(i)]] = trajectory.at(row, 1 + i);
+    mj_forward(m.get(), d.get());
+    char name[32];
+    std::snprintf(name, sizeof name, "/frame_%05d.png", frames);
+    renderer.write_png(d.get(), dir + name);
+    ++frames;
+  }
+  return frames;
+#else
+  (void)plant, (void)model_file, (void)trajectory, (void)dir, (void)o;
+  return 0;
+#endif
+}
+
 std::shared_ptr<const PlantEngine> make_mujoco_engine(std::shared_ptr<const RigidBodyModel> model, CVecRef theta,
                                                       const MujocoPlantOptions& options) {
   if (!model) throw_usage("plant.engine: mujoco needs a robot model (model.type: urdf)");
@@ -608,6 +667,13 @@ namespace contrail {
 
 bool mujoco_available() { return false; }
 std::string mujoco_version() { return ""; }
+std::string mujoco_frames_unavailable() {
+  return "this build of contrail has no MuJoCo (libmujoco-dev was not found when it was configured)";
+}
+int write_mujoco_frames(const TruePlant&, const std::string&, const TrajectoryRecorder&, const std::string&,
+                        const FrameOptions&) {
+  throw_usage("--frames: " + mujoco_frames_unavailable());
+}
 
 std::shared_ptr<const PlantEngine> make_mujoco_engine(std::shared_ptr<const RigidBodyModel>, CVecRef,
                                                       const MujocoPlantOptions&) {

@@ -234,6 +234,16 @@ std::string certificate_json(const Certificate& cert, const std::vector<std::str
     settings["proof_threads"] = o.proof.threads;
   }
   root["settings"] = settings;
+  if (cert.plant_engine.empty()) {
+    root["plant"] = {{"engine", "contrail"}};
+  } else {
+    root["plant"] = {{"engine", cert.plant_engine},
+                     {"covers",
+                      "the along-run values follow the engine's trajectory; the region check and the proof are of "
+                      "contrail's model of the plant (its parameters, R and disturbances): the engine's own "
+                      "additions (joint damping, armature, friction loss, joint and actuator limits) are in "
+                      "neither"}};
+  }
   json controllers = json::array();
   for (const auto& cc : cert.controllers) controllers.push_back(controller_json(cc));
   root["controllers"] = controllers;

@@ -413,7 +413,7 @@ class Loader {
     const YAML::Node at = m["payload"].IsDefined() ? m["payload"] : m["file"];
     const std::string at_path = m["payload"].IsDefined() ? "model.payload" : "model.file";
     r_.wrap(at, at_path, [&] { s_.model = load_urdf_model(resolve(file), urdf_options_); });
-    model_file_ = resolve(file);
+    s_.model_file = resolve(file);
   }
 
   /// A path the scenario gives, relative to its folder.
@@ -672,7 +672,7 @@ class Loader {
       r_.fail(m["engine"], "plant.engine",
               "mujoco needs a robot model (model.type: urdf): the MuJoCo model's bodies take its links' parameters");
     MujocoPlantOptions o;
-    o.file = m["file"].IsDefined() ? resolve(r_.string(m["file"], "plant.file")) : model_file_;
+    o.file = m["file"].IsDefined() ? resolve(r_.string(m["file"], "plant.file")) : s_.model_file;
     o.timestep = r_.number_or(m, "timestep", "plant.timestep", 0.0);
     if (m["timestep"].IsDefined() && !(o.timestep > 0.0)) r_.fail(m["timestep"], "plant.timestep", "must be > 0 (s)");
     o.integrator = r_.string_or(m, "integrator", "plant.integrator", "rk4");

@@ -10,6 +10,7 @@
 #include "contrail/controllers/cbr.hpp"
 #include "contrail/core/error.hpp"
 #include "contrail/simulation/closed_loop.hpp"
+#include "contrail/simulation/engine.hpp"
 #include "contrail/studies/metric_fit.hpp"
 #include "contrail/studies/random.hpp"
 
@@ -432,6 +433,8 @@ Certificate certify_problem(const Problem& pb, const CertifyOptions& o, const St
   cert.e_box = o.e_box.size() ? o.e_box : Vec::Constant(n, 0.5);
   cert.de_box = o.de_box.size() ? o.de_box : Vec::Constant(n, 0.5);
   cert.period = certificate_period(pb, o);
+  if (pb.true_plant_prototype && pb.true_plant_prototype->engine())
+    cert.plant_engine = pb.true_plant_prototype->engine()->describe();
   long done = 0;
   for (const auto& spec : pb.controllers) {
     cert.controllers.push_back(certify_controller(pb, spec, o, control));

@@ -4,6 +4,7 @@
 
 #include "contrail/core/error.hpp"
 #include "contrail/core/format.hpp"
+#include "contrail/simulation/engine.hpp"
 #include "contrail/studies/run.hpp"
 
 namespace contrail {
@@ -35,6 +36,12 @@ std::vector<RateResult> find_min_rates(const Problem& s, const RateOptions& o, c
                 format_double(o.max_rate) + ")");
   if (!(o.relative_tol > 0.0)) throw_usage("rate: --rel-tol must be > 0");
   if (!std::isnan(o.tolerance) && !(o.tolerance > 0.0)) throw_usage("rate: --tolerance must be > 0");
+  // An engine steps with a fixed step, so a control period must be a whole
+  // number of its steps and there is no continuous-time loop to compare with.
+  if (s.true_plant_prototype && s.true_plant_prototype->engine())
+    throw_usage("rate: the true plant is integrated by " + s.true_plant_prototype->engine()->name() +
+                " with a fixed step, which allows only the control periods that are whole numbers of its step; "
+                "the rate search needs contrail's own plant (remove plant.engine)");
   std::vector<RateResult> out;
   for (const auto& spec : s.controllers) {
     RateResult r;

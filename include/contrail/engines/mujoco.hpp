@@ -35,6 +35,7 @@
 #include "contrail/core/types.hpp"
 #include "contrail/models/rigid_body.hpp"
 #include "contrail/simulation/engine.hpp"
+#include "contrail/studies/run.hpp"
 
 namespace contrail {
 
@@ -62,5 +63,27 @@ inline const char* mujoco_integrators() { return "rk4, euler or implicit"; }
 /// MuJoCo cannot load it: ...").
 std::shared_ptr<const PlantEngine> make_mujoco_engine(std::shared_ptr<const RigidBodyModel> model, CVecRef theta,
                                                       const MujocoPlantOptions& options);
+
+/// Frames of a run (contrail run --frames).
+struct FrameOptions {
+  double fps =
+      30.0;  ///< frames per simulated second (a frame at every recorded sample when the output grid is coarser)
+  int width = 640, height = 480;
+};
+
+/// "" when this build can render MuJoCo frames here (MuJoCo, EGL, a GL
+/// driver), else a one-line reason. Never throws.
+std::string mujoco_frames_unavailable();
+
+/// Renders the recorded run `trajectory` of `plant` with MuJoCo into
+/// dir/frame_00000.png, frame_00001.png, ... (the folder is made) and returns
+/// the number of frames. The plant's MuJoCo engine draws it, with the run's
+/// parameters at t0; a plant of contrail's own engine is drawn from its
+/// model's URDF (`model_file`). A free camera frames the whole robot; a URDF's
+/// links, which MuJoCo reads without geometry, are drawn as their equivalent
+/// inertia boxes. Throws a usage Error when frames cannot be made (no MuJoCo,
+/// no offscreen GL context, a model that is not a robot).
+int write_mujoco_frames(const TruePlant& plant, const std::string& model_file, const TrajectoryRecorder& trajectory,
+                        const std::string& dir, const FrameOptions& options = {});
 
 }  // namespace contrail

@@ -24,8 +24,9 @@ inline constexpr double kDefaultMaxOutputBytes = 2147483648.0;
 /// (studies/problem.hpp), plus what only a file has: where it came from, its
 /// text, where each key was given, the `certify` section and the output limit.
 struct Scenario : Problem {
-  std::string source;  ///< file name, or "<built-in>"
-  std::string yaml;    ///< the effective YAML (the file text, or re-emitted after --set overrides)
+  std::string source;      ///< file name, or "<built-in>"
+  std::string yaml;        ///< the effective YAML (the file text, or re-emitted after --set overrides)
+  std::string model_file;  ///< model.file resolved (a URDF model), else ""
 
   Vec nominal_parameters;
   Mat R;

@@ -204,6 +204,10 @@ struct Certificate {
   std::vector<ControllerCertificate> controllers;
   bool all_sampled_regions_contracting = true;
   double wall_time_s = 0.0;
+  /// The external engine of the true plant (PlantEngine::describe()), empty
+  /// for contrail's own. The region check and the proof are of contrail's
+  /// model of the plant either way: an engine's extras are not in them.
+  std::string plant_engine;
 };
 
 /// The window of the region check: options.period, else the reference's
