@@ -51,6 +51,17 @@ TEST(MujocoCli, RunsEveryControllerOnTheMujocoPlant) {
   }
 }
 
+TEST(MujocoCli, EveryMujocoExampleRuns) {
+  for (const char* name : {"iiwa14_mujoco", "ur5_mujoco", "two_link_arm_mujoco"}) {
+    const std::string file = std::string("'") + CONTRAIL_SOURCE_DIR + "/examples/" + name + ".yaml'";
+    const auto r = run("run " + file + " --set simulation.horizon=0.2 --no-figures --out " + name);
+    EXPECT_EQ(r.code, 0) << name << ": " << r.err;
+    EXPECT_NE(slurp(scratch() / name / "computed_torque" / "summary.json").find("\"name\": \"mujoco\""),
+              std::string::npos)
+        << name;
+  }
+}
+
 TEST(MujocoCli, MonteCarloDrawsPlantsForMujoco) {
   const auto r = run("montecarlo " + kExample +
                      " --set simulation.horizon=0.5 --samples 2 --threads 2 --no-figures --out mc");
