@@ -63,8 +63,8 @@ TEST(MujocoCli, EveryMujocoExampleRuns) {
 }
 
 TEST(MujocoCli, MonteCarloDrawsPlantsForMujoco) {
-  const auto r = run("montecarlo " + kExample +
-                     " --set simulation.horizon=0.5 --samples 2 --threads 2 --no-figures --out mc");
+  const auto r =
+      run("montecarlo " + kExample + " --set simulation.horizon=0.5 --samples 2 --threads 2 --no-figures --out mc");
   ASSERT_EQ(r.code, 0) << r.err;
   const std::string csv = slurp(scratch() / "mc" / "samples.csv");
   EXPECT_NE(csv.find("payload.mass"), std::string::npos);
