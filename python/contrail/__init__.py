@@ -264,9 +264,10 @@ class RunResult:
 
     Arrays (read-only views of the C++ recording, one row per output sample):
     ``t`` (T,) [s]; ``q``, ``dq`` (T, n) the true plant's state; ``qr``, ``dqr``
-    the reference; ``e = q - qr``, ``de = dq - dqr``; ``u`` the input
-    [N or N m]. ``data`` is the whole (T, 1 + 7n) table in the column order of
-    trajectory.csv (``columns``).
+    the reference; ``e = q - qr``, ``de = dq - dqr``; ``u`` the commanded input
+    [N or N m]; ``u_applied`` the input the plant applied where it may differ
+    (input limits, actuator ranges; else None). ``data`` is the whole table,
+    (T, 1 + 7n) or (T, 1 + 8n), in the column order of trajectory.csv (``columns``).
     """
 
     def __init__(self, raw: Dict[str, Any]) -> None:
@@ -287,6 +288,7 @@ class RunResult:
         self.qr, self.dqr = d[:, 1 + 2 * n : 1 + 3 * n], d[:, 1 + 3 * n : 1 + 4 * n]
         self.e, self.de = d[:, 1 + 4 * n : 1 + 5 * n], d[:, 1 + 5 * n : 1 + 6 * n]
         self.u = d[:, 1 + 6 * n : 1 + 7 * n]
+        self.u_applied: Optional[_np.ndarray] = d[:, 1 + 7 * n : 1 + 8 * n] if d.shape[1] > 1 + 7 * n else None
         inertia = _np.asarray(raw["inertia"]).reshape(-1, 3)
         #: ||N^(q(t))|| and ||N(q(t))|| along the run (Assumption 1), columns t, true, nominal.
         self.inertia: _np.ndarray = inertia
@@ -308,10 +310,11 @@ class RunResult:
 
     @property
     def columns(self) -> List[str]:
-        """Column names of ``data``: t, q_1..q_n, dq_*, qr_*, dqr_*, e_*, de_*, u_*."""
+        """Column names of ``data``: t, q_1..q_n, dq_*, qr_*, dqr_*, e_*, de_*, u_* (and u_applied_*)."""
         n = self.dof
         cols = ["t"]
-        for prefix in ("q", "dq", "qr", "dqr", "e", "de", "u"):
+        prefixes = ["q", "dq", "qr", "dqr", "e", "de", "u"] + (["u_applied"] if self.u_applied is not None else [])
+        for prefix in prefixes:
             cols += [f"{prefix}_{i}" for i in range(1, n + 1)]
         return cols
 

@@ -16,6 +16,8 @@ MetricsAccumulator::MetricsAccumulator(int n, double t0, double horizon, Metrics
   m_.max_abs_error = Vec::Zero(n);
   m_.peak_abs_input = Vec::Zero(n);
   m_.total_variation_input = Vec::Zero(n);
+  m_.saturated_time = Vec::Zero(n);
+  saturated_prev_.assign(static_cast<std::size_t>(n), 0);
   t_first_ = t0;
   ContractionMetrics& c = m_.contraction;
   c.sampled = o_.sampled_period > 0.0;
@@ -43,6 +45,11 @@ void MetricsAccumulator::on_sample(const Sample& s) {
   }
   if (in_window) ++window_count_;
   if (have_prev_) m_.control_energy += 0.5 * (u2 + u2_prev_) * (s.t - t_prev_);
+  for (int i = 0; i < n_; ++i) {
+    auto& sat = saturated_prev_[static_cast<std::size_t>(i)];
+    if (have_prev_ && sat) m_.saturated_time[i] += s.t - t_prev_;
+    sat = s.u_applied && s.u_applied[i] != s.u[i];
+  }
   last_violates_ = !(einf < o_.settling_tolerance);
   if (last_violates_) {
     ever_violated_ = true;

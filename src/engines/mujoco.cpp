@@ -280,6 +280,12 @@ class MujocoEngine final : public PlantEngine {
   SimulationResult simulate(const TruePlant& plant, const Reference& ref, const Controller& ctrl, CVecRef q0,
                             CVecRef qd0, const SimulationOptions& o, Observer& obs) const override;
 
+  bool limits_input() const override {
+    for (int a = 0; a < proto_->nu; ++a)
+      if (proto_->actuator_ctrllimited[a] || proto_->actuator_forcelimited[a]) return true;
+    return false;
+  }
+
   /// A copy of the prototype with the parameters theta applied.
   MjModelPtr instantiate(CVecRef theta) const {
     MjModelPtr m(mj_copyModel(nullptr, proto_.get()));
@@ -467,7 +473,12 @@ SimulationResult MujocoEngine::simulate(const TruePlant& plant, const Reference&
   EngineRunStats& es = res.engine_stats;
   es.timestep = h;
 
-  Vec q(n), qd(n), qr(n), qrd(n), qrdd(n), u(n), tau(n), F(n);
+  Vec q(n), qd(n), qr(n), qrd(n), qrdd(n), u(n), ua(n), prev(n), tau(n), F(n), applied(n);
+  // The applied input is recorded where it may differ from the commanded
+  // one: the plant's limits, or the file's actuator ranges (extras).
+  const bool limited = plant.input_may_saturate() || limits_input();
+  const bool rated = plant.has_rate_limits();
+  const Eigen::PartialPivLU<Mat> R_lu(plant.R());
   auto cws = ctrl.make_workspace();
   const Mat& R = plant.R();
   const bool disturbed = !plant.disturbances().empty();
@@ -514,7 +525,16 @@ SimulationResult MujocoEngine::simulate(const TruePlant& plant, const Reference&
     if (k < steps && k % every_control == 0) {
       ctrl.compute(t, q, qd, ReferenceSample{qr, qrd, qrdd}, *cws, u);
       ++st.controller_evaluations;
-      tau.noalias() = R * u;
+      plant.saturate(u, ua);
+      if (rated) {  // from the previous sample's applied input (the first: clipped only)
+        const double Ts = static_cast<double>(every_control) * h;
+        if (k > 0)
+          for (int i = 0; i < n; ++i)
+            ua[i] = prev[i] +
+                    std::clamp(ua[i] - prev[i], -plant.input_rate_limits()[i] * Ts, plant.input_rate_limits()[i] * Ts);
+        prev = ua;
+      }
+      tau.noalias() = R * ua;
       if (disturbed) {
         F.setZero();
         for (const auto& dist : plant.disturbances()) dist->add(t, q, qd, F);
@@ -547,6 +567,17 @@ SimulationResult MujocoEngine::simulate(const TruePlant& plant, const Reference&
           if (lim != 0.0 && gain * c / lim > 0.0) ratio = std::max(ratio, gain * c / lim);
         }
         es.max_demand_ratio = std::max(es.max_demand_ratio, ratio);
+        double f = c;  // the force the actuator applies: ctrl and force clipped as MuJoCo does
+        if (m->actuator_ctrllimited[a])
+          f = std::clamp(f, m->actuator_ctrlrange[2 * a], m->actuator_ctrlrange[2 * a + 1]);
+        f *= gain;
+        if (m->actuator_forcelimited[a])
+          f = std::clamp(f, m->actuator_forcerange[2 * a], m->actuator_forcerange[2 * a + 1]);
+        tau[i] = f * gear;
+      }
+      if (limited) {  // the applied input: R u_a = the generalised force applied + F
+        if (disturbed) tau += F;
+        applied = R_lu.solve(tau);
       }
       if (!u.allFinite()) {
         fail(RunStatus::kDiverged, t, "the controller's input became NaN/Inf at t = " + std::to_string(t));
@@ -555,7 +586,7 @@ SimulationResult MujocoEngine::simulate(const TruePlant& plant, const Reference&
       saturated_now = saturated;
     }
     if (k % every_output == 0 || k == steps) {
-      obs.on_sample(Sample{t, q, qd, qr, qrd, qrdd, u});
+      obs.on_sample(Sample{t, q, qd, qr, qrd, qrdd, u, limited ? applied.data() : nullptr});
       ++st.output_samples;
     }
     if (k == steps) {

@@ -22,7 +22,7 @@ namespace fs = std::filesystem;
 
 void write_trajectory_csv(const std::string& path, const TrajectoryRecorder& trajectory) {
   TextFileWriter out(path);
-  out.put(TrajectoryRecorder::csv_header(trajectory.dof()));
+  out.put(TrajectoryRecorder::csv_header(trajectory.dof(), trajectory.has_applied()));
   out.put('\n');
   const auto& data = trajectory.data();
   const std::size_t c = static_cast<std::size_t>(trajectory.columns());
@@ -124,6 +124,7 @@ std::string summary_json(const RunSummary& s) {
       {"peak_abs_input", vec(m.peak_abs_input)},
       {"total_variation_input", vec(m.total_variation_input)},
       {"control_energy", num(m.control_energy)},
+      {"saturated_time", vec(m.saturated_time)},
       {"t_a", num(m.t_a)},
       {"settling_tolerance", num(s.metrics_options.settling_tolerance)},
       {"samples", m.samples},

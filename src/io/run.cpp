@@ -47,9 +47,12 @@ OutputEstimate estimate_run_output(const Scenario& scenario, const RunOptions& o
   const double runs = static_cast<double>(scenario.controllers.size());
   const double rows = output_rows(o);
   const double inertia_rows = std::ceil(rows / 10.0);  // assumptions.csv: every 10th output sample
-  double per_run = rows * (1.0 + 7.0 * n) * kBytesPerNumber + 16.0 * (1.0 + 7.0 * n)  // trajectory.csv
-                   + inertia_rows * 4.0 * kBytesPerNumber + 64.0                      // assumptions.csv
-                   + 8192.0;                                                          // summary.json
+  // u_applied_* too where the applied input may differ from the commanded one.
+  const double groups =
+      scenario.true_plant_prototype && scenario.true_plant_prototype->input_may_saturate() ? 8.0 : 7.0;
+  double per_run = rows * (1.0 + groups * n) * kBytesPerNumber + 16.0 * (1.0 + groups * n)  // trajectory.csv
+                   + inertia_rows * 4.0 * kBytesPerNumber + 64.0                            // assumptions.csv
+                   + 8192.0;                                                                // summary.json
   double fixed = static_cast<double>(scenario.yaml.size());
   if (options.figures) {
     // Plot data: full resolution over the first 0.2 s, then about 3800 points

@@ -626,7 +626,8 @@ class Loader {
     std::vector<std::unique_ptr<Disturbance>> dist;
     if (m.IsDefined()) {
       r_.check_keys(m, "plant",
-                    {"type", "file", "parameters", "disturbance", "engine", "timestep", "integrator", "extras"});
+                    {"type", "file", "parameters", "disturbance", "engine", "timestep", "integrator", "extras",
+                     "input_limits", "input_rate_limits"});
       engine_ = m["engine"].IsDefined() ? r_.string(m["engine"], "plant.engine") : "contrail";
       if (engine_ != "contrail" && engine_ != "mujoco")
         r_.fail(m["engine"], "plant.engine",
@@ -659,10 +660,48 @@ class Loader {
     }
     std::shared_ptr<const PlantEngine> engine;
     if (engine_ == "mujoco") engine = load_mujoco(m, ParameterSchedule(sources).at(s_.simulation.t0));
+    const Vec limits = m.IsDefined() ? input_limits(m["input_limits"], "plant.input_limits") : Vec();
+    const Vec rates = m.IsDefined() ? input_limits(m["input_rate_limits"], "plant.input_rate_limits") : Vec();
+    if (rates.size() && !(s_.simulation.control_rate > 0.0) && !engine)
+      r_.fail(m["input_rate_limits"], "plant.input_rate_limits",
+              "needs a sampled-data loop (simulation.control_rate > 0) or plant.engine: mujoco (in continuous time a "
+              "rate limiter is a state of its own)");
     r_.wrap(m.IsDefined() ? m : root_, "plant", [&] {
-      s_.true_plant_prototype =
+      auto plant =
           std::make_shared<TruePlant>(s_.model, s_.R, ParameterSchedule(std::move(sources)), std::move(dist), engine);
+      plant->set_input_limits(limits, rates);
+      s_.true_plant_prototype = plant;
     });
+  }
+
+  /// plant.input_limits / plant.input_rate_limits: n values > 0 (or one for
+  /// all), `.inf` for a coordinate without a limit; absent: empty.
+  Vec input_limits(const YAML::Node& v, const std::string& path) const {
+    if (!v.IsDefined() || v.IsNull()) return Vec();
+    const int n = s_.model->dof();
+    std::vector<YAML::Node> items;
+    if (v.IsSequence())
+      for (std::size_t i = 0; i < v.size(); ++i) items.push_back(v[i]);
+    else
+      items.assign(static_cast<std::size_t>(n), v);
+    if (static_cast<int>(items.size()) != n)
+      r_.fail(v, path,
+              "has " + std::to_string(items.size()) + " entries (expected " + std::to_string(n) +
+                  ", or one number for every coordinate)");
+    Vec out(n);
+    for (int i = 0; i < n; ++i) {
+      const YAML::Node& x = items[static_cast<std::size_t>(i)];
+      const std::string at = v.IsSequence() ? path + "[" + std::to_string(i) + "]" : path;
+      if (!x.IsScalar()) r_.fail(x, at, "expected a number > 0 or .inf");
+      const std::string& text = x.Scalar();
+      if (text == ".inf" || text == ".Inf" || text == ".INF" || text == "inf") {
+        out[i] = std::numeric_limits<double>::infinity();
+        continue;
+      }
+      out[i] = r_.number(x, at);
+      if (!(out[i] > 0.0)) r_.fail(x, at, "must be > 0 (got " + message_number(out[i]) + "; .inf for no limit)");
+    }
+    return out;
   }
 
   /// plant: {engine: mujoco, file, timestep, integrator, extras} (engines/mujoco.hpp).

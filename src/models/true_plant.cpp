@@ -5,6 +5,7 @@
 
 #include "contrail/core/error.hpp"
 #include "contrail/models/plant.hpp"
+#include "contrail/simulation/engine.hpp"
 
 namespace contrail {
 
@@ -108,6 +109,7 @@ TruePlantWorkspace::TruePlantWorkspace(const Model& model, int p)
       h(model.dof()),
       F(model.dof()),
       rhs(model.dof()),
+      ua(model.dof()),
       llt(model.dof()) {}
 
 TruePlant::TruePlant(std::shared_ptr<const Model> model, Mat R, ParameterSchedule schedule,
@@ -125,7 +127,13 @@ TruePlant::TruePlant(std::shared_ptr<const Model> model, Mat R, ParameterSchedul
 }
 
 TruePlant::TruePlant(const TruePlant& o)
-    : model_(o.model_), R_(o.R_), R_inv_(o.R_inv_), schedule_(o.schedule_), engine_(o.engine_) {
+    : model_(o.model_),
+      R_(o.R_),
+      R_inv_(o.R_inv_),
+      schedule_(o.schedule_),
+      engine_(o.engine_),
+      limits_(o.limits_),
+      rate_limits_(o.rate_limits_) {
   for (const auto& d : o.disturbances_) disturbances_.push_back(d->clone());
 }
 
@@ -141,7 +149,12 @@ bool TruePlant::acceleration(double t, CVecRef q, CVecRef qd, CVecRef u, TruePla
   plant_terms(*model_, schedule_, disturbances_, t, q, qd, ws);
   ws.llt.compute(ws.N);
   if (ws.llt.info() != Eigen::Success) return false;
-  ws.rhs.noalias() = R_ * u;
+  if (limits_.size()) {
+    ws.ua = u.cwiseMax(-limits_).cwiseMin(limits_);
+    ws.rhs.noalias() = R_ * ws.ua;
+  } else {
+    ws.rhs.noalias() = R_ * u;
+  }
   ws.rhs -= ws.h;
   ws.rhs -= ws.F;
   qdd = ws.rhs;
@@ -155,6 +168,34 @@ void TruePlant::input(double t, CVecRef q, CVecRef qd, CVecRef qdd, TruePlantWor
   ws.rhs.noalias() += ws.N * qdd;
   ws.rhs += ws.F;
   u.noalias() = R_inv_ * ws.rhs;
+}
+
+void TruePlant::set_input_limits(Vec magnitude, Vec rate) {
+  const int n = dof();
+  auto check = [n](const Vec& v, const char* key) {
+    if (v.size() == 0) return;
+    if (v.size() != n)
+      throw_usage(std::string(key) + ": expected " + std::to_string(n) + " values, got " + std::to_string(v.size()));
+    for (Eigen::Index i = 0; i < n; ++i)
+      if (!(v[i] > 0.0))
+        throw_usage(std::string(key) + "[" + std::to_string(i) + "]: must be > 0 (got " + message_number(v[i]) +
+                    "; .inf for no limit)");
+  };
+  check(magnitude, "plant.input_limits");
+  check(rate, "plant.input_rate_limits");
+  limits_ = std::move(magnitude);
+  rate_limits_ = std::move(rate);
+}
+
+bool TruePlant::input_may_saturate() const {
+  return has_input_limits() || has_rate_limits() || (engine_ && engine_->limits_input());
+}
+
+void TruePlant::saturate(CVecRef u, VecRef applied) const {
+  if (limits_.size())
+    applied = u.cwiseMax(-limits_).cwiseMin(limits_);
+  else
+    applied = u;
 }
 
 Mat TruePlant::inertia(double t, CVecRef q) const {

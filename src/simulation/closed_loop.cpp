@@ -111,6 +111,15 @@ bool ClosedLoop::linearise(double t, CVecRef x) {
   qd_ = qrd_ + x.tail(n_);
   const bool ok_u = ctrl_.input_jacobian(t, q_, qd_, ReferenceSample{qr_, qrd_, qrdd_}, *cws_, u_, du_dq_, du_dqd_);
   controller_evals_ += 2 * n_ + 1;
+  // A clipped input (plant.input_limits) does not move with the state: d sat(u)/du = 0 there.
+  if (plant_.has_input_limits()) {
+    const Vec& L = plant_.input_limits();
+    for (int i = 0; i < n_; ++i)
+      if (std::abs(u_[i]) > L[i]) {
+        du_dq_.row(i).setZero();
+        du_dqd_.row(i).setZero();
+      }
+  }
   return plant_jacobian(t, q_, qd_, u_, dFdq_, dFdqd_, B_) && ok_u;
 }
 
@@ -149,7 +158,9 @@ bool ClosedLoop::plant_jacobian(double t, CVecRef q, CVecRef qd, CVecRef u, MatR
   m.inertia_bias(*pws_.data, pws_.theta, q, qd, N, h);
   Eigen::LLT<Mat> llt(N);
   if (llt.info() != Eigen::Success) return false;
-  const Vec a = llt.solve(plant_.R() * u - h - F);
+  Vec ua(n);
+  plant_.saturate(u, ua);  // the input the plant applies (input limits)
+  const Vec a = llt.solve(plant_.R() * ua - h - F);
   const bool disturbed = !plant_.disturbances().empty();
   // Central difference of the disturbance along coordinate k of q (which = 0) or qd (1).
   auto dist_diff = [&](int which, int k) {

@@ -179,6 +179,7 @@ class Runner {
         qrd_(n_),
         qrdd_(n_),
         u_(n_),
+        ua_(n_),
         qdd_(n_) {
     const int m = 2 * n_;
     for (auto* v :
@@ -188,7 +189,11 @@ class Runner {
     const double ratio = o.horizon / o.output_dt;
     n_out_ = static_cast<long>(std::floor(ratio + 1e-9));
     extra_final_ = std::abs(ratio - static_cast<double>(n_out_)) > 1e-9;
-    dynamics_input_ = o.output_input == OutputInput::kDynamics;
+    // With input limits the dynamics give the applied input only: the
+    // commanded one at an output sample comes from the controller.
+    rated_ = plant.has_rate_limits() && o.control_rate > 0.0;
+    limited_ = plant.has_input_limits() || rated_;
+    dynamics_input_ = o.output_input == OutputInput::kDynamics && !limited_;
   }
 
   SimulationResult run(CVecRef q0, CVecRef qd0) {
@@ -243,6 +248,18 @@ class Runner {
     ctrl_.compute(t, y.head(n_), y.tail(n_), ReferenceSample{qr_, qrd_, qrdd_}, *cws_, u_);
     ++stats_.controller_evaluations;
     hold_ = true;
+    // The held applied input: clipped, and moved from the previous sample's
+    // by at most the rate limit times the period (the first sample: clipped only).
+    plant_.saturate(u_, ua_);
+    if (rated_) {
+      if (have_prev_) {
+        const double Ts = 1.0 / o_.control_rate;
+        const Vec& R = plant_.input_rate_limits();
+        for (int i = 0; i < n_; ++i) ua_[i] = prev_ua_[i] + std::clamp(ua_[i] - prev_ua_[i], -R[i] * Ts, R[i] * Ts);
+      }
+      prev_ua_ = ua_;
+      have_prev_ = true;
+    }
   }
 
   void rhs(double t, CVecRef y, VecRef dy) {
@@ -252,7 +269,7 @@ class Runner {
       ctrl_.compute(t, y.head(n_), y.tail(n_), ReferenceSample{qr_, qrd_, qrdd_}, *cws_, u_);
       ++stats_.controller_evaluations;
     }
-    if (!plant_.acceleration(t, y.head(n_), y.tail(n_), u_, pws_, qdd_)) {
+    if (!plant_.acceleration(t, y.head(n_), y.tail(n_), hold_ ? ua_ : u_, pws_, qdd_)) {
       plant_fail_ = true;
       if (!std::isfinite(t_fail_plant_)) t_fail_plant_ = t;
       qdd_.setConstant(std::numeric_limits<double>::quiet_NaN());
@@ -282,7 +299,8 @@ class Runner {
         ++stats_.controller_evaluations;
       }
     }
-    obs_.on_sample(Sample{t, y.head(n_), y.tail(n_), qr_, qrd_, qrdd_, u_});
+    if (limited_ && !hold_) plant_.saturate(u_, ua_);
+    obs_.on_sample(Sample{t, y.head(n_), y.tail(n_), qr_, qrd_, qrdd_, u_, limited_ ? ua_.data() : nullptr});
     ++stats_.output_samples;
   }
 
@@ -639,9 +657,10 @@ class Runner {
   int n_;
   TruePlantWorkspace pws_;
   std::unique_ptr<ControllerWorkspace> cws_;
-  Vec qr_, qrd_, qrdd_, u_, qdd_;
+  Vec qr_, qrd_, qrdd_, u_, ua_, prev_ua_, qdd_;
   Vec k1_, k2_, k3_, k4_, k5_, k6_, k7_, ytmp_, ynew_, yerr_, r2_, r3_, r4_, r5_, yout_, ydout_;
   bool hold_ = false;
+  bool limited_ = false, rated_ = false, have_prev_ = false;
   bool dynamics_input_ = false;
   bool plant_fail_ = false;
   double t_fail_plant_ = std::numeric_limits<double>::quiet_NaN();
@@ -663,6 +682,10 @@ SimulationResult simulate(const TruePlant& plant, const Reference& ref, const Co
     throw_usage("simulation: plant, reference and controller disagree on the number of degrees of freedom");
   if (q0.size() != n || qd0.size() != n)
     throw_usage("initial_state: q and dq must have " + std::to_string(n) + " components");
+  if (plant.has_rate_limits() && !(options.control_rate > 0.0) && !plant.engine())
+    throw_usage(
+        "plant.input_rate_limits: needs a sampled-data loop (simulation.control_rate > 0) or an engine plant: in "
+        "continuous time a rate limiter is a state of its own");
   if (plant.engine()) return plant.engine()->simulate(plant, ref, controller, q0, qd0, options, observer);
   const auto start = std::chrono::steady_clock::now();
   SimulationStats stats;

@@ -136,8 +136,10 @@ Problem sample_problem(const Problem& p, const SampleDraw& d) {
   }
   std::vector<std::unique_ptr<Disturbance>> dist;
   for (const auto& x : proto.disturbances()) dist.push_back(x->clone());
-  out.true_plant_prototype = std::make_shared<const TruePlant>(
-      proto.model_ptr(), proto.R(), ParameterSchedule(std::move(src)), std::move(dist), proto.engine());
+  auto plant = std::make_shared<TruePlant>(proto.model_ptr(), proto.R(), ParameterSchedule(std::move(src)),
+                                           std::move(dist), proto.engine());
+  plant->set_input_limits(proto.input_limits(), proto.input_rate_limits());
+  out.true_plant_prototype = plant;
   out.q0 = d.q0;
   out.dq0 = d.dq0;
   return out;

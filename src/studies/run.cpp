@@ -56,7 +56,7 @@ void synthesize_run_metric(const std::vector<Mat>& kept, const std::vector<doubl
   c.rate_time = times[fit.argmin];
 }
 
-TrajectoryRecorder::TrajectoryRecorder(int n) : n_(n) {}
+TrajectoryRecorder::TrajectoryRecorder(int n, bool applied) : n_(n), applied_(applied) {}
 
 void TrajectoryRecorder::on_sample(const Sample& s) {
   // push_back into the reserved room: no zero-fill before the values.
@@ -68,12 +68,16 @@ void TrajectoryRecorder::on_sample(const Sample& s) {
   for (int i = 0; i < n_; ++i) data_.push_back(s.q[i] - s.qr[i]);
   for (int i = 0; i < n_; ++i) data_.push_back(s.qd[i] - s.qrd[i]);
   for (int i = 0; i < n_; ++i) data_.push_back(s.u[i]);
+  if (applied_)
+    for (int i = 0; i < n_; ++i) data_.push_back(s.u_applied ? s.u_applied[i] : s.u[i]);
 }
 
-std::string TrajectoryRecorder::csv_header(int n) {
+std::string TrajectoryRecorder::csv_header(int n, bool applied) {
   std::string h = "t";
   for (const char* g : {"q", "dq", "qr", "dqr", "e", "de", "u"})
     for (int i = 1; i <= n; ++i) h += std::string(",") + g + "_" + std::to_string(i);
+  if (applied)
+    for (int i = 1; i <= n; ++i) h += ",u_applied_" + std::to_string(i);
   return h;
 }
 
@@ -90,7 +94,7 @@ ControllerRun run_controller(const Problem& problem, const ControllerSpec& spec,
   if (given) mo.metric = options.contraction_metric;
   MetricsAccumulator metrics(n, problem.simulation.t0, problem.simulation.horizon, mo,
                              mo.contraction_stride > 0 ? &loop : nullptr);
-  auto trajectory = std::make_shared<TrajectoryRecorder>(options.record ? n : 0);
+  auto trajectory = std::make_shared<TrajectoryRecorder>(options.record ? n : 0, plant.input_may_saturate());
   if (options.record) {
     // Up to 64 MiB up front; a longer grid grows as before.
     const double row_bytes = 8.0 * trajectory->columns();

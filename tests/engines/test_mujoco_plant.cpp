@@ -41,12 +41,13 @@ namespace fs = std::filesystem;
 /// The states of a run, sample by sample.
 struct StateRecorder final : Observer {
   std::vector<double> t;
-  std::vector<Vec> q, qd, u;
+  std::vector<Vec> q, qd, u, ua;
   void on_sample(const Sample& s) override {
     t.push_back(s.t);
     q.emplace_back(s.q);
     qd.emplace_back(s.qd);
     u.emplace_back(s.u);
+    ua.emplace_back(s.u_applied ? Vec(Eigen::Map<const Vec>(s.u_applied, s.u.size())) : Vec(s.u));
   }
 };
 
@@ -267,6 +268,27 @@ TEST(MujocoPlant, ActuatorRangeSaturatesTheInput) {
   run(x, x.make_true_plant(), c, &rc);
   EXPECT_EQ(rc.engine_stats.saturated_steps, 0);
   EXPECT_LT(std::abs(c.q.back()[0]), 1e-3);
+}
+
+TEST(MujocoPlant, TheAppliedInputIsRecordedUnderEitherLimit) {
+  const std::string hold = "{type: sinusoid, offset: 0, sin: 0, omega: 1}";
+  // The motor's ctrlrange (3 N m) and, on a strong motor, the plant's own
+  // input_limits (3 N m): the same plant, the same run.
+  PendulumFiles weak(3.0), strong(20.0);
+  const Scenario w = load_scenario_string(pendulum_scenario(weak, "", hold), "<test>");
+  const Scenario p = load_scenario_string(pendulum_scenario(strong, ", input_limits: [3]", hold), "<test>");
+  StateRecorder a, b;
+  run(w, w.make_true_plant(), a);
+  run(p, p.make_true_plant(), b);
+  ASSERT_EQ(a.t.size(), b.t.size());
+  double commanded = 0.0;
+  for (std::size_t k = 0; k < a.t.size(); ++k) {
+    EXPECT_LE(std::abs(a.ua[k][0]), 3.0 + 1e-12);
+    EXPECT_LE(std::abs(b.ua[k][0]), 3.0 + 1e-12);
+    EXPECT_NEAR(a.q[k][0], b.q[k][0], 1e-12);
+    commanded = std::max(commanded, std::abs(a.u[k][0]));
+  }
+  EXPECT_GT(commanded, 4.0);  // the command asked for more than either limit gives
 }
 
 TEST(MujocoPlant, JointLimitsStopTheJoint) {

@@ -78,6 +78,10 @@ struct Metrics {
   Vec peak_abs_input;                                               ///< max |u_i| over the run
   Vec total_variation_input;                                        ///< sum_k |u_i(t_k+1) - u_i(t_k)| over [t_a, T]
   double control_energy = 0;                                        ///< integral of ||u||^2 dt over the run (trapezoid)
+  /// Time during which the applied input u_i differed from the commanded one
+  /// (input limits or actuator ranges) [s], on the output grid: a sample's
+  /// state counts until the next sample. Zeros without limits.
+  Vec saturated_time;
   ContractionMetrics contraction;
   double t_a = 0.0;  ///< the window start actually used
   long samples = 0;
@@ -103,6 +107,7 @@ class MetricsAccumulator final : public Observer {
   ClosedLoop* loop_;
   Metrics m_;
   Vec sum_sq_, u_prev_, x_;
+  std::vector<char> saturated_prev_;  ///< per coordinate: the previous sample's u_applied != u
   Mat A_;
   long window_count_ = 0;
   long index_ = 0;

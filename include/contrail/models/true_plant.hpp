@@ -131,7 +131,7 @@ struct TruePlantWorkspace {
   std::unique_ptr<ModelData> data;
   Vec theta;
   Mat N;
-  Vec h, F, rhs;
+  Vec h, F, rhs, ua;
   Eigen::LLT<Mat> llt;
 };
 
@@ -155,14 +155,34 @@ class TruePlant {
   const std::vector<std::unique_ptr<Disturbance>>& disturbances() const { return disturbances_; }
   /// The external engine that integrates this plant, or nullptr (contrail's own integrators).
   const std::shared_ptr<const PlantEngine>& engine() const { return engine_; }
+
+  /// Actuator limits: the plant applies the commanded input u clipped to
+  /// |u_i| <= input_limits()[i] (saturate()), and, in a sampled-data loop,
+  /// moved from the previous sample's applied input by at most
+  /// input_rate_limits()[i] x the period (the simulator's and the engines'
+  /// part). +inf: no limit. Empty vectors: none at all. Throws a usage Error
+  /// (naming plant.input_limits / plant.input_rate_limits) for a size other
+  /// than n or a value that is not > 0.
+  void set_input_limits(Vec magnitude, Vec rate);
+  const Vec& input_limits() const { return limits_; }
+  const Vec& input_rate_limits() const { return rate_limits_; }
+  bool has_input_limits() const { return limits_.size() != 0; }
+  bool has_rate_limits() const { return rate_limits_.size() != 0; }
+  /// Whether the applied input may differ from the commanded one: input
+  /// or rate limits, or an engine whose actuators saturate (PlantEngine::limits_input).
+  bool input_may_saturate() const;
+  /// applied = u clipped to the magnitude limits (u itself without them).
+  void saturate(CVecRef u, VecRef applied) const;
   TruePlantWorkspace make_workspace() const { return TruePlantWorkspace(*model_, schedule_.size()); }
 
-  /// qdd = N^(q)^-1 (R u - h^(q, qd) - F^(t, q, qd)). Returns false (qdd left
-  /// unspecified) when N^ is not positive definite at this state and time.
+  /// qdd = N^(q)^-1 (R sat(u) - h^(q, qd) - F^(t, q, qd)), sat the magnitude
+  /// limits (saturate()). Returns false (qdd left unspecified) when N^ is not
+  /// positive definite at this state and time.
   bool acceleration(double t, CVecRef q, CVecRef qd, CVecRef u, TruePlantWorkspace& ws, VecRef qdd) const;
   /// The inverse of acceleration(): the input u = R^-1 (N^(q) qdd + h^(q, qd)
   /// + F^(t, q, qd)) under which the plant has acceleration qdd (R is
-  /// invertible, checked at construction). Does not allocate.
+  /// invertible, checked at construction): the applied input, which with
+  /// input limits is not the commanded one where they are active. Does not allocate.
   void input(double t, CVecRef q, CVecRef qd, CVecRef qdd, TruePlantWorkspace& ws, VecRef u) const;
   /// The true plant's inertia N^(q) at time t. Allocates (its result and a
   /// temporary ModelData); for analysis and tests.
@@ -177,6 +197,7 @@ class TruePlant {
   ParameterSchedule schedule_;
   std::vector<std::unique_ptr<Disturbance>> disturbances_;
   std::shared_ptr<const PlantEngine> engine_;
+  Vec limits_, rate_limits_;
 };
 
 }  // namespace contrail

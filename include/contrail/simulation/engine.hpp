@@ -38,6 +38,9 @@ class PlantEngine {
   /// the options do not fit the engine (e.g. an output grid or a control
   /// period that is not a multiple of the engine's step).
   virtual void validate(const SimulationOptions& options) const = 0;
+  /// Whether the engine itself may clip the input (actuator ranges): the run
+  /// then records the applied input beside the commanded one.
+  virtual bool limits_input() const { return false; }
   /// Runs the closed loop with this engine as the true plant `plant` (whose
   /// parameters, R and disturbances it applies); same contract as
   /// simulate(), which calls it. The result's `engine` and `engine_stats`

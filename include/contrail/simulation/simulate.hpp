@@ -105,7 +105,11 @@ std::string output_grid_key(const SimulationOptions& o);
 /// One output sample on the uniform grid.
 struct Sample {
   double t;
-  CVecRef q, qd, qr, qrd, qrdd, u;
+  CVecRef q, qd, qr, qrd, qrdd;
+  CVecRef u;  ///< the commanded input (the controller's)
+  /// The input the plant applied (n values) where it may differ from u
+  /// (TruePlant::input_may_saturate: input limits, actuator ranges); nullptr: u itself.
+  const double* u_applied = nullptr;
 };
 
 class Observer {

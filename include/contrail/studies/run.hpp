@@ -19,17 +19,20 @@
 
 namespace contrail {
 
-/// Records every output sample: t, q, dq, qr, dqr, e = q - qr, de = dq - dqr, u.
+/// Records every output sample: t, q, dq, qr, dqr, e = q - qr, de = dq - dqr,
+/// u (the commanded input) and, with `applied`, u_applied (the input the
+/// plant applied: Sample::u_applied, or u where a sample has none).
 class TrajectoryRecorder final : public Observer {
  public:
-  explicit TrajectoryRecorder(int n);
+  explicit TrajectoryRecorder(int n, bool applied = false);
   void on_sample(const Sample& s) override;
   /// Room for `rows` samples up front (the output grid's size, output_rows()),
   /// so that recording never reallocates and copies what it holds.
   void reserve(std::size_t rows) { data_.reserve(rows * static_cast<std::size_t>(columns())); }
   int dof() const { return n_; }
-  /// Values per row: 1 + 7 n, in the order of csv_header().
-  int columns() const { return 1 + 7 * n_; }
+  /// Values per row: 1 + 7 n (1 + 8 n with the applied input), in the order of csv_header().
+  int columns() const { return 1 + (applied_ ? 8 : 7) * n_; }
+  bool has_applied() const { return applied_; }
   std::size_t rows() const { return data_.size() / static_cast<std::size_t>(columns()); }
   /// Row-major samples (in huge pages where the OS offers them: see
   /// core/large_buffer.hpp).
@@ -37,11 +40,13 @@ class TrajectoryRecorder final : public Observer {
   const Storage& data() const { return data_; }
   double at(std::size_t row, int column) const { return data_[row * columns() + column]; }
   /// The column names, comma-separated:
-  /// "t,q_1,..,q_n,dq_1,..,dq_n,qr_1,..,dqr_1,..,e_1,..,de_1,..,u_1,..,u_n".
-  static std::string csv_header(int n);
+  /// "t,q_1,..,q_n,dq_1,..,dq_n,qr_1,..,dqr_1,..,e_1,..,de_1,..,u_1,..,u_n"
+  /// (then ",u_applied_1,..,u_applied_n" with `applied`).
+  static std::string csv_header(int n, bool applied = false);
 
  private:
   int n_;
+  bool applied_ = false;
   Storage data_;
 };
 
