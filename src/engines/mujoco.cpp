@@ -527,11 +527,7 @@ SimulationResult MujocoEngine::simulate(const TruePlant& plant, const Reference&
       ++st.controller_evaluations;
       plant.saturate(u, ua);
       if (rated) {  // from the previous sample's applied input (the first: clipped only)
-        const double Ts = static_cast<double>(every_control) * h;
-        if (k > 0)
-          for (int i = 0; i < n; ++i)
-            ua[i] = prev[i] +
-                    std::clamp(ua[i] - prev[i], -plant.input_rate_limits()[i] * Ts, plant.input_rate_limits()[i] * Ts);
+        if (k > 0) plant.limit_rate(prev, static_cast<double>(every_control) * h, ua);
         prev = ua;
       }
       tau.noalias() = R * ua;

@@ -1,5 +1,6 @@
 #include "contrail/models/true_plant.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -196,6 +197,13 @@ void TruePlant::saturate(CVecRef u, VecRef applied) const {
     applied = u.cwiseMax(-limits_).cwiseMin(limits_);
   else
     applied = u;
+}
+
+void TruePlant::limit_rate(CVecRef previous, double period, VecRef applied) const {
+  for (Eigen::Index i = 0; i < rate_limits_.size(); ++i) {
+    const double step = rate_limits_[i] * period;
+    applied[i] = previous[i] + std::clamp(applied[i] - previous[i], -step, step);
+  }
 }
 
 Mat TruePlant::inertia(double t, CVecRef q) const {

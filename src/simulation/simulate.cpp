@@ -252,11 +252,7 @@ class Runner {
     // by at most the rate limit times the period (the first sample: clipped only).
     plant_.saturate(u_, ua_);
     if (rated_) {
-      if (have_prev_) {
-        const double Ts = 1.0 / o_.control_rate;
-        const Vec& R = plant_.input_rate_limits();
-        for (int i = 0; i < n_; ++i) ua_[i] = prev_ua_[i] + std::clamp(ua_[i] - prev_ua_[i], -R[i] * Ts, R[i] * Ts);
-      }
+      if (have_prev_) plant_.limit_rate(prev_ua_, 1.0 / o_.control_rate, ua_);
       prev_ua_ = ua_;
       have_prev_ = true;
     }

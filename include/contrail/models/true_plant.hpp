@@ -173,6 +173,9 @@ class TruePlant {
   bool input_may_saturate() const;
   /// applied = u clipped to the magnitude limits (u itself without them).
   void saturate(CVecRef u, VecRef applied) const;
+  /// The rate limit over one sampling period: applied_i = previous_i +
+  /// clamp(applied_i - previous_i, -R_i period, R_i period) (no-op without rate limits).
+  void limit_rate(CVecRef previous, double period, VecRef applied) const;
   TruePlantWorkspace make_workspace() const { return TruePlantWorkspace(*model_, schedule_.size()); }
 
   /// qdd = N^(q)^-1 (R sat(u) - h^(q, qd) - F^(t, q, qd)), sat the magnitude
