@@ -26,6 +26,7 @@
 #include "contrail/io/reproduce.hpp"
 #include "contrail/io/run.hpp"
 #include "contrail/io/scenario.hpp"
+#include "contrail/io/tune.hpp"
 #include "contrail/plot/figures.hpp"
 
 namespace {
@@ -443,10 +444,103 @@ void add_reproduce_command(CLI::App& app, std::function<int()>& action) {
   cmd->add_option("--sampled-rate", args->options.sampled_rate,
                   "Sampled-data rate [Hz] of the second sweep (zero-order hold)")
       ->capture_default_str();
+  cmd->add_option("--input-limit", args->options.input_limits,
+                  "U1,U2,...: add the equal-input-budget section: for each limit U (on every input), CBR and LBR "
+                  "each tuned under it (contrail tune), then the claims for the tuned pair on the plant "
+                  "saturating at U, continuous and at --sampled-rate")
+      ->delimiter(',')
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--tune-samples", args->options.tune_samples, "--input-limit: plants per tuning")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  cmd->add_option("--tune-evaluations", args->options.tune_evaluations, "--input-limit: evaluations per tuning")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
   cmd->footer(std::string("The scenario must hold a CBR controller named cbr and an LBR controller named lbr (the "
                           "built-in paper scenario does).\n\n") +
               kExitCodes);
   cmd->callback([args, &action] { action = [args] { return reproduce_command(*args); }; });
+}
+
+// --- contrail tune ------------------------------------------------------------------
+
+struct TuneArgs {
+  ScenarioArgs scenario;
+  std::string out = "results/tune";
+  contrail::TuneOptions options;
+  unsigned long long seed = 1;
+  bool quiet = false, no_figures = false;
+};
+
+int tune_command(TuneArgs& a) {
+  const contrail::Scenario scenario = load(a.scenario);
+  contrail::TuneOptions o = a.options;
+  o.seed = a.seed;
+  o.log = a.quiet ? nullptr : &std::cerr;
+  o.live = !a.quiet && ::isatty(STDERR_FILENO) != 0;
+  o.cancel = &g_cancel;
+  o.figures = !a.no_figures;
+  const contrail::TuneReport rep = contrail::tune_scenario(scenario, o, a.out);
+  if (!a.quiet) std::cerr << "tuned.yaml, tune.json and history.csv written to " << rep.out_dir << "\n";
+  return rep.exit_code();
+}
+
+void add_tune_command(CLI::App& app, std::function<int()>& action) {
+  auto a = std::make_shared<TuneArgs>();
+  auto* cmd = app.add_subcommand("tune",
+                                 "Tune a controller's gains for the worst case over plants drawn from the "
+                                 "uncertainty set, under an input limit (NLopt: DIRECT-L, then COBYLA)");
+  add_scenario_args(*cmd, a->scenario, false);
+  cmd->add_option("--controller,-c", a->options.controller,
+                  "The controller to tune (its name; default: the scenario's only controller)");
+  cmd->add_option("--samples,-n", a->options.samples, "K: plants drawn from the declared set (common random numbers)")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  cmd->add_option("--input-limit", a->options.input_limit,
+                  "U1,U2,...: every commanded |u_i| must stay <= U_i on every plant (one value: every input; "
+                  "default: plant.input_limits, else no limit)")
+      ->delimiter(',')
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--budget", a->options.budget_s,
+                  "Wall-clock budget in seconds (the search stops at the first evaluation past it; the result "
+                  "then depends on the machine's speed, and tune.json says so)")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--evaluations,-e", a->options.evaluations,
+                  "Evaluation budget (each runs the K plants; 1: evaluate the scenario's own gains only)")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  cmd->add_option("--seed", a->seed, "Seed of the plant draws (as contrail montecarlo --seed)")->capture_default_str();
+  cmd->add_option("--threads,-j", a->options.threads,
+                  "Plants simulated at once (0: the machine's cores; the result does not depend on it)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  cmd->add_option("--gains", a->options.gains,
+                  "Tune only these keys, e.g. J,eps (default: every tunable gain of the type; `contrail types` "
+                  "lists them)")
+      ->delimiter(',');
+  cmd->add_option("--bound", a->options.bounds,
+                  "Search range of a gain, KEY=LO:HI (every entry of a diagonal gain) or KEY[i]=LO:HI; repeatable")
+      ->type_name("KEY=LO:HI")
+      ->allow_extra_args(false)
+      ->take_all();
+  cmd->add_option("--weights", a->options.weights, "w1,w2,...: weights of the error norm sqrt(sum w_i rms_i^2)")
+      ->delimiter(',');
+  cmd->add_option("--starts", a->options.starts, "Local (COBYLA) starts from the best distinct points")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  cmd->add_option("--out,-o", a->out,
+                  "Output folder (written atomically): tuned.yaml, tune.json, history.csv, "
+                  "figures/tune_convergence.{png,svg}")
+      ->capture_default_str();
+  cmd->add_flag("--no-figures", a->no_figures, "Skip the convergence figure");
+  cmd->add_flag("--quiet,-q", a->quiet, "No progress or summary on stderr");
+  cmd->footer(std::string("Minimises F = max over the K plants of sqrt(sum_i w_i rms_i^2), the RMS error over "
+                          "the steady-state window [metrics.t_a, T], subject to every run finishing and every "
+                          "commanded |u_i| <= U_i. Deterministic for a given seed (any thread count) unless "
+                          "--budget ends it. Exit 3 when no feasible gains were found (tuned.yaml then holds the "
+                          "least infeasible ones). See docs/tuning.md.\n\n") +
+              kExitCodes);
+  cmd->callback([a, &action] { action = [a] { return tune_command(*a); }; });
 }
 
 // --- contrail types ------------------------------------------------------------------
@@ -586,6 +680,7 @@ int main(int argc, char** argv) {
   add_scenario_command(app, action);
   add_plot_command(app, action);
   add_reproduce_command(app, action);
+  add_tune_command(app, action);
   add_certify_command(app, action);
   add_montecarlo_command(app, action);
   add_merge_command(app, action);

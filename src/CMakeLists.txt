@@ -3,7 +3,7 @@
 #
 #   contrail_core       (contrail::core)       models, references, controllers, simulation, analysis
 #   contrail_synthesis  (contrail::synthesis)  contraction metrics and conditions (DSDP)
-#   contrail_studies    (contrail::studies)    run, Monte Carlo, rate, certify, reproduce: typed results
+#   contrail_studies    (contrail::studies)    run, Monte Carlo, rate, certify, reproduce, tune (NLopt): typed results
 #   contrail_app        (contrail::app)        scenarios, registries, writers, figures, expressions
 #
 # contrail::contrail links all four (the whole library).
@@ -87,9 +87,10 @@ endif()
 contrail_layer(contrail_synthesis synthesis ${CONTRAIL_SYNTHESIS_SOURCES})
 target_link_libraries(contrail_synthesis PUBLIC contrail_core PRIVATE contrail::dsdp)
 
-# studies: the studies on a plain C++ problem (no file, no text format).
+# studies: the studies on a plain C++ problem (no file, no text format), with
+# NLopt for the gain tuning (studies/tune.cpp).
 contrail_layer(contrail_studies studies ${CONTRAIL_STUDIES_SOURCES})
-target_link_libraries(contrail_studies PUBLIC contrail_synthesis contrail_core)
+target_link_libraries(contrail_studies PUBLIC contrail_synthesis contrail_core PRIVATE contrail::nlopt)
 
 # app: everything that touches text and files (scenarios and their registries,
 # writers, figures, expressions), with its parsers and formats private. src/ holds its internal

@@ -75,25 +75,39 @@ std::shared_ptr<const Controller> build_cbr_linear(const ConfigNode& node, const
 
 }  // namespace
 
+namespace {
+
+// The gains `contrail tune` chooses (docs/tuning.md): the diagonal gain
+// matrices over [1, 1e5] (the paper's 400 I in the middle, in log scale), eps
+// over [1, 100] (Assumption 2 needs eps >= 1) and N_g (geodesic.steps) over [1, 40].
+TunableGain diagonal_gain(const char* key, double fallback) { return {key, true, false, 1.0, 1e5, fallback, true}; }
+TunableGain eps_gain() { return {"eps", false, false, 1.0, 100.0, 4.0, true}; }
+TunableGain steps_gain() { return {"geodesic.steps", false, true, 1.0, 40.0, 10.0, true}; }
+
+}  // namespace
+
 ControllerType cbr_direct_controller_type() {
   return {"cbr_direct",
           "CBR, direct incremental feedback (Theorem 1, (16)) along the geodesic (24); docs/method.md §5",
           {"J", "P", "eps", "geodesic"},
-          build_cbr_direct};
+          build_cbr_direct,
+          {diagonal_gain("J", 400.0), diagonal_gain("P", 400.0), eps_gain(), steps_gain()}};
 }
 
 ControllerType cbr_dual_controller_type() {
   return {"cbr_dual",
           "CBR, dual incremental feedback (Theorem 2, (21)); docs/method.md §6",
           {"W", "beta", "T", "eps", "geodesic"},
-          build_cbr_dual};
+          build_cbr_dual,
+          {diagonal_gain("T", 400.0), {"beta", false, false, 0.01, 100.0, 1.0, true}, eps_gain(), steps_gain()}};
 }
 
 ControllerType cbr_linear_controller_type() {
   return {"cbr_linear",
           "CBR, the linear special case (Theorem 3, (25)); docs/method.md §7",
           {"J", "P", "Ph", "eps"},
-          build_cbr_linear};
+          build_cbr_linear,
+          {diagonal_gain("J", 400.0), diagonal_gain("P", 400.0), eps_gain()}};
 }
 
 }  // namespace contrail

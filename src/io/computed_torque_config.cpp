@@ -28,7 +28,9 @@ ControllerType computed_torque_controller_type() {
   return {"computed_torque",
           "computed torque with PD gains (ours, not the paper's); docs/method.md §9",
           {"Kp", "Kd"},
-          build_computed_torque};
+          build_computed_torque,
+          // The gains `contrail tune` chooses (docs/tuning.md): the diagonals, log-scaled.
+          {{"Kp", true, false, 0.1, 1e5, 100.0, true}, {"Kd", true, false, 0.1, 1e3, 20.0, true}}};
 }
 
 }  // namespace contrail

@@ -70,7 +70,11 @@ ControllerType lbr_controller_type() {
   return {"lbr",
           "LBR, the paper's Lyapunov-based baseline; docs/method.md §8",
           {"lambda", "kappa", "P", "rho_E", "eps_h", "rho", "safety_factor", "rho_disturbance"},
-          build_lbr};
+          build_lbr,
+          // The gains `contrail tune` chooses (docs/tuning.md), log-scaled.
+          {{"lambda", false, false, 0.05, 50.0, LbrGains{}.lambda, true},
+           {"kappa", false, false, 0.1, 1e4, LbrGains{}.kappa, true},
+           {"eps_h", false, false, 1e-5, 1.0, LbrGains{}.eps_h, true}}};
 }
 
 }  // namespace contrail

@@ -3,9 +3,11 @@
 #include <yaml-cpp/yaml.h>
 
 #include <Eigen/Eigenvalues>
+#include <cctype>
 #include <cmath>
 #include <filesystem>
 #include <iomanip>
+#include <limits>
 #include <ostream>
 #include <sstream>
 
@@ -13,6 +15,7 @@
 #include "contrail/io/output.hpp"
 #include "contrail/io/progress.hpp"
 #include "contrail/io/run.hpp"
+#include "contrail/io/tune.hpp"
 #include "contrail/simulation/closed_loop.hpp"
 #include "contrail/studies/certify.hpp"
 
@@ -225,6 +228,85 @@ void contraction_section(std::ostringstream& md, const Scenario& base, const std
   }
 }
 
+/// Tunes one controller of `base` under limit U and returns its side of the comparison.
+BudgetComparison::Side tune_side(const Scenario& base, const std::string& name, double U, const ReproduceOptions& o) {
+  TuneOptions t;
+  t.controller = name;
+  t.samples = o.tune_samples;
+  t.seed = o.tune_seed;
+  t.threads = o.tune_threads;
+  t.input_limit = {U};
+  t.evaluations = o.tune_evaluations;
+  t.figures = false;
+  const TuneReport r = tune_scenario_in_memory(base, t);
+  BudgetComparison::Side s;
+  s.overrides = r.overrides;
+  s.objective = r.result.best.objective;
+  s.input_ratio = r.result.best.input_ratio;
+  s.feasible = r.result.best.feasible;
+  s.evaluations = r.result.evaluations;
+  s.runs = r.result.closed_loop_runs;
+  if (o.log)
+    *o.log << "reproduce: " << name << " tuned under U = " << fmt(U) << ": F = " << fmt(s.objective) << ", peak "
+           << fmt(s.input_ratio * U) << (s.feasible ? "" : " (no feasible gains)") << ", " << s.runs << " runs\n";
+  return s;
+}
+
+/// The tuned pair at limit U on the true plant saturating at U, at control
+/// rate `rate` (0: continuous): the claims, or none with a status when a run
+/// did not finish.
+void run_tuned_pair(const Scenario& base, const std::string& cbr_name, const std::string& lbr_name, BudgetComparison& b,
+                    double rate, std::vector<ClaimResult>& claims, std::string& status) {
+  std::vector<std::string> sets = b.cbr.overrides;
+  sets.insert(sets.end(), b.lbr.overrides.begin(), b.lbr.overrides.end());
+  std::string lim = "[";
+  for (int i = 0; i < base.model->dof(); ++i) lim += (i ? ", " : "") + format_double(b.limit);
+  sets.push_back("plant.input_limits=" + lim + "]");
+  sets.push_back("metrics.contraction_stride=0");
+  if (rate > 0) sets.push_back("simulation.control_rate=" + format_double(rate));
+  const Scenario s = load_scenario_string(base.yaml, base.source, sets);
+  RunStudyOptions ro;
+  ro.record = false;
+  const ControllerRun c = run_controller(s, *s.find_controller(cbr_name), ro);
+  const ControllerRun l = run_controller(s, *s.find_controller(lbr_name), ro);
+  status.clear();
+  if (!c.ok()) status += "CBR " + to_string(c.summary.result.status) + " at t = " + fmt(c.summary.result.t_end, 3);
+  if (!l.ok())
+    status += (status.empty() ? "" : ", ") + std::string("LBR ") + to_string(l.summary.result.status) +
+              " at t = " + fmt(l.summary.result.t_end, 3);
+  if (status.empty()) {
+    status = "ok";
+    claims = evaluate_claims(c.summary.metrics, l.summary.metrics);
+  }
+}
+
+/// The gains of a tuned side in words: "J = [1, 2], eps = 1.5".
+std::string gains_text(const BudgetComparison::Side& s) {
+  std::string out;
+  for (const auto& ov : s.overrides) {
+    const auto eq = ov.find('=');
+    const std::string key = ov.substr(0, eq);
+    std::string v = ov.substr(eq + 1);
+    // Shorten the numbers of the override to 3 significant digits.
+    std::string shortened, num;
+    auto flush = [&] {
+      if (!num.empty()) shortened += fmt(std::stod(num), 3);
+      num.clear();
+    };
+    for (char ch : v) {
+      if (std::isdigit(static_cast<unsigned char>(ch)) || ch == '.' || ch == 'e' || ch == '-' || ch == '+') {
+        num += ch;
+      } else {
+        flush();
+        shortened += ch;
+      }
+    }
+    flush();
+    out += (out.empty() ? "" : ", ") + key.substr(key.rfind('.') + 1) + " = " + shortened;
+  }
+  return out;
+}
+
 }  // namespace
 
 ReproduceReport reproduce_paper(const std::string& yaml, const std::string& source,
@@ -268,6 +350,18 @@ ReproduceReport reproduce_paper(const std::string& yaml, const std::string& sour
   // CBR at half the sweep's rate: how fast its loop must be.
   const double slow_rate = 0.5 * o.sampled_rate;
   const RunStatus cbr_at_slow_rate = sweep_lbr_gains(base, cbr_name, slow_rate, {}, {}, make_lbr).cbr_status;
+  // 2b. The equal-input-budget comparison: both tuned under each limit.
+  for (double U : o.input_limits) {
+    if (!(U > 0.0) || !std::isfinite(U))
+      throw_usage("reproduce: --input-limit: every limit must be finite and > 0 (got " + fmt(U) + ")");
+    BudgetComparison b;
+    b.limit = U;
+    b.cbr = tune_side(base, cbr_name, U, o);
+    b.lbr = tune_side(base, lbr_name, U, o);
+    run_tuned_pair(base, cbr_name, lbr_name, b, 0.0, b.continuous, b.continuous_status);
+    run_tuned_pair(base, cbr_name, lbr_name, b, o.sampled_rate, b.sampled, b.sampled_status);
+    rep.budget.push_back(std::move(b));
+  }
 
   // 3. Figures next to the report.
   const fs::path doc = o.doc_path;
@@ -423,6 +517,43 @@ ReproduceReport reproduce_paper(const std::string& yaml, const std::string& sour
     }
     return std::to_string(k) + " of " + std::to_string(total);
   };
+  if (!rep.budget.empty()) {
+    md << "## Under an equal input budget\n\n"
+       << "Each controller tuned by `contrail tune` under the same limit |u_i| <= U on every input: minimise the "
+          "worst case, over "
+       << o.tune_samples << " plants drawn from the declared set (seed " << o.tune_seed
+       << "), of the steady-state RMS ||e||, subject to every run finishing and every commanded |u_i| <= U; "
+       << o.tune_evaluations
+       << " evaluations each (DIRECT-L, then COBYLA; docs/tuning.md). The tuned pair then runs on the true plant, "
+          "which saturates its input at U (`plant.input_limits`), in continuous time and at "
+       << fmt(o.sampled_rate) << " Hz. Peaks are of the commanded input. Regenerate with the limits of this table:\n\n"
+       << "    build/apps/contrail reproduce --doc " << o.doc_path << " --input-limit ";
+    for (std::size_t k = 0; k < rep.budget.size(); ++k) md << (k ? "," : "") << format_double(rep.budget[k].limit);
+    md << "\n\n| U | CBR tuned | worst-case RMS, peak | LBR tuned | worst-case RMS, peak |\n|---|---|---|---|---|\n";
+    auto side = [&](const BudgetComparison::Side& s, double U) {
+      return gains_text(s) + " | " + fmt(s.objective, 3) + ", " + fmt(s.input_ratio * U, 3) +
+             (s.feasible ? "" : " (**over U**: no feasible gains found)");
+    };
+    for (const auto& b : rep.budget)
+      md << "| " << format_double(b.limit) << " | " << side(b.cbr, b.limit) << " | " << side(b.lbr, b.limit) << " |\n";
+    md << "\nThe claims for each tuned pair (CBR, LBR: verdict):\n\n"
+       << "| U | loop | claim 1: RMS ||e|| | claim 2: TV of u | claim 3: peak |u| |\n|---|---|---|---|---|\n";
+    auto claims_row = [&](double U, const char* loop, const std::vector<ClaimResult>& c, const std::string& st) {
+      md << "| " << format_double(U) << " | " << loop << " | ";
+      if (c.empty()) {
+        md << st << " | | |\n";
+        return;
+      }
+      for (std::size_t i = 0; i < c.size(); ++i)
+        md << fmt(c[i].cbr, 3) << ", " << fmt(c[i].lbr, 3) << ": **" << c[i].verdict << "**"
+           << (i + 1 < c.size() ? " | " : " |\n");
+    };
+    for (const auto& b : rep.budget) {
+      claims_row(b.limit, "continuous", b.continuous, b.continuous_status);
+      claims_row(b.limit, (fmt(o.sampled_rate) + " Hz").c_str(), b.sampled, b.sampled_status);
+    }
+    md << "\n";
+  }
   if (o.certify_samples > 0) contraction_section(md, base, {&cbr_spec, &lbr_spec}, {cbr_run, lbr_run}, o);
   md << "## Reading\n\n";
   const char* names[] = {"Claim 1 (smaller steady-state error)", "Claim 2 (smoother input)",
@@ -437,6 +568,25 @@ ReproduceReport reproduce_paper(const std::string& yaml, const std::string& sour
      << ", while LBR's initial input scales with kappa and lambda.\n"
         "- Claims 1 and 2 depend on LBR's gains, which the paper does not give: the tables above show which "
         "settings make each hold or fail.\n";
+  if (!rep.budget.empty()) {
+    double cbr_min = std::numeric_limits<double>::infinity(), cbr_least = cbr_min;
+    for (const auto& b : rep.budget) {
+      if (b.cbr.feasible) cbr_min = std::min(cbr_min, b.limit);
+      cbr_least = std::min(cbr_least, b.cbr.input_ratio * b.limit);
+    }
+    md << "- Under an equal input budget: ";
+    if (std::isfinite(cbr_min))
+      md << "CBR's tuning meets the limit from U = " << format_double(cbr_min) << " on";
+    else
+      md << "CBR's tuning meets none of the limits";
+    md << " (the smallest commanded peak it reached over the limits tried is " << fmt(cbr_least, 3)
+       << "); below that the tuned CBR is clipped by the plant. For each limit, claim 1 holds in continuous time "
+          "for ";
+    int held = 0, measured = 0;
+    for (const auto& b : rep.budget)
+      if (!b.continuous.empty()) ++measured, held += b.continuous[0].verdict == "holds";
+    md << held << " of " << measured << " tuned pairs.\n";
+  }
   rep.markdown = md.str();
   std::error_code ec;
   if (!doc.parent_path().empty()) fs::create_directories(doc.parent_path(), ec);

@@ -60,6 +60,7 @@ std::vector<std::string> sample_metric_columns(int n) {
     for (int i = 1; i <= n; ++i) c.push_back(std::string(m) + "_" + std::to_string(i));
   for (const char* m : {"settling_time", "control_energy", "max_spectral_abscissa", "contraction_rate"})
     c.emplace_back(m);
+  for (int i = 1; i <= n; ++i) c.push_back("saturated_time_" + std::to_string(i));
   return c;
 }
 
@@ -71,6 +72,7 @@ std::vector<double> sample_metric_values(const Metrics& m, int n) {
   v.push_back(m.control_energy);
   v.push_back(m.contraction.max_spectral_abscissa);
   v.push_back(m.contraction.rate);
+  for (int i = 0; i < n; ++i) v.push_back(m.saturated_time.size() > i ? m.saturated_time[i] : kNaN);
   return v;
 }
 

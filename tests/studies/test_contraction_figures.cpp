@@ -4,6 +4,7 @@
 // simulation itself, and Monte Carlo's common metric.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "contrail/simulation/closed_loop.hpp"
@@ -142,7 +143,11 @@ TEST(RunContraction, MonteCarloSamplesAreRatedInOneMetricPerController) {
   ASSERT_EQ(res.metrics.size(), 2u);
   for (const Mat& M : res.metrics) EXPECT_EQ(M.rows(), 4);
   const auto cols = sample_metric_columns(2);
-  const std::size_t ia = cols.size() - 2, ir = cols.size() - 1;
+  const auto at = [&](const char* name) {
+    return static_cast<std::size_t>(std::find(cols.begin(), cols.end(), name) - cols.begin());
+  };
+  const std::size_t ia = at("max_spectral_abscissa"), ir = at("contraction_rate");
+  ASSERT_LT(ir, cols.size());
   ASSERT_EQ(cols[ia], "max_spectral_abscissa");
   ASSERT_EQ(cols[ir], "contraction_rate");
   ASSERT_EQ(sink.rows.size(), 4u);

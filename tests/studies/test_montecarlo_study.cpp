@@ -3,6 +3,7 @@
 // split, cancellation, progress.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cstring>
 #include <vector>
@@ -30,6 +31,34 @@ Problem short_problem() {
   Problem p = testing::paper_problem(0.5);
   p.simulation.output_dt = 0.05;
   return p;
+}
+
+TEST(MonteCarloStudy, SamplesCountTheTimeTheirInputWasClipped) {
+  // CBR's initial input (about 2e4 N on the cart) is clipped by a 500 N
+  // limit; computed torque's stays under it. Without limits nothing is clipped.
+  Problem p = short_problem();
+  const auto cols = sample_metric_columns(2);
+  const auto sat = static_cast<std::size_t>(std::find(cols.begin(), cols.end(), "saturated_time_1") - cols.begin());
+  ASSERT_EQ(cols.size() - sat, 2u);  // the last two columns
+  MonteCarloStudyOptions o;
+  o.samples = 2;
+  Collect free_run;
+  run_montecarlo_study(p, o, free_run);
+  for (const auto& s : free_run.samples)
+    for (const auto& run : s.runs) {
+      EXPECT_EQ(run.metrics[sat], 0.0);
+      EXPECT_EQ(run.metrics[sat + 1], 0.0);
+    }
+  TruePlant limited = p.make_true_plant();
+  limited.set_input_limits(Vec::Constant(2, 500.0), Vec());
+  p.true_plant_prototype = std::make_shared<TruePlant>(std::move(limited));
+  Collect clipped;
+  run_montecarlo_study(p, o, clipped);
+  for (const auto& s : clipped.samples) {
+    ASSERT_TRUE(s.runs[0].ok());
+    EXPECT_GT(s.runs[0].metrics[sat], 0.0);  // cbr
+    EXPECT_LE(s.runs[0].metrics[sat], p.simulation.horizon);
+  }
 }
 
 TEST(MonteCarloStudy, DeliversSamplesInIndexOrderWithEveryController) {

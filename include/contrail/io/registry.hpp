@@ -50,11 +50,25 @@ struct ControllerBuildContext {
 using ControllerBuilder =
     std::function<std::shared_ptr<const Controller>(const ConfigNode& node, const ControllerBuildContext& ctx)>;
 
+/// A gain of a controller type that `contrail tune` may choose
+/// (docs/tuning.md): one number, or the diagonal of an SPD matrix key.
+struct TunableGain {
+  std::string key;        ///< the entry's key; a nested one with dots ("geodesic.steps")
+  bool diagonal = false;  ///< an SPD matrix key tuned as its diagonal (one value per coordinate)
+  bool integer = false;   ///< an integer key (searched continuously, rounded)
+  /// The default search range of each value (`contrail tune --bound KEY=LO:HI` replaces it).
+  double lo = 0.0, hi = 0.0;
+  double fallback = 0.0;  ///< the builder's default when the entry omits the key
+  bool log_scale = true;  ///< searched in log(value) (lo > 0)
+};
+
 struct ControllerType {
   std::string name;               ///< the `type` of scenario entries, e.g. "cbr_direct"
   std::string description;        ///< one line, for `contrail types` and help texts
   std::vector<std::string> keys;  ///< allowed keys besides `name` and `type`
   ControllerBuilder build;
+  /// The gains `contrail tune` chooses by default (empty: the type cannot be tuned).
+  std::vector<TunableGain> tunable = {};
 };
 
 /// Registers (or replaces) a controller type. Thread-safe; call it before loading scenarios.

@@ -66,7 +66,8 @@ Problem sample_problem(const Problem& problem, const SampleDraw& draw);
 /// rms_error_i, max_abs_error_i, peak_abs_input_i, total_variation_input_i,
 /// then settling_time, control_energy, max_spectral_abscissa (metric-free) and
 /// contraction_rate (in the metric of MonteCarloResult::metrics, the same for
-/// every sample of a controller).
+/// every sample of a controller), then per coordinate saturated_time_i (the
+/// time the applied input differed from the commanded one: input limits).
 std::vector<std::string> sample_metric_columns(int n);
 /// The values of sample_metric_columns(n) (NaN where a metric is missing).
 std::vector<double> sample_metric_values(const Metrics& metrics, int n);
