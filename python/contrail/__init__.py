@@ -21,7 +21,7 @@ import math as _math
 import os as _os
 import sys as _sys
 import time as _time
-from typing import Any, Callable, Dict, Iterable, List, Mapping, Optional, Sequence, Union
+from typing import Any, Callable, Dict, Iterable, List, Mapping, Optional, Sequence, Tuple, Union
 
 import numpy as _np
 
@@ -56,6 +56,7 @@ __all__ = [
     "mujoco_version",
     "rate",
     "run",
+    "tune",
 ]
 
 ScenarioLike = Union[Scenario, str, "_os.PathLike[str]", Mapping[str, Any], None]
@@ -540,6 +541,69 @@ def certify(
         progress,
     )
     return _json.loads(text)
+
+
+def tune(
+    scenario: ScenarioLike = None,
+    *,
+    controller: str = "",
+    samples: int = 16,
+    input_limit: Optional[Union[float, Iterable[float]]] = None,
+    evaluations: int = 200,
+    budget: Optional[float] = None,
+    gains: Optional[Iterable[str]] = None,
+    bounds: Optional[Mapping[str, Tuple[float, float]]] = None,
+    weights: Optional[Iterable[float]] = None,
+    seed: int = 1,
+    threads: int = 0,
+    starts: int = 3,
+    out: Optional[Union[str, "_os.PathLike[str]"]] = None,
+    figures: bool = True,
+    progress: Union[bool, Callable[[Dict[str, Any]], None], None] = False,
+) -> Dict[str, Any]:
+    """Tunes one controller's gains, as ``contrail tune`` (docs/tuning.md).
+
+    Minimises the worst case over ``samples`` plants drawn from the declared
+    uncertainty set (seed ``seed``) of the steady-state RMS error, subject to
+    every run finishing and every commanded |u_i| <= ``input_limit`` (one
+    value: every input; default: plant.input_limits, else none). ``gains``
+    selects keys (default: every tunable gain of the type), ``bounds`` maps a
+    key (or ``"J[1]"``) to (lo, hi). Returns tune.json as a dict, plus
+    ``"tuned_scenario"``: the tuned scenario, loaded. With ``out``, also
+    writes the CLI's folder (tuned.yaml, tune.json, history.csv, figure).
+    Deterministic for a seed whatever ``threads``, unless ``budget`` (seconds)
+    ends the search.
+    """
+    s = _scenario(scenario)
+    if input_limit is None:
+        limits: List[float] = []
+    elif isinstance(input_limit, (int, float)):
+        limits = [float(input_limit)]
+    else:
+        limits = [float(v) for v in input_limit]
+    text, tuned_yaml = _call_with_progress(
+        lambda cb: _contrail._tune(
+            s,
+            controller,
+            int(samples),
+            int(seed),
+            int(threads),
+            limits,
+            [float(w) for w in weights] if weights is not None else [],
+            int(evaluations),
+            float("inf") if budget is None else float(budget),
+            int(starts),
+            list(gains) if gains is not None else [],
+            [f"{k}={float(lo)!r}:{float(hi)!r}" for k, (lo, hi) in (bounds or {}).items()],
+            _os.fspath(out) if out is not None else "",
+            bool(figures),
+            cb,
+        ),
+        progress,
+    )
+    result: Dict[str, Any] = _json.loads(text)
+    result["tuned_scenario"] = _contrail._load_string(tuned_yaml, s.source, [])
+    return result
 
 
 def rate(

@@ -166,6 +166,23 @@ def _certify(
     prove: bool,
     progress: Progress,
 ) -> str: ...
+def _tune(
+    scenario: Scenario,
+    controller: str,
+    samples: int,
+    seed: int,
+    threads: int,
+    input_limit: List[float],
+    weights: List[float],
+    evaluations: int,
+    budget_s: float,
+    starts: int,
+    gains: List[str],
+    bounds: List[str],
+    out: str,
+    figures: bool,
+    progress: Progress,
+) -> Tuple[str, str]: ...
 def _rate(
     scenario: Scenario, tolerance: float, min_rate: float, max_rate: float, relative_tol: float, progress: Progress
 ) -> Dict[str, Dict[str, Any]]: ...

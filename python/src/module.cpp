@@ -13,6 +13,7 @@
 #include "contrail/io/certificate.hpp"
 #include "contrail/io/output.hpp"
 #include "contrail/io/run.hpp"
+#include "contrail/io/tune.hpp"
 #include "contrail/studies/certify.hpp"
 #include "contrail/studies/montecarlo.hpp"
 #include "contrail/studies/rate.hpp"
@@ -463,6 +464,39 @@ PYBIND11_MODULE(_contrail, m) {
       },
       py::arg("scenario"), py::arg("out"), py::arg("samples"), py::arg("seed"), py::arg("find_region"),
       py::arg("max_scale"), py::arg("prove"), py::arg("progress"));
+
+  m.def(
+      "_tune",
+      [](const PyScenario& p, const std::string& controller, long samples, std::uint64_t seed, int threads,
+         const std::vector<double>& input_limit, const std::vector<double>& weights, long evaluations, double budget_s,
+         int starts, const std::vector<std::string>& gains, const std::vector<std::string>& bounds,
+         const std::string& out, bool figures, const py::object& progress) {
+        TuneOptions o;
+        o.controller = controller;
+        o.samples = samples;
+        o.seed = seed;
+        o.threads = threads;
+        o.input_limit = input_limit;
+        o.weights = weights;
+        o.evaluations = evaluations;
+        o.budget_s = budget_s;
+        o.starts = starts;
+        o.gains = gains;
+        o.bounds = bounds;
+        o.figures = figures;
+        const auto text = run_interruptibly<std::pair<std::string, std::string>>(
+            [&](const StudyControl& control, const std::atomic<bool>&) {
+              TuneOptions oc = o;
+              oc.control = &control;
+              const TuneReport r = out.empty() ? tune_scenario_in_memory(*p.s, oc) : tune_scenario(*p.s, oc, out);
+              return std::make_pair(tune_json(*p.s, oc, r), r.tuned_yaml);
+            },
+            progress);
+        return py::make_tuple(text.first, text.second);
+      },
+      py::arg("scenario"), py::arg("controller"), py::arg("samples"), py::arg("seed"), py::arg("threads"),
+      py::arg("input_limit"), py::arg("weights"), py::arg("evaluations"), py::arg("budget_s"), py::arg("starts"),
+      py::arg("gains"), py::arg("bounds"), py::arg("out"), py::arg("figures"), py::arg("progress"));
 
   m.def(
       "_rate",

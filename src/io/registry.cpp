@@ -10,6 +10,7 @@
 #include <mutex>
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <type_traits>
 
 #include "contrail/core/error.hpp"
 #include "io/builtin_types.hpp"
@@ -210,8 +211,18 @@ namespace {
 template <class Entry>
 std::vector<TypeDescription> describe(const std::vector<Entry>& entries) {
   std::vector<TypeDescription> out;
-  for (const auto& e : entries) out.push_back({e.name, e.description, e.keys});
+  for (const auto& e : entries) {
+    out.push_back({e.name, e.description, e.keys});
+    if constexpr (std::is_same_v<Entry, ControllerType>) out.back().tunable = e.tunable;
+  }
   return out;
+}
+
+/// "J (diagonal, 1..1e+05)", "geodesic.steps (integer, 1..40)".
+std::string tunable_text(const TunableGain& g) {
+  std::ostringstream os;
+  os << g.key << " (" << (g.diagonal ? "diagonal, " : g.integer ? "integer, " : "") << g.lo << ".." << g.hi << ")";
+  return os.str();
 }
 
 }  // namespace
@@ -243,6 +254,11 @@ std::string registered_types_text() {
     for (const auto& t : reg.types) {
       os << "  " << t.name << ": " << t.description << "\n";
       os << "    keys: " << (t.keys.empty() ? std::string("(none)") : join(t.keys, ", ")) << "\n";
+      if (!t.tunable.empty()) {
+        std::vector<std::string> g;
+        for (const auto& x : t.tunable) g.push_back(tunable_text(x));
+        os << "    tunable (contrail tune): " << join(g, ", ") << "\n";
+      }
     }
   }
   return os.str();
@@ -252,8 +268,20 @@ std::string registered_types_json() {
   nlohmann::ordered_json root = nlohmann::ordered_json::object();
   for (const auto& reg : registered_types()) {
     nlohmann::ordered_json types = nlohmann::ordered_json::array();
-    for (const auto& t : reg.types)
+    for (const auto& t : reg.types) {
       types.push_back({{"name", t.name}, {"description", t.description}, {"keys", t.keys}});
+      if (reg.kind != "controller") continue;
+      nlohmann::ordered_json gains = nlohmann::ordered_json::array();
+      for (const auto& g : t.tunable)
+        gains.push_back({{"key", g.key},
+                         {"diagonal", g.diagonal},
+                         {"integer", g.integer},
+                         {"lo", g.lo},
+                         {"hi", g.hi},
+                         {"default", g.fallback},
+                         {"log_scale", g.log_scale}});
+      types.back()["tunable"] = gains;
+    }
     root[reg.kind + "s"] = {{"key", reg.key}, {"types", types}};
   }
   return root.dump(2) + "\n";

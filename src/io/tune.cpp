@@ -381,7 +381,7 @@ TuneReport tune_scenario_in_memory(const Scenario& s, const TuneOptions& o) {
     *o.log << "tune " << name << ": " << params.size() << " values, " << so.samples << " plants, up to "
            << so.max_evaluations << " evaluations on " << so.threads << " thread" << (so.threads == 1 ? "" : "s")
            << "\n";
-  rep.result = run_tune_study(s, params, factory, so, tune_progress(o));
+  rep.result = run_tune_study(s, params, factory, so, o.control ? *o.control : tune_progress(o));
   if (o.log && o.live) *o.log << "\n";
   if (rep.result.history.empty())
     throw Error(ErrorKind::kNumerical, "tune: interrupted before the first evaluation finished (nothing written)");
@@ -403,20 +403,9 @@ TuneReport tune_scenario_in_memory(const Scenario& s, const TuneOptions& o) {
   return rep;
 }
 
-TuneReport tune_scenario(const Scenario& s, const TuneOptions& o, const std::string& out_dir) {
-  AtomicDirectory dir(out_dir);
-  TuneReport rep = tune_scenario_in_memory(s, o);
-  rep.out_dir = out_dir;
+std::string tune_json(const Scenario& s, const TuneOptions& o, const TuneReport& rep) {
   const TuneResult& r = rep.result;
   const TuneStudyOptions so = study_options(s, o);
-
-  std::ostringstream head;
-  head << "# Tuned by contrail tune: controller " << so.controller << ", " << so.samples << " plants (seed " << so.seed
-       << "), worst-case steady-state RMS error "
-       << (std::isfinite(r.best.objective) ? format_double(r.best.objective) : std::string("inf"))
-       << (r.best.feasible ? "" : " (NOT feasible)") << ".\n# See tune.json beside this file.\n";
-  write_text_file(dir.path() + "/tuned.yaml", head.str() + rep.tuned_yaml);
-
   json params = json::array();
   for (const auto& q : r.parameters)
     params.push_back({{"name", q.name},
@@ -461,7 +450,24 @@ TuneReport tune_scenario(const Scenario& s, const TuneOptions& o, const std::str
       {"wall_time_s", r.wall_time_s},
       {"history", history},
   };
-  write_text_file(dir.path() + "/tune.json", j.dump(2) + "\n");
+  return j.dump(2) + "\n";
+}
+
+TuneReport tune_scenario(const Scenario& s, const TuneOptions& o, const std::string& out_dir) {
+  AtomicDirectory dir(out_dir);
+  TuneReport rep = tune_scenario_in_memory(s, o);
+  rep.out_dir = out_dir;
+  const TuneResult& r = rep.result;
+  const TuneStudyOptions so = study_options(s, o);
+
+  std::ostringstream head;
+  head << "# Tuned by contrail tune: controller " << so.controller << ", " << so.samples << " plants (seed " << so.seed
+       << "), worst-case steady-state RMS error "
+       << (std::isfinite(r.best.objective) ? format_double(r.best.objective) : std::string("inf"))
+       << (r.best.feasible ? "" : " (NOT feasible)") << ".\n# See tune.json beside this file.\n";
+  write_text_file(dir.path() + "/tuned.yaml", head.str() + rep.tuned_yaml);
+
+  write_text_file(dir.path() + "/tune.json", tune_json(s, o, rep));
 
   std::ostringstream csv;
   csv << "evaluation,stage";

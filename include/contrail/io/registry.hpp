@@ -164,7 +164,8 @@ bool find_disturbance_type(const std::string& name, DisturbanceType* out);
 struct TypeDescription {
   std::string name;
   std::string description;
-  std::vector<std::string> keys;  ///< allowed keys besides `type` (and a controller's `name`)
+  std::vector<std::string> keys;          ///< allowed keys besides `type` (and a controller's `name`)
+  std::vector<TunableGain> tunable = {};  ///< a controller's gains for `contrail tune` (else empty)
 };
 
 /// One registry: which kind, the key that names the type in a scenario, its types.

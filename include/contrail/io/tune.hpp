@@ -43,6 +43,9 @@ struct TuneOptions {
   std::ostream* log = nullptr;  ///< progress and the final lines
   bool live = false;            ///< a live progress line (a terminal)
   const std::atomic<bool>* cancel = nullptr;
+  /// Progress and cancellation from a caller (a notebook, a service): when
+  /// set, used instead of log/live/cancel for the search's progress.
+  const StudyControl* control = nullptr;
 };
 
 struct TuneReport {
@@ -64,6 +67,9 @@ std::vector<TuneParameter> tune_parameters(const Scenario& scenario, const TuneO
 std::vector<std::string> tune_overrides(const Scenario& scenario, const TuneOptions& options,
                                         const std::vector<TuneParameter>& parameters,
                                         const std::vector<double>& values);
+
+/// tune.json's text for a finished tuning (see docs/tuning.md for its fields).
+std::string tune_json(const Scenario& scenario, const TuneOptions& options, const TuneReport& report);
 
 /// Tunes and writes the output folder (replacing an existing one; nothing is
 /// left half-written).
