@@ -537,7 +537,8 @@ ReproduceReport reproduce_paper(const std::string& yaml, const std::string& sour
     for (const auto& b : rep.budget)
       md << "| " << format_double(b.limit) << " | " << side(b.cbr, b.limit) << " | " << side(b.lbr, b.limit) << " |\n";
     md << "\nThe claims for each tuned pair (CBR, LBR: verdict):\n\n"
-       << "| U | loop | claim 1: RMS of norm(e) | claim 2: TV of u | claim 3: peak of abs(u) |\n|---|---|---|---|---|\n";
+       << "| U | loop | claim 1: RMS of norm(e) | claim 2: TV of u | claim 3: peak of abs(u) "
+          "|\n|---|---|---|---|---|\n";
     auto claims_row = [&](double U, const char* loop, const std::vector<ClaimResult>& c, const std::string& st) {
       md << "| " << format_double(U) << " | " << loop << " | ";
       if (c.empty()) {
