@@ -25,6 +25,12 @@ constexpr double kFailedLogObjective = 12.0;
 
 using Clock = std::chrono::steady_clock;
 
+double round_significant(double x, int digits) {
+  if (x == 0.0 || !std::isfinite(x)) return x;
+  const double scale = std::pow(10.0, digits - 1 - static_cast<int>(std::floor(std::log10(std::abs(x)))));
+  return std::round(x * scale) / scale;
+}
+
 /// What stops a search from inside an NLopt callback.
 struct StopSearch {
   std::string reason;
@@ -45,7 +51,11 @@ class Search {
       const TuneParameter& q = params_[i];
       const double t = std::clamp(z[i], 0.0, 1.0);
       double x = q.log_scale ? q.lo * std::pow(q.hi / q.lo, t) : q.lo + (q.hi - q.lo) * t;
-      if (q.integer) x = std::round(x);
+      // Integers rounded; others kept to 10 significant digits, far below the
+      // local stage's resolution (xtol), so that a point mapped to the unit
+      // box and back is the same point (the cache finds it) and tuned.yaml
+      // reads 400, not 399.99999999999994.
+      x = q.integer ? std::round(x) : round_significant(x, 10);
       v[i] = std::clamp(x, q.lo, q.hi);
     }
     return v;
