@@ -26,6 +26,7 @@
 #include "contrail/io/reproduce.hpp"
 #include "contrail/io/run.hpp"
 #include "contrail/io/scenario.hpp"
+#include "contrail/io/sweep.hpp"
 #include "contrail/io/tune.hpp"
 #include "contrail/plot/figures.hpp"
 
@@ -462,6 +463,67 @@ void add_reproduce_command(CLI::App& app, std::function<int()>& action) {
   cmd->callback([args, &action] { action = [args] { return reproduce_command(*args); }; });
 }
 
+// --- contrail sweep -----------------------------------------------------------------
+
+struct SweepArgs {
+  ScenarioArgs scenario;
+  std::string out = "results/sweep";
+  contrail::SweepOptions options;
+  unsigned long long seed = 1;
+  bool quiet = false, no_figures = false;
+};
+
+int sweep_command(SweepArgs& a) {
+  const contrail::Scenario scenario = load(a.scenario);
+  contrail::SweepOptions o = a.options;
+  o.seed = a.seed;
+  o.log = a.quiet ? nullptr : &std::cerr;
+  o.live = !a.quiet && ::isatty(STDERR_FILENO) != 0;
+  o.cancel = &g_cancel;
+  o.figures = !a.no_figures;
+  const contrail::SweepReport rep = contrail::sweep_scenario(scenario, o, a.out);
+  if (!a.quiet)
+    std::cerr << rep.result.points.size() << " points written to " << rep.out_dir << "/sweep.csv"
+              << (rep.result.partial ? " (partial: interrupted)" : "") << "\n";
+  return rep.exit_code();
+}
+
+void add_sweep_command(CLI::App& app, std::function<int()>& action) {
+  auto a = std::make_shared<SweepArgs>();
+  auto* cmd = app.add_subcommand("sweep",
+                                 "Run every combination of a grid of scenario settings, each point once or as a Monte "
+                                 "Carlo over the uncertainty set (common random numbers across the points)");
+  add_scenario_args(*cmd, a->scenario, false);
+  cmd->add_option("--grid", a->options.grid,
+                  "KEY=v1,v2,... | KEY=[v1, v2, ...] (YAML list) | KEY=lo:hi:count[:log]: one axis of the grid, KEY a "
+                  "--set key path; repeatable (the first axis varies slowest)")
+      ->type_name("KEY=VALUES")
+      ->allow_extra_args(false)
+      ->take_all()
+      ->required();
+  cmd->add_option("--samples,-n", a->options.samples,
+                  "K: each point a Monte Carlo of K plants drawn from the declared set (0: one run on the true plant)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  cmd->add_option("--seed", a->seed, "Seed of the plant draws (as contrail montecarlo --seed)")->capture_default_str();
+  cmd->add_option("--threads,-j", a->options.threads,
+                  "Runs at once (0: the machine's cores; the result does not depend on it)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  cmd->add_option("--out,-o", a->out,
+                  "Output folder (written atomically): sweep.csv, sweep.json, figures/sweep_NAME.{png,svg} (two "
+                  "numeric keys)")
+      ->capture_default_str();
+  cmd->add_flag("--no-figures", a->no_figures, "Skip the heat maps");
+  cmd->add_flag("--quiet,-q", a->quiet, "No progress on stderr");
+  cmd->footer(std::string("sweep.csv has one row per point and controller: the grid values, status, runs, ok, then "
+                          "the run metrics (with --samples: NAME_mean, NAME_median, NAME_p95, NAME_max over the "
+                          "finished samples). A run that does not finish is a result (its status), not an error; "
+                          "exit 3 only when interrupted. See docs/sweep.md.\n\n") +
+              kExitCodes);
+  cmd->callback([a, &action] { action = [a] { return sweep_command(*a); }; });
+}
+
 // --- contrail tune ------------------------------------------------------------------
 
 struct TuneArgs {
@@ -681,6 +743,7 @@ int main(int argc, char** argv) {
   add_plot_command(app, action);
   add_reproduce_command(app, action);
   add_tune_command(app, action);
+  add_sweep_command(app, action);
   add_certify_command(app, action);
   add_montecarlo_command(app, action);
   add_merge_command(app, action);

@@ -1,0 +1,180 @@
+#include "contrail/studies/sweep.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <exception>
+#include <mutex>
+#include <thread>
+
+#include "contrail/core/error.hpp"
+#include "contrail/studies/montecarlo.hpp"
+#include "contrail/studies/run.hpp"
+
+namespace contrail {
+
+namespace {
+
+/// Linear interpolation between order statistics at fraction f of the sorted values.
+double quantile(const std::vector<double>& sorted, double f) {
+  const double pos = f * static_cast<double>(sorted.size() - 1);
+  const auto lo = static_cast<std::size_t>(std::floor(pos));
+  const std::size_t hi = std::min(lo + 1, sorted.size() - 1);
+  return sorted[lo] + (pos - static_cast<double>(lo)) * (sorted[hi] - sorted[lo]);
+}
+
+/// One (point, sample) item's runs: per controller its status and metrics.
+struct ItemResult {
+  bool done = false;
+  std::vector<RunStatus> status;
+  std::vector<std::vector<double>> metrics;
+};
+
+}  // namespace
+
+SweepStats sweep_stats(std::vector<double> v) {
+  v.erase(std::remove_if(v.begin(), v.end(), [](double x) { return std::isnan(x); }), v.end());
+  SweepStats s;
+  if (v.empty()) return s;
+  std::sort(v.begin(), v.end());
+  double sum = 0.0;
+  for (double x : v) sum += x;
+  s.mean = sum / static_cast<double>(v.size());
+  s.median = quantile(v, 0.5);
+  s.p95 = quantile(v, 0.95);
+  s.max = v.back();
+  return s;
+}
+
+void validate(const SweepStudyOptions& o, const std::vector<Problem>& points) {
+  if (points.empty()) throw_usage("sweep: no points (give --grid KEY=VALUES)");
+  if (o.threads < 1) throw_usage("sweep: --threads must be >= 1 (got " + std::to_string(o.threads) + ")");
+  if (o.samples < 0) throw_usage("sweep: --samples must be >= 0 (got " + std::to_string(o.samples) + ")");
+  const Problem& first = points.front();
+  for (const Problem& p : points) {
+    if (p.controllers.size() != first.controllers.size())
+      throw_usage("sweep: every point must have the same controllers (a grid key changed their number)");
+    for (std::size_t c = 0; c < p.controllers.size(); ++c)
+      if (p.controllers[c].name != first.controllers[c].name)
+        throw_usage("sweep: every point must have the same controllers (a grid key renamed '" +
+                    first.controllers[c].name + "')");
+    if (p.model->dof() != first.model->dof())
+      throw_usage("sweep: every point must have the same degrees of freedom (a grid key changed the model)");
+    if (o.samples > 0 && p.ranged_parameters().empty())
+      throw_usage("sweep: --samples needs a declared uncertain parameter with a range lo < hi at every point");
+  }
+}
+
+SweepResult run_sweep_study(const std::vector<Problem>& points, const SweepStudyOptions& o,
+                            const StudyControl& control) {
+  validate(o, points);
+  const auto start = std::chrono::steady_clock::now();
+  const long P = static_cast<long>(points.size());
+  const long K = std::max<long>(1, o.samples);
+  const std::size_t C = points.front().controllers.size();
+  const int n = points.front().model->dof();
+  SweepResult res;
+  res.items = P * K;
+  std::vector<ItemResult> items(static_cast<std::size_t>(res.items));
+  MonteCarloStudyOptions mc;
+  mc.samples = K;
+  mc.seed = o.seed;
+
+  std::atomic<long> next{0};
+  std::mutex mu;
+  std::exception_ptr failure;
+  auto worker = [&] {
+    try {
+      for (;;) {
+        if (control.cancelled()) return;
+        const long item = next.fetch_add(1);
+        if (item >= res.items) return;
+        const Problem& point = points[static_cast<std::size_t>(item / K)];
+        const long k = item % K;
+        Problem sampled;
+        const Problem* p = &point;
+        if (o.samples > 0) {
+          sampled = sample_problem(point, draw_sample(point, mc, k));
+          // A metric per sample would be an SDP per run: samples report the
+          // metric-free figures (and the rate in metrics.metric, if given).
+          sampled.metrics.synthesize_metric = false;
+          p = &sampled;
+        }
+        ItemResult r;
+        for (std::size_t c = 0; c < C; ++c) {
+          RunStudyOptions ro;
+          ro.record = false;
+          ro.control.cancel = control.cancel;
+          const ControllerRun run = run_controller(*p, p->controllers[c], ro);
+          if (run.summary.result.status == RunStatus::kInterrupted) return;  // not a result
+          r.status.push_back(run.summary.result.status);
+          r.metrics.push_back(sample_metric_values(run.summary.metrics, n));
+        }
+        r.done = true;
+        std::lock_guard<std::mutex> lock(mu);
+        items[static_cast<std::size_t>(item)] = std::move(r);
+        ++res.items_done;
+        StudyProgress pr;
+        pr.study = "sweep";
+        pr.done = res.items_done;
+        pr.total = res.items;
+        pr.fraction = static_cast<double>(pr.done) / static_cast<double>(pr.total);
+        pr.elapsed_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        control.report(pr);
+      }
+    } catch (...) {
+      std::lock_guard<std::mutex> lock(mu);
+      if (!failure) failure = std::current_exception();
+      next = res.items;
+    }
+  };
+  const int threads = static_cast<int>(std::min<long>(o.threads, res.items));
+  if (threads <= 1) {
+    worker();
+  } else {
+    std::vector<std::thread> pool;
+    for (int t = 0; t < threads; ++t) pool.emplace_back(worker);
+    for (auto& th : pool) th.join();
+  }
+  if (failure) std::rethrow_exception(failure);
+
+  // Reduce per point, in index order.
+  const std::size_t columns = sample_metric_columns(n).size();
+  for (long i = 0; i < P; ++i) {
+    SweepPoint pt;
+    pt.index = i;
+    bool complete = true;
+    for (long k = 0; k < K; ++k) complete = complete && items[static_cast<std::size_t>(i * K + k)].done;
+    if (complete) {
+      for (std::size_t c = 0; c < C; ++c) {
+        SweepCell cell;
+        cell.runs = K;
+        std::vector<std::vector<double>> per_metric(columns);
+        for (long k = 0; k < K; ++k) {
+          const ItemResult& r = items[static_cast<std::size_t>(i * K + k)];
+          const bool ok = r.status[c] == RunStatus::kOk;
+          if (ok) ++cell.ok;
+          if (cell.status.empty() && !ok) cell.status = to_string(r.status[c]);
+          if (o.samples == 0) cell.values = r.metrics[c];
+          if (ok)
+            for (std::size_t m = 0; m < columns; ++m) per_metric[m].push_back(r.metrics[c][m]);
+        }
+        if (cell.status.empty()) cell.status = "ok";
+        if (o.samples > 0) {
+          for (std::size_t m = 0; m < columns; ++m) {
+            cell.stats.push_back(sweep_stats(per_metric[m]));
+            cell.values.push_back(cell.stats.back().mean);
+          }
+        }
+        pt.cells.push_back(std::move(cell));
+      }
+    }
+    res.points.push_back(std::move(pt));
+  }
+  res.partial = res.items_done < res.items;
+  res.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return res;
+}
+
+}  // namespace contrail
