@@ -468,6 +468,7 @@ void add_reproduce_command(CLI::App& app, std::function<int()>& action) {
 struct SweepArgs {
   ScenarioArgs scenario;
   std::string out = "results/sweep";
+  std::string resume;
   contrail::SweepOptions options;
   unsigned long long seed = 1;
   bool quiet = false, no_figures = false;
@@ -481,7 +482,12 @@ int sweep_command(SweepArgs& a) {
   o.live = !a.quiet && ::isatty(STDERR_FILENO) != 0;
   o.cancel = &g_cancel;
   o.figures = !a.no_figures;
-  const contrail::SweepReport rep = contrail::sweep_scenario(scenario, o, a.out);
+  std::string out = a.out;
+  if (!a.resume.empty()) {
+    o.resume = true;
+    out = a.resume;
+  }
+  const contrail::SweepReport rep = contrail::sweep_scenario(scenario, o, out);
   if (!a.quiet)
     std::cerr << rep.result.points.size() << " points written to " << rep.out_dir << "/sweep.csv"
               << (rep.result.partial ? " (partial: interrupted)" : "") << "\n";
@@ -514,6 +520,12 @@ void add_sweep_command(CLI::App& app, std::function<int()>& action) {
                   "Output folder (written atomically): sweep.csv, sweep.json, figures/sweep_NAME.{png,svg} (two "
                   "numeric keys)")
       ->capture_default_str();
+  cmd->add_option("--resume", a->resume,
+                  "Continue the unfinished sweep of folder DIR (journaled in DIR.partial/; give the same scenario, "
+                  "--set, --grid, --samples and --seed): only the missing runs are made, and the files equal those "
+                  "of an uninterrupted sweep")
+      ->type_name("DIR")
+      ->excludes("--out");
   cmd->add_flag("--no-figures", a->no_figures, "Skip the heat maps");
   cmd->add_flag("--quiet,-q", a->quiet, "No progress on stderr");
   cmd->footer(std::string("sweep.csv has one row per point and controller: the grid values, status, runs, ok, then "

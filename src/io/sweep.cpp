@@ -1,12 +1,16 @@
 #include "contrail/io/sweep.hpp"
 
+#include <signal.h>
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <iomanip>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -164,6 +168,62 @@ void write_heat_maps(const std::string& dir, const Scenario& s, const std::vecto
   }
 }
 
+/// What identifies a sweep for a resume: the effective scenario, the grid, samples and seed.
+json study_identity(const Scenario& s, const std::vector<SweepAxis>& axes, const SweepOptions& o) {
+  json a = json::array();
+  for (const auto& x : axes) a.push_back({{"key", x.key}, {"values", x.values}});
+  return {{"scenario_yaml", s.yaml}, {"source", s.source}, {"axes", a}, {"samples", o.samples}, {"seed", o.seed}};
+}
+
+/// One journal line: index, then per controller its status (an integer) and metrics.
+std::string journal_line(const SweepItem& it) {
+  std::string line = std::to_string(it.index);
+  for (std::size_t c = 0; c < it.status.size(); ++c) {
+    line += ',';  // appended apart: GCC 12 warns falsely on "," + std::string (bug 105329)
+    line += std::to_string(static_cast<int>(it.status[c]));
+    for (double v : it.metrics[c]) {
+      line += ',';
+      append_double(line, v);
+    }
+  }
+  return line + "\n";
+}
+
+/// The journal's items; a line that is not whole (the last one of a killed
+/// run) is skipped, so that item runs again.
+std::vector<SweepItem> read_journal(const std::string& path, std::size_t controllers, std::size_t metrics) {
+  std::vector<SweepItem> out;
+  std::ifstream in(path);
+  std::string line;
+  const std::size_t fields = 1 + controllers * (1 + metrics);
+  while (std::getline(in, line)) {
+    if (in.eof()) break;  // no newline: cut off mid-line
+    std::vector<std::string> f;
+    std::stringstream ss(line);
+    std::string x;
+    while (std::getline(ss, x, ',')) f.push_back(x);
+    if (f.size() != fields) continue;
+    SweepItem it;
+    char* end = nullptr;
+    it.index = std::strtol(f[0].c_str(), &end, 10);
+    bool good = *end == '\0';
+    std::size_t k = 1;
+    for (std::size_t c = 0; c < controllers && good; ++c) {
+      const long st = std::strtol(f[k++].c_str(), &end, 10);
+      good = *end == '\0' && st >= 0 && st <= static_cast<long>(RunStatus::kInterrupted);
+      it.status.push_back(static_cast<RunStatus>(st));
+      std::vector<double> m;
+      for (std::size_t j = 0; j < metrics && good; ++j) {
+        m.push_back(std::strtod(f[k++].c_str(), &end));
+        good = *end == '\0';
+      }
+      it.metrics.push_back(std::move(m));
+    }
+    if (good) out.push_back(std::move(it));
+  }
+  return out;
+}
+
 }  // namespace
 
 int SweepReport::exit_code() const { return result.partial ? static_cast<int>(ErrorKind::kNumerical) : 0; }
@@ -258,8 +318,49 @@ SweepReport sweep_scenario(const Scenario& s, const SweepOptions& o, const std::
   so.seed = o.seed;
   const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   so.threads = o.threads > 0 ? o.threads : cores;
+  // The journal of a resumable sweep.
+  namespace fs = std::filesystem;
+  const std::string partial = out_dir + ".partial";
+  const json identity = study_identity(s, rep.axes, o);
+  std::error_code ec;
+  if (o.resume) {
+    if (!fs::is_directory(partial, ec))
+      throw_usage("sweep: --resume " + out_dir + ": no unfinished sweep there (" + partial +
+                  " does not exist: the sweep finished, or never started)");
+    json before;
+    try {
+      std::ifstream in(partial + "/study.json");
+      before = json::parse(in);
+    } catch (const std::exception&) {
+      throw Error(ErrorKind::kIo, "sweep: --resume: cannot read " + partial + "/study.json");
+    }
+    if (before != identity)
+      throw_usage("sweep: --resume " + out_dir +
+                  ": the unfinished sweep there is of another scenario, grid, --samples or --seed (give the same "
+                  "arguments, or remove " +
+                  partial + ")");
+    so.completed =
+        read_journal(partial + "/journal.csv", s.controllers.size(), sample_metric_columns(s.model->dof()).size());
+    rep.resumed = static_cast<long>(so.completed.size());
+  } else if (fs::exists(partial, ec)) {
+    throw_usage("sweep: " + partial + " holds an unfinished sweep: add --resume " + out_dir +
+                " to continue it, or remove it to start over");
+  }
   validate(so, points);
-  AtomicDirectory dir(out_dir);
+  if (!o.resume) {
+    fs::create_directories(partial, ec);
+    if (ec) throw Error(ErrorKind::kIo, "cannot create " + partial + ": " + ec.message());
+    write_text_file(partial + "/study.json", identity.dump(2) + "\n");
+  }
+  std::unique_ptr<std::FILE, int (*)(std::FILE*)> journal(std::fopen((partial + "/journal.csv").c_str(), "a"),
+                                                          &std::fclose);
+  if (!journal) throw Error(ErrorKind::kIo, "cannot write " + partial + "/journal.csv");
+  so.on_item = [&](const SweepItem& it) {
+    const std::string line = journal_line(it);
+    if (std::fwrite(line.data(), 1, line.size(), journal.get()) != line.size() || std::fflush(journal.get()) != 0)
+      throw Error(ErrorKind::kIo, "cannot write " + partial + "/journal.csv");
+  };
+  if (o.log && rep.resumed > 0) *o.log << "sweep: resuming: " << rep.resumed << " runs of the grid done before\n";
   if (o.log)
     *o.log << "sweep: " << points.size() << " points x " << s.controllers.size() << " controllers"
            << (o.samples > 0 ? " x " + std::to_string(o.samples) + " plants" : std::string()) << " on " << so.threads
@@ -268,6 +369,17 @@ SweepReport sweep_scenario(const Scenario& s, const SweepOptions& o, const std::
   const SweepResult& r = rep.result;
   const int n = s.model->dof();
   const auto metric_names = sample_metric_columns(n);
+  // The staging folder only now: a sweep killed while it ran leaves its
+  // journal, not a half-written folder. One left by a writer that was killed
+  // (its process gone) is removed.
+  for (const auto& e : fs::directory_iterator(fs::absolute(out_dir).parent_path(), ec)) {
+    const std::string name = e.path().filename().string();
+    const std::string prefix = fs::path(out_dir).filename().string() + ".tmp-";
+    if (name.rfind(prefix, 0) != 0) continue;
+    const long pid = std::strtol(name.c_str() + prefix.size(), nullptr, 10);
+    if (pid > 0 && ::kill(static_cast<pid_t>(pid), 0) != 0 && errno == ESRCH) fs::remove_all(e.path(), ec);
+  }
+  AtomicDirectory dir(out_dir);
 
   std::ostringstream csv;
   csv << "point";
@@ -320,6 +432,13 @@ SweepReport sweep_scenario(const Scenario& s, const SweepOptions& o, const std::
   std::vector<std::string> notes;
   if (o.figures) write_heat_maps(dir.path(), s, rep.axes, r, o.samples, notes);
   dir.commit();
+  journal.reset();
+  if (!r.partial) {
+    fs::remove_all(partial, ec);
+  } else if (o.log) {
+    *o.log << "sweep: interrupted after " << r.items_done << " of " << r.items
+           << " runs of the grid; continue with --resume " << out_dir << "\n";
+  }
   if (o.log)
     for (const auto& note : notes) *o.log << "figures: " << note << "\n";
   return rep;

@@ -31,6 +31,8 @@ struct ItemResult {
   std::vector<std::vector<double>> metrics;
 };
 
+std::size_t metric_count(int n) { return sample_metric_columns(n).size(); }
+
 }  // namespace
 
 SweepStats sweep_stats(std::vector<double> v) {
@@ -64,6 +66,14 @@ void validate(const SweepStudyOptions& o, const std::vector<Problem>& points) {
     if (o.samples > 0 && p.ranged_parameters().empty())
       throw_usage("sweep: --samples needs a declared uncertain parameter with a range lo < hi at every point");
   }
+  const long items = static_cast<long>(points.size()) * std::max<long>(1, o.samples);
+  for (const SweepItem& it : o.completed)
+    if (it.index < 0 || it.index >= items || it.status.size() != first.controllers.size() ||
+        it.metrics.size() != first.controllers.size() ||
+        std::any_of(it.metrics.begin(), it.metrics.end(),
+                    [&](const std::vector<double>& m) { return m.size() != metric_count(first.model->dof()); }))
+      throw_usage("sweep: a completed item (" + std::to_string(it.index) +
+                  ") does not belong to this sweep (resume a folder of the same study)");
 }
 
 SweepResult run_sweep_study(const std::vector<Problem>& points, const SweepStudyOptions& o,
@@ -77,6 +87,14 @@ SweepResult run_sweep_study(const std::vector<Problem>& points, const SweepStudy
   SweepResult res;
   res.items = P * K;
   std::vector<ItemResult> items(static_cast<std::size_t>(res.items));
+  for (const SweepItem& it : o.completed) {
+    ItemResult& r = items[static_cast<std::size_t>(it.index)];
+    if (!r.done) ++res.items_done;
+    r = {true, it.status, it.metrics};
+  }
+  std::vector<long> todo;
+  for (long i = 0; i < res.items; ++i)
+    if (!items[static_cast<std::size_t>(i)].done) todo.push_back(i);
   MonteCarloStudyOptions mc;
   mc.samples = K;
   mc.seed = o.seed;
@@ -88,8 +106,9 @@ SweepResult run_sweep_study(const std::vector<Problem>& points, const SweepStudy
     try {
       for (;;) {
         if (control.cancelled()) return;
-        const long item = next.fetch_add(1);
-        if (item >= res.items) return;
+        const long slot = next.fetch_add(1);
+        if (slot >= static_cast<long>(todo.size())) return;
+        const long item = todo[static_cast<std::size_t>(slot)];
         const Problem& point = points[static_cast<std::size_t>(item / K)];
         const long k = item % K;
         Problem sampled;
@@ -113,6 +132,8 @@ SweepResult run_sweep_study(const std::vector<Problem>& points, const SweepStudy
         }
         r.done = true;
         std::lock_guard<std::mutex> lock(mu);
+        if (failure) return;
+        if (o.on_item) o.on_item({item, r.status, r.metrics});
         items[static_cast<std::size_t>(item)] = std::move(r);
         ++res.items_done;
         StudyProgress pr;
@@ -126,10 +147,10 @@ SweepResult run_sweep_study(const std::vector<Problem>& points, const SweepStudy
     } catch (...) {
       std::lock_guard<std::mutex> lock(mu);
       if (!failure) failure = std::current_exception();
-      next = res.items;
+      next = static_cast<long>(todo.size());
     }
   };
-  const int threads = static_cast<int>(std::min<long>(o.threads, res.items));
+  const int threads = static_cast<int>(std::min<long>(o.threads, std::max<std::size_t>(1, todo.size())));
   if (threads <= 1) {
     worker();
   } else {
@@ -140,7 +161,7 @@ SweepResult run_sweep_study(const std::vector<Problem>& points, const SweepStudy
   if (failure) std::rethrow_exception(failure);
 
   // Reduce per point, in index order.
-  const std::size_t columns = sample_metric_columns(n).size();
+  const std::size_t columns = metric_count(n);
   for (long i = 0; i < P; ++i) {
     SweepPoint pt;
     pt.index = i;

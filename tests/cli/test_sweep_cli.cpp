@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdlib>
 #include <filesystem>
 #include <string>
 
@@ -53,6 +54,36 @@ TEST(SweepCli, BadGridsAreOneLineErrorsAndWriteNothing) {
   }
   const auto none = run("sweep" + kQuick + " --out bad");
   EXPECT_EQ(none.code, 2);  // --grid is required
+}
+
+TEST(SweepCli, AKilledSweepResumesToTheFilesOfAnUninterruptedOne) {
+  const std::string grid =
+      " --grid controllers.cbr.eps=1:8:4 --grid controllers.lbr.lambda=0.5:5:3 --samples 6 --threads 2 -q";
+  ASSERT_EQ(run("sweep" + grid + " --out whole").code, 0);
+  // Kill -9 once the journal holds a few items (the study has 72).
+  const std::string kill = "cd '" + scratch().string() + "' && { '" + CONTRAIL_CLI + "' sweep" + grid +
+                           " --out killed & pid=$!; " +
+                           R"sh(while [ "$(cat killed.partial/journal.csv 2>/dev/null | wc -l)" -lt 5 ]; do )sh" +
+                           "sleep 0.02; done; kill -9 $pid; wait $pid; }";
+  std::system(kill.c_str());
+  ASSERT_TRUE(fs::exists(scratch() / "killed.partial" / "journal.csv"));
+  EXPECT_FALSE(fs::exists(scratch() / "killed"));
+  // Without --resume the unfinished sweep is not overwritten.
+  const auto refused = run("sweep" + grid + " --out killed");
+  EXPECT_EQ(refused.code, 2);
+  EXPECT_NE(refused.err.find("add --resume killed"), std::string::npos) << refused.err;
+  // Another grid cannot resume it.
+  const auto other = run("sweep --grid controllers.cbr.eps=1,2 --samples 6 --resume killed");
+  EXPECT_EQ(other.code, 2);
+  EXPECT_NE(other.err.find("of another scenario, grid"), std::string::npos) << other.err;
+  const auto resumed = run("sweep" + grid + " --resume killed");
+  ASSERT_EQ(resumed.code, 0) << resumed.err;
+  EXPECT_EQ(slurp(scratch() / "killed" / "sweep.csv"), slurp(scratch() / "whole" / "sweep.csv"));
+  EXPECT_FALSE(fs::exists(scratch() / "killed.partial"));  // removed once complete
+  for (const auto& e : fs::directory_iterator(scratch()))
+    EXPECT_EQ(e.path().filename().string().find("killed.tmp-"), std::string::npos) << e.path();
+  // Nothing left to resume.
+  EXPECT_EQ(run("sweep" + grid + " --resume killed").code, 2);
 }
 
 }  // namespace

@@ -3,6 +3,7 @@
 // plants as the Monte Carlo study (common random numbers); the statistics.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 
@@ -101,6 +102,35 @@ TEST(SweepStudy, WithoutSamplesEachPointIsOneRunOnItsTruePlant) {
     EXPECT_TRUE(pt.cells[0].stats.empty());
     EXPECT_EQ(pt.cells[0].values.size(), sample_metric_columns(2).size());
   }
+}
+
+TEST(SweepStudy, CompletedItemsAreTakenAsTheyAreAndOnlyTheRestRun) {
+  const std::vector<Problem> points{with_eps(1.0), with_eps(4.0)};
+  SweepStudyOptions o;
+  o.samples = 2;
+  o.threads = 2;
+  std::vector<SweepItem> journal;
+  o.on_item = [&](const SweepItem& it) { journal.push_back(it); };
+  const SweepResult whole = run_sweep_study(points, o);
+  ASSERT_EQ(journal.size(), 4u);  // every item reported once
+  // Resume with items 0 and 3 done: only 1 and 2 run, and the result is the same.
+  SweepStudyOptions r = o;
+  for (const auto& it : journal)
+    if (it.index == 0 || it.index == 3) r.completed.push_back(it);
+  std::vector<long> ran;
+  r.on_item = [&](const SweepItem& it) { ran.push_back(it.index); };
+  const SweepResult resumed = run_sweep_study(points, r);
+  std::sort(ran.begin(), ran.end());
+  EXPECT_EQ(ran, (std::vector<long>{1, 2}));
+  EXPECT_EQ(resumed.items_done, 4);
+  for (std::size_t i = 0; i < 2; ++i)
+    for (std::size_t c = 0; c < 2; ++c)
+      EXPECT_TRUE(identical(whole.points[i].cells[c].values, resumed.points[i].cells[c].values));
+  // An item of another sweep is refused.
+  SweepStudyOptions bad = o;
+  bad.completed = {journal[0]};
+  bad.completed[0].index = 4;
+  EXPECT_THROW(run_sweep_study(points, bad), Error);
 }
 
 TEST(SweepStudy, ValidatesItsPointsAndOptions) {

@@ -9,6 +9,13 @@
 ///                (with samples: mean, median, p95 and max of each over the finished samples)
 ///   sweep.json   the grid, the settings, the counts and the wall time
 ///   figures/     for a grid of two numeric keys: a heat map per controller
+///
+/// While it runs, every finished (point, sample) item is journaled in
+/// `OUT.partial/` (study.json: what the sweep is; journal.csv: one line per
+/// item, exact to the bit). A sweep stopped by a signal, a kill or a lost
+/// machine continues with `resume`: only the missing items run, and the files
+/// equal those of an uninterrupted sweep. `OUT.partial/` is removed once the
+/// sweep is complete.
 
 #include <atomic>
 #include <iosfwd>
@@ -39,6 +46,9 @@ struct SweepOptions {
   std::uint64_t seed = 1;
   int threads = 0;  ///< 0: the machine's cores
   bool figures = true;
+  /// Continue the unfinished sweep journaled in OUT.partial/ (it must be the
+  /// same scenario, grid, samples and seed).
+  bool resume = false;
   std::ostream* log = nullptr;
   bool live = false;  ///< a live progress line (a terminal)
   const std::atomic<bool>* cancel = nullptr;
@@ -48,6 +58,7 @@ struct SweepReport {
   std::vector<SweepAxis> axes;
   SweepResult result;
   std::string out_dir;
+  long resumed = 0;  ///< items taken from the journal (with resume)
   /// 0, or ErrorKind::kNumerical when the sweep was interrupted (partial).
   int exit_code() const;
 };

@@ -13,6 +13,7 @@
 /// depend on the thread count.
 
 #include <cstdint>
+#include <functional>
 #include <limits>
 #include <string>
 #include <vector>
@@ -22,10 +23,23 @@
 
 namespace contrail {
 
+/// One (point, sample) item of the work: item = point * max(1, samples) + sample.
+struct SweepItem {
+  long index = 0;
+  std::vector<RunStatus> status;             ///< per controller
+  std::vector<std::vector<double>> metrics;  ///< per controller: sample_metric_values (studies/montecarlo.hpp)
+};
+
 struct SweepStudyOptions {
   long samples = 0;        ///< K: 0 runs each point once on its true plant; K >= 1 a Monte Carlo of K plants
   std::uint64_t seed = 1;  ///< of the draws (with samples)
   int threads = 1;         ///< >= 1 (results do not depend on it)
+  /// Items finished by an earlier, interrupted run of the same sweep (a
+  /// resume): taken as they are, not rerun.
+  std::vector<SweepItem> completed;
+  /// Called after every item run here (one call at a time, in completion
+  /// order), e.g. to journal it for a later resume.
+  std::function<void(const SweepItem&)> on_item;
 };
 
 /// Statistics of one metric over a point's finished samples (NaN where none).
@@ -66,7 +80,8 @@ struct SweepResult {
 SweepStats sweep_stats(std::vector<double> values);
 
 /// Throws a usage Error for no points, threads < 1, samples < 0, points whose
-/// controllers differ (names) or, with samples, a point without a declared range.
+/// controllers differ (names), with samples a point without a declared
+/// range, or a completed item out of range or of the wrong shape.
 void validate(const SweepStudyOptions& options, const std::vector<Problem>& points);
 
 /// Runs the sweep (validate() first). Progress: after every item (done /
