@@ -56,6 +56,7 @@ __all__ = [
     "mujoco_version",
     "rate",
     "run",
+    "sweep",
     "tune",
 ]
 
@@ -604,6 +605,64 @@ def tune(
     result: Dict[str, Any] = _json.loads(text)
     result["tuned_scenario"] = _contrail._load_string(tuned_yaml, s.source, [])
     return result
+
+
+def sweep(
+    scenario: ScenarioLike = None,
+    *,
+    grid: Mapping[str, Any],
+    out: Union[str, "_os.PathLike[str]"],
+    samples: int = 0,
+    seed: int = 1,
+    threads: int = 0,
+    resume: bool = False,
+    figures: bool = True,
+    progress: Union[bool, Callable[[Dict[str, Any]], None], None] = False,
+) -> Dict[str, Any]:
+    """Every combination of a grid of settings, as ``contrail sweep`` (docs/sweep.md).
+
+    ``grid`` maps a dotted key path to its values: a list (``[1, 2, 4]``; each
+    value as --set reads it) or the CLI's text (``"1:16:5:log"``). Each point
+    is one run of every controller, or with ``samples`` a Monte Carlo of that
+    many plants (common random numbers across the points). Writes the CLI's
+    folder ``out`` (sweep.csv, sweep.json, heat maps) and returns
+    ``{"columns": [...], "rows": [{column: value}, ...], "summary": sweep.json}``
+    with numbers as floats (None where empty). ``resume=True`` continues an
+    unfinished sweep of ``out``.
+    """
+    s = _scenario(scenario)
+    specs = []
+    for key, values in grid.items():
+        if isinstance(values, str):
+            specs.append(f"{key}={values}")
+        else:
+            specs.append(f"{key}=[" + ", ".join(_override_value(v) for v in values) + "]")
+    folder = _os.fspath(out)
+    _call_with_progress(
+        lambda cb: _contrail._sweep(s, specs, int(samples), int(seed), int(threads), folder, bool(resume),
+                                    bool(figures), cb),
+        progress,
+    )
+    import csv as _csv
+
+    with open(_os.path.join(folder, "sweep.csv"), newline="") as f:
+        reader = _csv.reader(f)
+        columns = next(reader)
+        rows = []
+        for r in reader:
+            row: Dict[str, Any] = {}
+            for name, text in zip(columns, r):
+                if text == "":
+                    row[name] = None
+                    continue
+                try:
+                    row[name] = float(text)
+                except ValueError:
+                    row[name] = text
+            rows.append(row)
+    with open(_os.path.join(folder, "sweep.json")) as f:
+        summary = _json.load(f)
+    return {"columns": columns, "rows": rows, "summary": summary}
 
 
 def rate(

@@ -183,6 +183,17 @@ def _tune(
     figures: bool,
     progress: Progress,
 ) -> Tuple[str, str]: ...
+def _sweep(
+    scenario: Scenario,
+    grid: List[str],
+    samples: int,
+    seed: int,
+    threads: int,
+    out: str,
+    resume: bool,
+    figures: bool,
+    progress: Progress,
+) -> bool: ...
 def _rate(
     scenario: Scenario, tolerance: float, min_rate: float, max_rate: float, relative_tol: float, progress: Progress
 ) -> Dict[str, Dict[str, Any]]: ...

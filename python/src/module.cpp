@@ -13,6 +13,7 @@
 #include "contrail/io/certificate.hpp"
 #include "contrail/io/output.hpp"
 #include "contrail/io/run.hpp"
+#include "contrail/io/sweep.hpp"
 #include "contrail/io/tune.hpp"
 #include "contrail/studies/certify.hpp"
 #include "contrail/studies/montecarlo.hpp"
@@ -497,6 +498,29 @@ PYBIND11_MODULE(_contrail, m) {
       py::arg("scenario"), py::arg("controller"), py::arg("samples"), py::arg("seed"), py::arg("threads"),
       py::arg("input_limit"), py::arg("weights"), py::arg("evaluations"), py::arg("budget_s"), py::arg("starts"),
       py::arg("gains"), py::arg("bounds"), py::arg("out"), py::arg("figures"), py::arg("progress"));
+
+  m.def(
+      "_sweep",
+      [](const PyScenario& p, const std::vector<std::string>& grid, long samples, std::uint64_t seed, int threads,
+         const std::string& out, bool resume, bool figures, const py::object& progress) {
+        SweepOptions o;
+        o.grid = grid;
+        o.samples = samples;
+        o.seed = seed;
+        o.threads = threads;
+        o.resume = resume;
+        o.figures = figures;
+        const SweepReport rep = run_interruptibly<SweepReport>(
+            [&](const StudyControl&, const std::atomic<bool>& cancel) {
+              SweepOptions oc = o;
+              oc.cancel = &cancel;
+              return sweep_scenario(*p.s, oc, out);
+            },
+            progress);
+        return rep.result.partial;
+      },
+      py::arg("scenario"), py::arg("grid"), py::arg("samples"), py::arg("seed"), py::arg("threads"), py::arg("out"),
+      py::arg("resume"), py::arg("figures"), py::arg("progress"));
 
   m.def(
       "_rate",

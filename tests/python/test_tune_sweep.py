@@ -1,4 +1,4 @@
-"""Gain tuning from Python (contrail.tune): the same result as `contrail tune`, and the tuned scenario."""
+"""Gain tuning (contrail.tune) and sweeps (contrail.sweep) from Python: the same results as the CLI."""
 
 import json
 import os
@@ -52,3 +52,17 @@ def test_out_writes_the_folder_and_bad_options_raise(tmp_path):
         contrail.tune(s, controller="lbr", samples=2, evaluations=2, gains=["J"])
     with pytest.raises(contrail.Error, match="--input-limit: expected 2 values"):
         contrail.tune(s, controller="cbr", samples=2, evaluations=2, input_limit=[1, 2, 3])
+
+
+def test_sweep_from_python_equals_the_cli(cli, tmp_path):
+    s = contrail.load_scenario(None, {"simulation.horizon": 1, "metrics.t_a": 0.5})
+    r = contrail.sweep(s, grid={"controllers.cbr.eps": [2, 8], "controllers.cbr.J": [100, [400, 300]]},
+                       samples=2, out=tmp_path / "py", threads=2)
+    assert r["summary"]["points"] == 4 and len(r["rows"]) == 8
+    assert r["rows"][2]["controllers.cbr.J"] == "[400, 300]"
+    assert r["rows"][0]["ok"] == 2.0 and r["rows"][0]["status"] == "ok"
+    run_cli(cli, "sweep", "--set", "simulation.horizon=1", "--set", "metrics.t_a=0.5",
+            "--grid", "controllers.cbr.eps=[2, 8]", "--grid", "controllers.cbr.J=[100, [400, 300]]",
+            "--samples", "2", "--out", str(tmp_path / "cli"), "-q")
+    with open(tmp_path / "py" / "sweep.csv") as a, open(tmp_path / "cli" / "sweep.csv") as b:
+        assert a.read() == b.read()
