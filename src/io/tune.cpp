@@ -454,8 +454,8 @@ std::string tune_json(const Scenario& s, const TuneOptions& o, const TuneReport&
 }
 
 TuneReport tune_scenario(const Scenario& s, const TuneOptions& o, const std::string& out_dir) {
-  AtomicDirectory dir(out_dir);
   TuneReport rep = tune_scenario_in_memory(s, o);
+  AtomicDirectory dir(out_dir);  // staged after the search: a killed tuning leaves no half-written folder
   rep.out_dir = out_dir;
   const TuneResult& r = rep.result;
   const TuneStudyOptions so = study_options(s, o);
