@@ -91,6 +91,8 @@ target_link_libraries(contrail_synthesis PUBLIC contrail_core PRIVATE contrail::
 # NLopt for the gain tuning (studies/tune.cpp).
 contrail_layer(contrail_studies studies ${CONTRAIL_STUDIES_SOURCES})
 target_link_libraries(contrail_studies PUBLIC contrail_synthesis contrail_core PRIVATE contrail::nlopt)
+# Internal headers of src/studies/ (studies/workers.hpp).
+target_include_directories(contrail_studies PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 
 # app: everything that touches text and files (scenarios and their registries,
 # writers, figures, expressions), with its parsers and formats private. src/ holds its internal

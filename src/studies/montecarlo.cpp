@@ -10,6 +10,7 @@
 #include "contrail/core/error.hpp"
 #include "contrail/studies/random.hpp"
 #include "contrail/studies/run.hpp"
+#include "studies/workers.hpp"
 
 namespace contrail {
 
@@ -232,9 +233,7 @@ MonteCarloResult run_montecarlo_study(const Problem& p, const MonteCarloStudyOpt
       next_index = res.last;  // the others stop after their current sample
     }
   };
-  std::vector<std::thread> pool;
-  for (int t = 0; t < o.threads; ++t) pool.emplace_back(worker, t);
-  for (auto& th : pool) th.join();
+  detail::run_workers(o.threads, worker);
   if (failure) std::rethrow_exception(failure);
 
   res.partial = res.completed < res.requested;

@@ -6,11 +6,11 @@
 #include <cmath>
 #include <exception>
 #include <mutex>
-#include <thread>
 
 #include "contrail/core/error.hpp"
 #include "contrail/studies/montecarlo.hpp"
 #include "contrail/studies/run.hpp"
+#include "studies/workers.hpp"
 
 namespace contrail {
 
@@ -102,7 +102,7 @@ SweepResult run_sweep_study(const std::vector<Problem>& points, const SweepStudy
   std::atomic<long> next{0};
   std::mutex mu;
   std::exception_ptr failure;
-  auto worker = [&] {
+  auto worker = [&](int) {
     try {
       for (;;) {
         if (control.cancelled()) return;
@@ -151,13 +151,7 @@ SweepResult run_sweep_study(const std::vector<Problem>& points, const SweepStudy
     }
   };
   const int threads = static_cast<int>(std::min<long>(o.threads, std::max<std::size_t>(1, todo.size())));
-  if (threads <= 1) {
-    worker();
-  } else {
-    std::vector<std::thread> pool;
-    for (int t = 0; t < threads; ++t) pool.emplace_back(worker);
-    for (auto& th : pool) th.join();
-  }
+  detail::run_workers(threads, worker);
   if (failure) std::rethrow_exception(failure);
 
   // Reduce per point, in index order.

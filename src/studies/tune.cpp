@@ -8,11 +8,11 @@
 #include <map>
 #include <mutex>
 #include <nlopt.hpp>
-#include <thread>
 
 #include "contrail/core/error.hpp"
 #include "contrail/studies/montecarlo.hpp"
 #include "contrail/studies/run.hpp"
+#include "studies/workers.hpp"
 
 namespace contrail {
 
@@ -382,7 +382,7 @@ TuneEvaluation evaluate_tune_point(const std::vector<Problem>& plants, const std
   std::atomic<std::size_t> next{0};
   std::mutex mu;
   std::exception_ptr failure;
-  auto worker = [&] {
+  auto worker = [&](int) {
     try {
       for (;;) {
         const std::size_t k = next.fetch_add(1);
@@ -416,13 +416,7 @@ TuneEvaluation evaluate_tune_point(const std::vector<Problem>& plants, const std
     }
   };
   const int threads = std::max(1, std::min<int>(o.threads, static_cast<int>(K)));
-  if (threads == 1) {
-    worker();
-  } else {
-    std::vector<std::thread> pool;
-    for (int t = 0; t < threads; ++t) pool.emplace_back(worker);
-    for (auto& th : pool) th.join();
-  }
+  detail::run_workers(threads, worker);
   if (failure) std::rethrow_exception(failure);
 
   TuneEvaluation e;
