@@ -114,6 +114,28 @@ else()
   message(STATUS "MuJoCo: off (libmujoco-dev not found): plant.engine: mujoco reports that it is missing")
 endif()
 
+# MPI (Open MPI: libopenmpi-dev, openmpi-bin), optional: `mpirun -n N contrail
+# montecarlo|sweep` shares a study among N ranks (studies/mpi.hpp). On by
+# default when found; only the CLI links it (contrail::mpi).
+# The C API (MPI::MPI_C: FindMPI needs the C language for it), not the
+# deprecated MPI-2 C++ bindings.
+include(CheckLanguage)
+check_language(C)
+if(CMAKE_C_COMPILER)
+  enable_language(C)
+  find_package(MPI COMPONENTS C QUIET)
+endif()
+option(CONTRAIL_WITH_MPI "Studies shared among MPI ranks (libopenmpi-dev)" ${MPI_C_FOUND})
+if(CONTRAIL_WITH_MPI)
+  if(NOT MPI_C_FOUND)
+    message(FATAL_ERROR "CONTRAIL_WITH_MPI: no MPI found (libopenmpi-dev)")
+  endif()
+  message(STATUS "MPI: ${MPI_C_LIBRARIES} (mpirun -n N contrail montecarlo|sweep)")
+  find_program(CONTRAIL_MPIEXEC NAMES mpirun mpiexec HINTS ${MPIEXEC_EXECUTABLE})
+else()
+  message(STATUS "MPI: off (libopenmpi-dev not found): studies use the threads of one process")
+endif()
+
 # The project's warning flags, for every target it builds (library, CLI, tests,
 # benchmarks, examples, fuzz target). CONTRAIL_WERROR=ON (CI) makes them errors.
 function(contrail_warnings target)
@@ -157,12 +179,13 @@ if(CONTRAIL_BUILD_EXAMPLES)
   add_subdirectory(examples/cpp)
 endif()
 
-# Package export: find_package(contrail [COMPONENTS core synthesis app contrail])
-# gives contrail::core, contrail::synthesis, contrail::app and contrail::contrail
+# Package export: find_package(contrail [COMPONENTS core synthesis studies app mpi contrail])
+# gives contrail::core, contrail::synthesis, contrail::studies, contrail::app,
+# contrail::mpi and contrail::contrail
 # (all of them without COMPONENTS). Internal headers live under src/ and are not installed.
 install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 foreach(_set IN ITEMS contrailCoreTargets contrailSynthesisTargets contrailStudiesTargets contrailAppTargets
-                      contrailTargets)
+                      contrailMpiTargets contrailTargets)
   install(EXPORT ${_set} NAMESPACE contrail:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/contrail)
 endforeach()
 configure_package_config_file(cmake/contrailConfig.cmake.in

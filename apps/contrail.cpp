@@ -29,6 +29,7 @@
 #include "contrail/io/sweep.hpp"
 #include "contrail/io/tune.hpp"
 #include "contrail/plot/figures.hpp"
+#include "contrail/studies/mpi.hpp"
 
 namespace {
 
@@ -56,6 +57,12 @@ constexpr const char* kSetHelp =
 /// Set by SIGINT/SIGTERM: running simulations stop with status "interrupted".
 std::atomic<bool> g_cancel{false};
 extern "C" void on_signal(int) { g_cancel.store(true); }
+
+/// The MPI job this process is a rank of (started by mpirun or srun), or
+/// nullptr: montecarlo and sweep share their study among the ranks.
+contrail::StudyComm* g_comm = nullptr;
+/// Whether this process prints what a command says (rank 0 of a job only).
+bool speaks() { return !g_comm || g_comm->rank() == 0; }
 
 /// Arguments shared by the commands that read a scenario.
 struct ScenarioArgs {
@@ -295,6 +302,7 @@ struct MonteCarloArgs {
   std::vector<double> q0_spread, dq0_spread;
   long first = 0, count = -1, replay = -1;
   bool no_figures = false;
+  std::string resume;
 };
 
 contrail::Vec to_vec(const std::vector<double>& v) {
@@ -315,17 +323,25 @@ int montecarlo_command(const MonteCarloArgs& a) {
   o.first = a.first;
   o.count = a.count;
   o.cancel = &g_cancel;
-  o.log = &std::cerr;
+  o.log = speaks() ? &std::cerr : nullptr;
   o.figures = !a.no_figures;
+  o.comm = g_comm;
+  std::string out = a.out;
+  if (!a.resume.empty()) {
+    o.resume = true;
+    out = a.resume;
+  }
   if (a.replay >= 0) {
+    if (g_comm && g_comm->size() > 1) throw contrail::Error(ErrorKind::kUsage, "--replay: run it without mpirun");
     const std::string out = a.out + "/replay_" + std::to_string(a.replay);
     contrail::replay_sample(scenario, o, a.replay, out);
     std::cerr << "sample " << a.replay << " replayed into " << out << "\n";
     return 0;
   }
-  const auto rep = contrail::run_montecarlo(scenario, a.scenario.file, o, a.out);
-  std::cerr << rep.completed << " of " << rep.requested << " samples written to " << rep.out_dir
-            << (rep.partial ? " (partial: interrupted)" : "") << "\n";
+  const auto rep = contrail::run_montecarlo(scenario, a.scenario.file, o, out);
+  if (speaks())
+    std::cerr << rep.completed << " of " << rep.requested << " samples written to " << rep.out_dir
+              << (rep.partial ? " (partial: interrupted)" : "") << "\n";
   return rep.partial ? static_cast<int>(ErrorKind::kNumerical) : 0;
 }
 
@@ -349,14 +365,22 @@ void add_montecarlo_command(CLI::App& app, std::function<int()>& action) {
   cmd->add_option("--count", a->count, "Number of samples of this part (-1: to the end)")->capture_default_str();
   cmd->add_option("--replay", a->replay, "Rerun sample K alone with full trajectories into OUT/replay_K");
   cmd->add_flag("--no-figures", a->no_figures, "Skip the histograms and the error envelope");
-  cmd->add_option("--out,-o", a->out, "Output folder (samples.csv, summary.json, figures/)")->capture_default_str();
-  cmd->footer(
-      std::string("Writes OUT/samples.csv (one row per sample and controller: generator state, parameters, "
-                  "status, metrics), OUT/summary.json (per controller: mean, median, p95, max of each "
-                  "metric, success rate, worst sample with its replay command) and OUT/figures/. A sample "
-                  "that diverges is recorded with its status and the study goes on. Ctrl-C stops within a "
-                  "second and writes the finished samples, marked partial. Merge parts with `contrail merge`.\n\n") +
-      kExitCodes);
+  auto* out_opt =
+      cmd->add_option("--out,-o", a->out, "Output folder (samples.csv, summary.json, figures/)")->capture_default_str();
+  cmd->add_option("--resume", a->resume,
+                  "Continue the unfinished study of folder DIR (journaled in DIR.partial/; give the same scenario, "
+                  "--set and study options): only the missing samples run, and the files equal those of an "
+                  "uninterrupted study")
+      ->type_name("DIR")
+      ->excludes(out_opt);
+  cmd->footer(std::string("Writes OUT/samples.csv (one row per sample and controller: generator state, parameters, "
+                          "status, metrics), OUT/summary.json (per controller: mean, median, p95, max of each "
+                          "metric, success rate, worst sample with its replay command) and OUT/figures/. A sample "
+                          "that diverges is recorded with its status and the study goes on. Ctrl-C stops within a "
+                          "second and writes the finished samples, marked partial; --resume OUT continues it. Under "
+                          "`mpirun -n N` the ranks share the samples (rank 0 writes the files: docs/distributed.md). "
+                          "Merge parts with `contrail merge`.\n\n") +
+              kExitCodes);
   cmd->callback([a, &action] { action = [a] { return montecarlo_command(*a); }; });
 }
 
@@ -482,13 +506,15 @@ int sweep_command(SweepArgs& a) {
   o.live = !a.quiet && ::isatty(STDERR_FILENO) != 0;
   o.cancel = &g_cancel;
   o.figures = !a.no_figures;
+  o.comm = g_comm;
+  if (!speaks()) o.log = nullptr;
   std::string out = a.out;
   if (!a.resume.empty()) {
     o.resume = true;
     out = a.resume;
   }
   const contrail::SweepReport rep = contrail::sweep_scenario(scenario, o, out);
-  if (!a.quiet)
+  if (!a.quiet && speaks())
     std::cerr << rep.result.points.size() << " points written to " << rep.out_dir << "/sweep.csv"
               << (rep.result.partial ? " (partial: interrupted)" : "") << "\n";
   return rep.exit_code();
@@ -531,7 +557,8 @@ void add_sweep_command(CLI::App& app, std::function<int()>& action) {
   cmd->footer(std::string("sweep.csv has one row per point and controller: the grid values, status, runs, ok, then "
                           "the run metrics (with --samples: NAME_mean, NAME_median, NAME_p95, NAME_max over the "
                           "finished samples). A run that does not finish is a result (its status), not an error; "
-                          "exit 3 only when interrupted. See docs/sweep.md.\n\n") +
+                          "exit 3 only when interrupted. Under `mpirun -n N` the ranks share the runs (rank 0 writes "
+                          "the files). See docs/sweep.md and docs/distributed.md.\n\n") +
               kExitCodes);
   cmd->callback([a, &action] { action = [a] { return sweep_command(*a); }; });
 }
@@ -737,9 +764,34 @@ void add_model_command(CLI::App& app, std::function<int()>& action) {
   });
 }
 
-}  // namespace
+/// The end of a command that failed with `e`: the one-line message on rank 0
+/// (or the rank that failed, when rank 0 cannot say it), the exit code. In an
+/// MPI job, a rank that failed before its study started still takes part in
+/// the start (so no rank waits for it), and one that fails inside a study it
+/// cannot leave cleanly ends the whole job.
+int fail(const Error& e) {
+  if (!g_comm || g_comm->size() <= 1) {
+    std::cerr << "contrail: error: " << e.what() << "\n";
+    return e.exit_code();
+  }
+  if (dynamic_cast<const contrail::StudyAborted*>(&e)) return e.exit_code();  // rank 0 says why
+  if (g_comm->phase() == contrail::StudyComm::Phase::kIdle) {
+    try {
+      contrail::start_shared_study(g_comm, std::string(), &e);
+    } catch (const contrail::StudyAborted& a) {
+      return a.exit_code();
+    } catch (const Error& x) {
+      std::cerr << "contrail: error: " << x.what() << "\n";
+      return x.exit_code();
+    }
+  }
+  std::cerr << "contrail: error: " << (g_comm->rank() ? "rank " + std::to_string(g_comm->rank()) + ": " : "")
+            << e.what() << "\n";
+  if (g_comm->phase() == contrail::StudyComm::Phase::kStudy) g_comm->abort(e.exit_code());
+  return e.exit_code();
+}
 
-int main(int argc, char** argv) {
+int run_main(int argc, char** argv) {
   CLI::App app{
       "contrail: contraction-based robust tracking control of uncertain mechanical systems.\n"
       "Runs scenarios (YAML: model, true plant, reference, controllers) and writes trajectories and metrics.",
@@ -768,23 +820,45 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
-    return app.exit(e);
+    return speaks() ? app.exit(e) : 0;
   } catch (const CLI::CallForAllHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::ParseError& e) {
+    return speaks() ? app.exit(e) : 0;
+  } catch (const CLI::ParseError& e) {  // the same on every rank: nobody waits
     std::string msg = e.what();
     for (char& c : msg)
       if (c == '\n') c = ' ';
-    std::cerr << "contrail: error: " << msg << " (run `contrail --help`)\n";
+    if (speaks()) std::cerr << "contrail: error: " << msg << " (run `contrail --help`)\n";
     return static_cast<int>(ErrorKind::kUsage);
   }
   try {
+    if (g_comm && g_comm->size() > 1) {
+      const auto chosen = app.get_subcommands();
+      const std::string name = chosen.empty() ? std::string() : chosen.front()->get_name();
+      if (name != "montecarlo" && name != "sweep")
+        throw Error(ErrorKind::kUsage, "contrail " + name + " does not share its work among " + g_comm->describe() +
+                                           ": run it without mpirun (montecarlo and sweep do)");
+    }
     return action ? action() : 0;
+  } catch (const Error& e) {
+    return fail(e);
+  } catch (const std::exception& e) {
+    return fail(Error(ErrorKind::kInternal, std::string("internal error: ") + e.what()));
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  // An MPI job's rank (mpirun, srun) joins it first; a plain run makes no MPI call.
+  std::unique_ptr<contrail::StudyComm> session;
+  try {
+    session = contrail::mpi_session(&argc, &argv);
+  } catch (const contrail::StudyAborted& e) {
+    return e.exit_code();
   } catch (const Error& e) {
     std::cerr << "contrail: error: " << e.what() << "\n";
     return e.exit_code();
-  } catch (const std::exception& e) {
-    std::cerr << "contrail: error: internal error: " << e.what() << "\n";
-    return static_cast<int>(ErrorKind::kInternal);
   }
+  g_comm = session.get();
+  return run_main(argc, argv);
 }

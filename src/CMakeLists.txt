@@ -5,6 +5,7 @@
 #   contrail_synthesis  (contrail::synthesis)  contraction metrics and conditions (DSDP)
 #   contrail_studies    (contrail::studies)    run, Monte Carlo, rate, certify, reproduce, tune (NLopt): typed results
 #   contrail_app        (contrail::app)        scenarios, registries, writers, figures, expressions
+#   contrail_mpi        (contrail::mpi)        the MPI transport of shared studies (studies layer; the CLI links it)
 #
 # contrail::contrail links all four (the whole library).
 file(STRINGS ${PROJECT_SOURCE_DIR}/cmake/layers.txt _contrail_layer_lines)
@@ -24,6 +25,9 @@ file(GLOB_RECURSE _contrail_sources RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} CONFIGU
 if(NOT CONTRAIL_MUJOCO_RENDER)
   list(FILTER _contrail_sources EXCLUDE REGEX "^engines/mujoco_render\\.cpp$")
 endif()
+# The MPI transport (studies/mpi.cpp) is a library of its own, contrail::mpi,
+# linked only by what launches studies (the CLI), so that nothing else loads MPI.
+list(FILTER _contrail_sources EXCLUDE REGEX "^studies/mpi\\.cpp$")
 set(CONTRAIL_CORE_SOURCES "")
 set(CONTRAIL_SYNTHESIS_SOURCES "")
 set(CONTRAIL_STUDIES_SOURCES "")
@@ -94,6 +98,15 @@ target_link_libraries(contrail_studies PUBLIC contrail_synthesis contrail_core P
 # Internal headers of src/studies/ (studies/workers.hpp).
 target_include_directories(contrail_studies PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 
+# mpi: the MPI transport of shared studies (studies/mpi.hpp), with MPI when
+# CONTRAIL_WITH_MPI (else the same functions, refusing a launch of several ranks).
+contrail_layer(contrail_mpi mpi ${CMAKE_CURRENT_SOURCE_DIR}/studies/mpi.cpp)
+target_link_libraries(contrail_mpi PUBLIC contrail_studies)
+if(CONTRAIL_WITH_MPI)
+  target_link_libraries(contrail_mpi PRIVATE MPI::MPI_C)
+  target_compile_definitions(contrail_mpi PRIVATE CONTRAIL_WITH_MPI=1)
+endif()
+
 # app: everything that touches text and files (scenarios and their registries,
 # writers, figures, expressions), with its parsers and formats private. src/ holds its internal
 # headers (io/config_reader.hpp: yaml-cpp), which are not installed.
@@ -128,10 +141,10 @@ add_library(contrail INTERFACE)
 add_library(contrail::contrail ALIAS contrail)
 target_link_libraries(contrail INTERFACE contrail_core contrail_synthesis contrail_studies contrail_app)
 
-set(CONTRAIL_LIBRARY_TARGETS contrail_core contrail_synthesis contrail_studies contrail_app PARENT_SCOPE)
+set(CONTRAIL_LIBRARY_TARGETS contrail_core contrail_synthesis contrail_studies contrail_app contrail_mpi PARENT_SCOPE)
 # One export set per layer, so that find_package(contrail COMPONENTS core) loads
 # (and finds the dependencies of) the core only: cmake/contrailConfig.cmake.in.
-foreach(_t IN ITEMS core synthesis studies app)
+foreach(_t IN ITEMS core synthesis studies app mpi)
   string(SUBSTRING ${_t} 0 1 _first)
   string(TOUPPER ${_first} _first)
   string(SUBSTRING ${_t} 1 -1 _rest)

@@ -37,22 +37,25 @@ file(WRITE ${WORK_DIR}/full/CMakeLists.txt [=[
 cmake_minimum_required(VERSION 3.20)
 project(contrail_full LANGUAGES CXX)
 find_package(contrail REQUIRED)
-foreach(t IN ITEMS contrail::core contrail::synthesis contrail::studies contrail::app contrail::contrail)
+foreach(t IN ITEMS contrail::core contrail::synthesis contrail::studies contrail::app contrail::mpi contrail::contrail)
   if(NOT TARGET ${t})
     message(FATAL_ERROR "find_package(contrail) does not give ${t}")
   endif()
 endforeach()
 add_executable(full full.cpp)
-target_link_libraries(full PRIVATE contrail::contrail)
+target_link_libraries(full PRIVATE contrail::contrail contrail::mpi)
 target_compile_features(full PRIVATE cxx_std_20)
 ]=])
 file(WRITE ${WORK_DIR}/full/full.cpp [=[
 #include <contrail/contrail.hpp>
 #include <contrail/io/registry.hpp>
+#include <contrail/studies/mpi.hpp>
 #include <cstdio>
 int main() {
   const contrail::Scenario s = contrail::load_scenario_string(contrail::default_scenario_yaml(), "default", {});
   std::printf("loaded %s\n", s.name.c_str());
+  // The MPI transport links (and, outside a launcher, starts nothing).
+  if (contrail::launched_by_mpi()) return 1;
   // A controller type of this project: computed torque with Kp = k I, Kd = I.
   contrail::register_controller_type(
       {"downstream_pd", "computed torque with one gain (a downstream project's type)", {"k"},

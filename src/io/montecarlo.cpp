@@ -3,8 +3,10 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
@@ -18,6 +20,7 @@
 #include "contrail/io/progress.hpp"
 #include "contrail/io/run.hpp"
 #include "contrail/plot/figures.hpp"
+#include "io/journal.hpp"
 #include "io/json_values.hpp"
 
 namespace contrail {
@@ -344,7 +347,8 @@ OutputEstimate estimate_montecarlo_output(const Scenario& s, const MonteCarloOpt
   double names = 0.0;
   for (const auto& c : s.controllers) names += static_cast<double>(c.name.size());
   const double csv = k * (runs * (numbers * kBytesPerNumber + 18.0 + 16.0) + names);
-  const double scratch = k * runs * (metrics + 1.0) * 8.0;  // .columns, removed before the commit
+  const double scratch = k * runs * (metrics + 1.0) * 8.0;                      // .columns, removed before the commit
+  const double journal = k * (runs * (metrics + 2.0) * kBytesPerNumber + 8.0);  // OUT.partial/, removed at the end
   double figures = 0.0, envelope_rows = 0.0;
   if (o.figures) {
     // Histograms (30 bins), the error envelope every 10 ms (Envelope::init),
@@ -355,7 +359,7 @@ OutputEstimate estimate_montecarlo_output(const Scenario& s, const MonteCarloOpt
   }
   OutputEstimate e;
   e.rows = k * runs + envelope_rows;
-  e.bytes = csv + scratch + figures + runs * metrics * 256.0 + 8192.0;  // and summary.json
+  e.bytes = csv + scratch + journal + figures + runs * metrics * 256.0 + 8192.0;  // and summary.json
   e.what = "a study of " + message_number(k) + " sample" + (k == 1.0 ? "" : "s") + " x " +
            std::to_string(s.controllers.size()) + " controller" + (s.controllers.size() == 1 ? "" : "s");
   if (csv + scratch >= figures) {
@@ -407,8 +411,134 @@ class CsvSink final : public SampleSink {
 
 }  // namespace
 
+namespace {
+
+/// What identifies a Monte Carlo study for a resume (OUT.partial/study.json).
+std::string montecarlo_identity(const Scenario& s, const MonteCarloOptions& o) {
+  const int n = s.model->dof();
+  const auto vec = [n](const Vec& v) {
+    return v.size() ? json(std::vector<double>(v.data(), v.data() + n)) : json(nullptr);
+  };
+  const json j = {{"command", "montecarlo"},
+                  {"scenario_yaml", s.yaml},
+                  {"source", s.source},
+                  {"samples", o.samples},
+                  {"seed", o.seed},
+                  {"distribution", to_string(o.distribution)},
+                  {"sigma_fraction", o.sigma_fraction},
+                  {"q0_spread", vec(o.q0_spread)},
+                  {"dq0_spread", vec(o.dq0_spread)},
+                  {"first", o.first},
+                  {"count", o.count},
+                  {"envelope", o.figures}};
+  return j.dump(2) + "\n";
+}
+
+/// One journal line: the index, then per controller the status (an
+/// integer), t_end and the metrics, exact to the bit. The draw is not kept:
+/// it is a function of (seed, index).
+std::string journal_line(const SampleResult& r) {
+  std::string line = std::to_string(r.draw.index);
+  for (const SampleRun& run : r.runs) {
+    line += ',';
+    line += std::to_string(static_cast<int>(run.status));
+    line += ',';
+    append_double(line, run.t_end);
+    for (double v : run.metrics) {
+      line += ',';
+      append_double(line, v);
+    }
+  }
+  return line;
+}
+
+/// The journaled samples (a malformed line is left out: that sample runs again).
+std::vector<SampleResult> read_journal(const std::vector<std::string>& lines, const Scenario& s,
+                                       const MonteCarloOptions& o) {
+  const std::size_t controllers = s.controllers.size(), metrics = sample_metric_columns(s.model->dof()).size();
+  const long last = o.count < 0 ? o.samples : std::min(o.samples, o.first + o.count);
+  std::vector<SampleResult> out;
+  for (const std::string& line : lines) {
+    std::vector<std::string> f;
+    std::stringstream ss(line);
+    std::string x;
+    while (std::getline(ss, x, ',')) f.push_back(x);
+    if (f.size() != 1 + controllers * (2 + metrics)) continue;
+    char* end = nullptr;
+    const long index = std::strtol(f[0].c_str(), &end, 10);
+    bool good = *end == '\0' && index >= o.first && index < last;
+    SampleResult r;
+    std::size_t k = 1;
+    for (std::size_t c = 0; c < controllers && good; ++c) {
+      SampleRun run;
+      const long st = std::strtol(f[k++].c_str(), &end, 10);
+      good = *end == '\0' && st >= 0 && st < static_cast<long>(RunStatus::kInterrupted);
+      run.status = static_cast<RunStatus>(st);
+      run.t_end = std::strtod(f[k++].c_str(), &end);
+      good = good && *end == '\0';
+      for (std::size_t j = 0; j < metrics && good; ++j) {
+        run.metrics.push_back(std::strtod(f[k++].c_str(), &end));
+        good = *end == '\0';
+      }
+      r.runs.push_back(std::move(run));
+    }
+    if (!good) continue;
+    r.draw = draw_sample(s, o, index);
+    out.push_back(std::move(r));
+  }
+  return out;
+}
+
+/// The envelope checkpoint (OUT.partial/envelope.bin): the journal's length it
+/// covers, then per controller lo and hi at every grid time.
+std::string envelope_checkpoint(std::size_t journal_bytes, const std::vector<ErrorEnvelope>& env) {
+  std::string out;
+  const auto put = [&out](const void* p, std::size_t n) { out.append(static_cast<const char*>(p), n); };
+  const std::uint64_t bytes = journal_bytes, controllers = env.size();
+  put(&bytes, 8);
+  put(&controllers, 8);
+  for (const ErrorEnvelope& e : env) {
+    const std::uint64_t k = e.t.size(), n = e.lo.empty() ? 0 : static_cast<std::uint64_t>(e.lo[0].size());
+    put(&k, 8);
+    put(&n, 8);
+    for (std::size_t i = 0; i < e.t.size(); ++i) {
+      put(e.lo[i].data(), n * 8);
+      put(e.hi[i].data(), n * 8);
+    }
+  }
+  return out;
+}
+
+/// Reads envelope_checkpoint() into envelopes shaped like `shape` (false when
+/// it is missing or of another shape: the journal is then not used).
+bool read_envelope_checkpoint(const std::string& data, const ErrorEnvelope& shape, std::size_t controllers,
+                              std::size_t* journal_bytes, std::vector<ErrorEnvelope>* env) {
+  std::size_t pos = 0;
+  const auto get = [&](void* p, std::size_t n) {
+    if (n > data.size() - pos) return false;
+    std::memcpy(p, data.data() + pos, n);
+    pos += n;
+    return true;
+  };
+  std::uint64_t bytes = 0, count = 0;
+  if (!get(&bytes, 8) || !get(&count, 8) || count != controllers) return false;
+  env->assign(controllers, shape);
+  for (ErrorEnvelope& e : *env) {
+    std::uint64_t k = 0, n = 0;
+    if (!get(&k, 8) || !get(&n, 8) || k != e.t.size() || (k && n != static_cast<std::uint64_t>(e.lo[0].size())))
+      return false;
+    for (std::size_t i = 0; i < e.t.size(); ++i)
+      if (!get(e.lo[i].data(), n * 8) || !get(e.hi[i].data(), n * 8)) return false;
+  }
+  *journal_bytes = static_cast<std::size_t>(bytes);
+  return pos == data.size();
+}
+
+}  // namespace
+
 MonteCarloReport run_montecarlo(const Scenario& s, const std::string& scenario_arg, const MonteCarloOptions& o,
                                 const std::string& out_dir) {
+  const auto t_start = std::chrono::steady_clock::now();
   const int n = s.model->dof();
   if (o.samples < 1) throw_usage("--samples: must be >= 1 (got " + std::to_string(o.samples) + ")");
   if (o.threads < 1) throw_usage("--threads: must be >= 1 (got " + std::to_string(o.threads) + ")");
@@ -421,8 +551,67 @@ MonteCarloReport run_montecarlo(const Scenario& s, const std::string& scenario_a
   for (const Vec* v : {&o.q0_spread, &o.dq0_spread})
     if (v->size() != 0 && v->size() != n)
       throw_usage("initial-state spread: expected " + std::to_string(n) + " values");
+  StudyComm* comm = o.comm && o.comm->size() > 1 ? o.comm : nullptr;
+  const bool coordinator = !comm || comm->rank() == 0;
+  MonteCarloStudyOptions study = o;
+  study.comm = comm;
+  study.envelope = o.figures;
+  const std::string identity = montecarlo_identity(s, o);
+  MonteCarloReport rep;
+  if (!coordinator) {  // a rank that only runs samples: rank 0 has the files
+    start_shared_study(comm, fingerprint_of(identity));
+    struct : SampleSink {
+      void on_sample(const SampleResult&) override {}
+    } none;
+    run_montecarlo_study(s, study, none, sample_progress(nullptr, false, o.cancel));
+    return rep;
+  }
   check_output_size(estimate_montecarlo_output(s, o), out_dir, s.max_output_bytes);
+  // The journal: every finished sample, for --resume.
+  detail::StudyJournal journal(out_dir, identity, o.resume, "montecarlo",
+                               "scenario or study (--samples, --seed, --distribution, spreads, --first/--count, "
+                               "--no-figures)");
+  ErrorEnvelope shape;
+  if (o.figures) shape.init(s.simulation.t0, s.simulation.horizon, n);
+  if (o.resume) {
+    std::size_t covered = static_cast<std::size_t>(-1);
+    if (o.figures) {
+      // The samples the envelope checkpoint covers; the rest run again.
+      covered = 0;
+      if (!read_envelope_checkpoint(journal.read_checkpoint("envelope.bin"), shape, s.controllers.size(), &covered,
+                                    &study.completed_envelopes)) {
+        covered = 0;
+        study.completed_envelopes.clear();
+      }
+    }
+    study.completed = read_journal(journal.lines(covered), s, o);
+    rep.resumed = static_cast<long>(study.completed.size());
+    if (o.log && rep.resumed > 0) *o.log << "montecarlo: resuming: " << rep.resumed << " samples done before\n";
+  }
+  auto last_checkpoint = std::chrono::steady_clock::now();
+  study.on_result = [&](const SampleResult& r, const std::vector<ErrorEnvelope>& env) {
+    journal.append(journal_line(r));
+    const auto now = std::chrono::steady_clock::now();
+    if (o.figures && now - last_checkpoint > std::chrono::seconds(1)) {
+      journal.write_checkpoint("envelope.bin", envelope_checkpoint(journal.bytes(), env));
+      last_checkpoint = now;
+    }
+  };
+  try {
+    start_shared_study(comm, fingerprint_of(identity));
+  } catch (...) {
+    journal.discard();
+    throw;
+  }
+  if (o.log) {
+    if (comm)
+      *o.log << "montecarlo: " << comm->size() << " ranks x " << o.threads << " thread" << (o.threads == 1 ? "" : "s")
+             << "\n";
+    *o.log << "montecarlo: journaled in " << journal.dir() << " (stopped, it continues with --resume " << out_dir
+           << ")\n";
+  }
 
+  detail::remove_stale_staging(out_dir);
   AtomicDirectory dir(out_dir);
   const std::vector<std::string> columns = sample_metric_columns(n);
   std::vector<std::string> names;
@@ -440,17 +629,15 @@ MonteCarloReport run_montecarlo(const Scenario& s, const std::string& scenario_a
   csv << "\n";
   ColumnStore store(dir.path() + "/.columns", names.size(), columns.size());
 
-  MonteCarloStudyOptions study = o;
-  study.envelope = o.figures;
   CsvSink sink(csv, store, s, o);
   const bool tty = o.log && ::isatty(STDERR_FILENO);
   const MonteCarloResult res = run_montecarlo_study(s, study, sink, sample_progress(o.log, tty, o.cancel));
+  if (o.figures && res.partial)
+    journal.write_checkpoint("envelope.bin", envelope_checkpoint(journal.bytes(), res.envelopes));
   csv.close();
   if (!csv) throw Error(ErrorKind::kIo, "cannot write " + dir.path() + "/samples.csv");
-
   const long last = res.last;
   const long written = res.completed;
-  MonteCarloReport rep;
   rep.completed = written;
   rep.requested = res.requested;
   rep.partial = res.partial;
@@ -498,10 +685,17 @@ MonteCarloReport run_montecarlo(const Scenario& s, const std::string& scenario_a
   if (o.figures && !rep.partial) write_histograms_and_envelope(dir.path(), names, store, n, &res.envelopes, notes);
   if (rep.partial) notes.push_back("interrupted: figures skipped");
   summary["figure_notes"] = notes;
-  summary["timing"] = {{"wall_time_s", res.wall_time_s}, {"threads", o.threads}};
+  summary["timing"] = json_values::study_timing(
+      res.wall_time_s, std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count(), res.effort);
   write_text_file(dir.path() + "/summary.json", summary.dump(2) + "\n");
   store.close();
   dir.commit();
+  if (!rep.partial) {
+    journal.finish();
+  } else if (o.log) {
+    *o.log << "montecarlo: interrupted after " << rep.completed << " of " << rep.requested
+           << " samples; continue with --resume " << out_dir << "\n";
+  }
   return rep;
 }
 

@@ -1,6 +1,5 @@
 #include "contrail/io/sweep.hpp"
 
-#include <signal.h>
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
@@ -23,6 +22,8 @@
 #include "contrail/io/output.hpp"
 #include "contrail/plot/figures.hpp"
 #include "contrail/studies/montecarlo.hpp"
+#include "io/journal.hpp"
+#include "io/json_values.hpp"
 
 namespace contrail {
 
@@ -186,18 +187,16 @@ std::string journal_line(const SweepItem& it) {
       append_double(line, v);
     }
   }
-  return line + "\n";
+  return line;
 }
 
-/// The journal's items; a line that is not whole (the last one of a killed
-/// run) is skipped, so that item runs again.
-std::vector<SweepItem> read_journal(const std::string& path, std::size_t controllers, std::size_t metrics) {
+/// The journal's items (lines of journal_line); a malformed line is left
+/// out, so its item runs again.
+std::vector<SweepItem> read_journal(const std::vector<std::string>& lines, std::size_t controllers,
+                                    std::size_t metrics) {
   std::vector<SweepItem> out;
-  std::ifstream in(path);
-  std::string line;
   const std::size_t fields = 1 + controllers * (1 + metrics);
-  while (std::getline(in, line)) {
-    if (in.eof()) break;  // no newline: cut off mid-line
+  for (const std::string& line : lines) {
     std::vector<std::string> f;
     std::stringstream ss(line);
     std::string x;
@@ -316,69 +315,49 @@ SweepReport sweep_scenario(const Scenario& s, const SweepOptions& o, const std::
   SweepStudyOptions so;
   so.samples = o.samples;
   so.seed = o.seed;
+  so.comm = o.comm && o.comm->size() > 1 ? o.comm : nullptr;
+  const bool coordinator = !so.comm || so.comm->rank() == 0;
   const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  so.threads = o.threads > 0 ? o.threads : cores;
-  // The journal of a resumable sweep.
-  namespace fs = std::filesystem;
-  const std::string partial = out_dir + ".partial";
-  const json identity = study_identity(s, rep.axes, o);
-  std::error_code ec;
-  if (o.resume) {
-    if (!fs::is_directory(partial, ec))
-      throw_usage("sweep: --resume " + out_dir + ": no unfinished sweep there (" + partial +
-                  " does not exist: the sweep finished, or never started)");
-    json before;
-    try {
-      std::ifstream in(partial + "/study.json");
-      before = json::parse(in);
-    } catch (const std::exception&) {
-      throw Error(ErrorKind::kIo, "sweep: --resume: cannot read " + partial + "/study.json");
-    }
-    if (before != identity)
-      throw_usage("sweep: --resume " + out_dir +
-                  ": the unfinished sweep there is of another scenario, grid, --samples or --seed (give the same "
-                  "arguments, or remove " +
-                  partial + ")");
-    so.completed =
-        read_journal(partial + "/journal.csv", s.controllers.size(), sample_metric_columns(s.model->dof()).size());
-    rep.resumed = static_cast<long>(so.completed.size());
-  } else if (fs::exists(partial, ec)) {
-    throw_usage("sweep: " + partial + " holds an unfinished sweep: add --resume " + out_dir +
-                " to continue it, or remove it to start over");
-  }
+  // The machine's cores, shared among the ranks on it.
+  so.threads = o.threads > 0 ? o.threads : std::max(1, cores / (so.comm ? so.comm->ranks_on_this_node() : 1));
+  const std::string identity = study_identity(s, rep.axes, o).dump(2) + "\n";
   validate(so, points);
-  if (!o.resume) {
-    fs::create_directories(partial, ec);
-    if (ec) throw Error(ErrorKind::kIo, "cannot create " + partial + ": " + ec.message());
-    write_text_file(partial + "/study.json", identity.dump(2) + "\n");
+  // The journal of a resumable sweep (rank 0 keeps it).
+  std::unique_ptr<detail::StudyJournal> journal;
+  if (coordinator) {
+    journal = std::make_unique<detail::StudyJournal>(out_dir, identity, o.resume, "sweep",
+                                                     "scenario, grid, --samples or --seed");
+    if (o.resume) {
+      so.completed = read_journal(journal->lines(), s.controllers.size(), sample_metric_columns(s.model->dof()).size());
+      rep.resumed = static_cast<long>(so.completed.size());
+    }
+    validate(so, points);
+    so.on_item = [&](const SweepItem& it) { journal->append(journal_line(it)); };
   }
-  std::unique_ptr<std::FILE, int (*)(std::FILE*)> journal(std::fopen((partial + "/journal.csv").c_str(), "a"),
-                                                          &std::fclose);
-  if (!journal) throw Error(ErrorKind::kIo, "cannot write " + partial + "/journal.csv");
-  so.on_item = [&](const SweepItem& it) {
-    const std::string line = journal_line(it);
-    if (std::fwrite(line.data(), 1, line.size(), journal.get()) != line.size() || std::fflush(journal.get()) != 0)
-      throw Error(ErrorKind::kIo, "cannot write " + partial + "/journal.csv");
-  };
+  try {
+    start_shared_study(so.comm, fingerprint_of(identity));
+  } catch (...) {
+    if (journal) journal->discard();
+    throw;
+  }
+  if (o.log && journal)
+    *o.log << "sweep: journaled in " << journal->dir() << " (stopped, it continues with --resume " << out_dir << ")\n";
   if (o.log && rep.resumed > 0) *o.log << "sweep: resuming: " << rep.resumed << " runs of the grid done before\n";
   if (o.log)
     *o.log << "sweep: " << points.size() << " points x " << s.controllers.size() << " controllers"
-           << (o.samples > 0 ? " x " + std::to_string(o.samples) + " plants" : std::string()) << " on " << so.threads
-           << " thread" << (so.threads == 1 ? "" : "s") << "\n";
+           << (o.samples > 0 ? " x " + std::to_string(o.samples) + " plants" : std::string()) << " on "
+           << (so.comm ? std::to_string(so.comm->size()) + " ranks x " : std::string()) << so.threads << " thread"
+           << (so.threads == 1 ? "" : "s") << "\n";
+  const auto start = std::chrono::steady_clock::now();
   rep.result = run_sweep_study(points, so, sweep_progress(o));
   const SweepResult& r = rep.result;
+  if (!r.coordinator) return rep;  // rank 0 writes the files
   const int n = s.model->dof();
   const auto metric_names = sample_metric_columns(n);
   // The staging folder only now: a sweep killed while it ran leaves its
   // journal, not a half-written folder. One left by a writer that was killed
   // (its process gone) is removed.
-  for (const auto& e : fs::directory_iterator(fs::absolute(out_dir).parent_path(), ec)) {
-    const std::string name = e.path().filename().string();
-    const std::string prefix = fs::path(out_dir).filename().string() + ".tmp-";
-    if (name.rfind(prefix, 0) != 0) continue;
-    const long pid = std::strtol(name.c_str() + prefix.size(), nullptr, 10);
-    if (pid > 0 && ::kill(static_cast<pid_t>(pid), 0) != 0 && errno == ESRCH) fs::remove_all(e.path(), ec);
-  }
+  detail::remove_stale_staging(out_dir);
   AtomicDirectory dir(out_dir);
 
   std::ostringstream csv;
@@ -424,17 +403,17 @@ SweepReport sweep_scenario(const Scenario& s, const SweepOptions& o, const std::
   for (const auto& a : rep.axes) axes.push_back({{"key", a.key}, {"values", a.values}});
   json ctrl = json::array();
   for (const auto& c : s.controllers) ctrl.push_back({{"name", c.name}, {"type", c.type}});
-  const json j = {
-      {"scenario", s.name},  {"source", s.source},         {"axes", axes},         {"points", r.points.size()},
-      {"controllers", ctrl}, {"samples", o.samples},       {"seed", o.seed},       {"threads", so.threads},
-      {"items", r.items},    {"items_done", r.items_done}, {"partial", r.partial}, {"wall_time_s", r.wall_time_s}};
-  write_text_file(dir.path() + "/sweep.json", j.dump(2) + "\n");
+  json j = {{"scenario", s.name},         {"source", s.source},   {"axes", axes},   {"points", r.points.size()},
+            {"controllers", ctrl},        {"samples", o.samples}, {"seed", o.seed}, {"items", r.items},
+            {"items_done", r.items_done}, {"partial", r.partial}};
   std::vector<std::string> notes;
   if (o.figures) write_heat_maps(dir.path(), s, rep.axes, r, o.samples, notes);
+  const double total_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  j["timing"] = json_values::study_timing(r.wall_time_s, total_s, r.effort);
+  write_text_file(dir.path() + "/sweep.json", j.dump(2) + "\n");
   dir.commit();
-  journal.reset();
   if (!r.partial) {
-    fs::remove_all(partial, ec);
+    journal->finish();
   } else if (o.log) {
     *o.log << "sweep: interrupted after " << r.items_done << " of " << r.items
            << " runs of the grid; continue with --resume " << out_dir << "\n";

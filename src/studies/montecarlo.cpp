@@ -1,16 +1,13 @@
 #include "contrail/studies/montecarlo.hpp"
 
-#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <map>
-#include <mutex>
-#include <thread>
 
 #include "contrail/core/error.hpp"
 #include "contrail/studies/random.hpp"
 #include "contrail/studies/run.hpp"
-#include "studies/workers.hpp"
+#include "studies/items.hpp"
 
 namespace contrail {
 
@@ -18,24 +15,78 @@ namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-/// Observer collecting one run's e(t) at the envelope's grid.
+/// Observer collecting one run's e(t) at the envelope's grid: trace[k n + i]
+/// is e_i at grid time k (NaN where the run did not reach it).
 class EnvelopeProbe final : public Observer {
  public:
-  explicit EnvelopeProbe(const ErrorEnvelope& shape) : env_(shape) {}
+  EnvelopeProbe(const std::vector<double>& grid, int n)
+      : grid_(grid), n_(n), trace_(grid.size() * static_cast<std::size_t>(n), kNaN) {}
   void on_sample(const Sample& s) override {
-    while (k_ < env_.t.size() && env_.t[k_] < s.t - 1e-9) ++k_;
-    if (k_ < env_.t.size() && std::abs(env_.t[k_] - s.t) < 1e-9) {
-      const Vec e = s.q - s.qr;
-      env_.lo[k_] = env_.lo[k_].cwiseMin(e);
-      env_.hi[k_] = env_.hi[k_].cwiseMax(e);
-    }
+    while (k_ < grid_.size() && grid_[k_] < s.t - 1e-9) ++k_;
+    if (k_ < grid_.size() && std::abs(grid_[k_] - s.t) < 1e-9)
+      for (int i = 0; i < n_; ++i)
+        trace_[k_ * static_cast<std::size_t>(n_) + static_cast<std::size_t>(i)] = s.q[i] - s.qr[i];
   }
-  const ErrorEnvelope& envelope() const { return env_; }
+  const std::vector<double>& trace() const { return trace_; }
 
  private:
-  ErrorEnvelope env_;
+  const std::vector<double>& grid_;
+  int n_;
+  std::vector<double> trace_;
   std::size_t k_ = 0;
 };
+
+/// Merges one run's trace (EnvelopeProbe) into an envelope.
+void merge_trace(ErrorEnvelope& env, const std::vector<double>& trace) {
+  const std::size_t n = env.lo.empty() ? 0 : static_cast<std::size_t>(env.lo[0].size());
+  for (std::size_t k = 0; k < env.t.size() && (k + 1) * n <= trace.size(); ++k)
+    for (std::size_t i = 0; i < n; ++i) {
+      const double e = trace[k * n + i];
+      if (std::isnan(e)) continue;
+      const auto ii = static_cast<Eigen::Index>(i);
+      env.lo[k][ii] = std::min(env.lo[k][ii], e);
+      env.hi[k][ii] = std::max(env.hi[k][ii], e);
+    }
+}
+
+/// A finished sample as bytes (and back): the draw, then per controller the
+/// status, t_end, metrics and (with the envelope) the error trace.
+void write_sample(const SampleResult& r, const std::vector<std::vector<double>>& traces, std::string* out) {
+  detail::ByteWriter w(out);
+  w.put<std::int64_t>(r.draw.index);
+  w.put<std::uint64_t>(r.draw.state);
+  w.put_vec(r.draw.theta);
+  w.put_vec(r.draw.q0);
+  w.put_vec(r.draw.dq0);
+  w.put<std::uint64_t>(r.runs.size());
+  for (std::size_t c = 0; c < r.runs.size(); ++c) {
+    w.put<std::int32_t>(static_cast<std::int32_t>(r.runs[c].status));
+    w.put<double>(r.runs[c].t_end);
+    w.put_doubles(r.runs[c].metrics);
+    w.put_doubles(c < traces.size() ? traces[c] : std::vector<double>());
+  }
+}
+
+SampleResult read_sample(const std::string& bytes, std::vector<std::vector<double>>* traces) {
+  detail::ByteReader in(bytes);
+  SampleResult r;
+  r.draw.index = static_cast<long>(in.get<std::int64_t>());
+  r.draw.state = in.get<std::uint64_t>();
+  r.draw.theta = in.get_vec();
+  r.draw.q0 = in.get_vec();
+  r.draw.dq0 = in.get_vec();
+  const auto runs = in.get<std::uint64_t>();
+  traces->clear();
+  for (std::uint64_t c = 0; c < runs; ++c) {
+    SampleRun run;
+    run.status = static_cast<RunStatus>(in.get<std::int32_t>());
+    run.t_end = in.get<double>();
+    run.metrics = in.get_doubles();
+    traces->push_back(in.get_doubles());
+    r.runs.push_back(std::move(run));
+  }
+  return r;
+}
 
 }  // namespace
 
@@ -153,95 +204,123 @@ MonteCarloResult run_montecarlo_study(const Problem& p, const MonteCarloStudyOpt
   validate(o, p);
   const int n = p.model->dof();
   const std::size_t controllers = p.controllers.size();
+  StudyComm* comm = o.comm && o.comm->size() > 1 ? o.comm : nullptr;
+  const bool coordinator = !comm || comm->rank() == 0;
   MonteCarloResult res;
+  res.coordinator = coordinator;
   res.first = o.first;
   res.last = o.count < 0 ? o.samples : std::min(o.samples, o.first + o.count);
   res.requested = res.last - res.first;
   ErrorEnvelope shape;
   if (o.envelope) shape.init(p.simulation.t0, p.simulation.horizon, n);
-
-  std::mutex mu;
-  std::map<long, SampleResult> pending;
-  long next_deliver = o.first;
-  std::atomic<long> next_index{o.first};
-  std::vector<std::vector<ErrorEnvelope>> envelopes(static_cast<std::size_t>(o.threads),
-                                                    std::vector<ErrorEnvelope>(controllers, shape));
+  std::vector<ErrorEnvelope> envelopes(controllers, shape);
+  if (o.envelope && !o.completed_envelopes.empty()) {
+    if (o.completed_envelopes.size() != controllers)
+      throw_usage("montecarlo: the completed samples' envelopes do not belong to this study");
+    for (std::size_t c = 0; c < controllers; ++c) {
+      if (o.completed_envelopes[c].t.size() != shape.t.size())
+        throw_usage("montecarlo: the completed samples' envelopes do not belong to this study");
+      envelopes[c].merge(o.completed_envelopes[c]);
+    }
+  }
   const auto start = std::chrono::steady_clock::now();
-  std::exception_ptr failure;
   // One metric per controller for every sample's contraction_rate (comparable
   // across samples): the problem's metrics.metric, else the one synthesised
-  // along the problem's own run (the true plant as declared).
+  // along the problem's own run (the true plant as declared), by rank 0 and
+  // sent to the others.
   std::vector<Mat> metrics_of(controllers);
   if (p.metrics.contraction_stride > 0 && p.metrics.metric.size() == 0 && p.metrics.synthesize_metric) {
+    if (coordinator) {
+      for (std::size_t c = 0; c < controllers; ++c) {
+        if (control.cancelled()) break;
+        RunStudyOptions ro;
+        ro.record = false;
+        ro.control.cancel = control.cancel;
+        metrics_of[c] = run_controller(p, p.controllers[c], ro).summary.metrics.contraction.metric;
+      }
+      res.metrics = metrics_of;
+    }
+    if (comm) {
+      std::string bytes;
+      if (coordinator)
+        for (const Mat& m : metrics_of) detail::ByteWriter(&bytes).put_mat(m);
+      comm->broadcast(&bytes, 0);
+      detail::ByteReader in(bytes);
+      for (Mat& m : metrics_of) m = in.get_mat();
+    }
+  }
+
+  // Samples finished before (a resume) wait in `pending` for their turn.
+  std::map<long, SampleResult> pending;
+  for (const SampleResult& r : o.completed) {
+    if (r.draw.index < res.first || r.draw.index >= res.last || r.runs.size() != controllers)
+      throw_usage("montecarlo: a completed sample (" + std::to_string(r.draw.index) +
+                  ") does not belong to this study (resume a folder of the same study)");
+    pending.emplace(r.draw.index, r);
+  }
+  long next_deliver = res.first;
+  const auto deliver_ready = [&] {
+    const long before = res.completed;
+    for (auto it = pending.find(next_deliver); it != pending.end(); it = pending.find(next_deliver)) {
+      sink.on_sample(it->second);
+      pending.erase(it);
+      ++next_deliver;
+      ++res.completed;
+    }
+    if (res.completed == before) return;
+    StudyProgress prog;
+    prog.study = "montecarlo";
+    prog.done = res.completed;
+    prog.total = res.requested;
+    prog.fraction = static_cast<double>(res.completed) / static_cast<double>(std::max<long>(1, res.requested));
+    prog.elapsed_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    control.report(prog);
+  };
+  detail::ItemPlan plan;
+  plan.threads = o.threads;
+  if (coordinator) {
+    deliver_ready();
+    for (long k = res.first; k < res.last; ++k)
+      if (!pending.count(k) && k >= next_deliver) plan.todo.push_back(k);
+  }
+  plan.run = [&](long k, std::string* bytes) {
+    SampleResult r;
+    r.draw = draw_sample(p, o, k);
+    const Problem pk = sample_problem(p, r.draw);
+    std::vector<std::vector<double>> traces(controllers);
     for (std::size_t c = 0; c < controllers; ++c) {
-      if (control.cancelled()) break;
       RunStudyOptions ro;
       ro.record = false;
       ro.control.cancel = control.cancel;
-      metrics_of[c] = run_controller(p, p.controllers[c], ro).summary.metrics.contraction.metric;
+      ro.contraction_metric = metrics_of[c];
+      EnvelopeProbe probe(shape.t, n);
+      const ControllerRun run = run_controller(pk, pk.controllers[c], ro, o.envelope ? &probe : nullptr);
+      if (run.summary.result.status == RunStatus::kInterrupted) return false;  // not a result: dropped
+      SampleRun sr;
+      sr.status = run.summary.result.status;
+      sr.t_end = run.summary.result.t_end;
+      sr.metrics = sample_metric_values(run.summary.metrics, n);
+      if (sr.ok() && o.envelope) traces[c] = probe.trace();
+      r.runs.push_back(std::move(sr));
     }
-    res.metrics = metrics_of;
-  }
-
-  auto worker = [&](int tid) {
-    try {
-      for (;;) {
-        if (control.cancelled()) return;
-        const long k = next_index.fetch_add(1);
-        if (k >= res.last) return;
-        SampleResult r;
-        r.draw = draw_sample(p, o, k);
-        const Problem pk = sample_problem(p, r.draw);
-        for (std::size_t c = 0; c < controllers; ++c) {
-          RunStudyOptions ro;
-          ro.record = false;
-          ro.control.cancel = control.cancel;
-          ro.contraction_metric = metrics_of[c];
-          EnvelopeProbe probe(shape);
-          const ControllerRun run = run_controller(pk, pk.controllers[c], ro, o.envelope ? &probe : nullptr);
-          if (run.summary.result.status == RunStatus::kInterrupted) return;  // not a result: dropped
-          SampleRun sr;
-          sr.status = run.summary.result.status;
-          sr.t_end = run.summary.result.t_end;
-          sr.metrics = sample_metric_values(run.summary.metrics, n);
-          if (sr.ok() && o.envelope) envelopes[static_cast<std::size_t>(tid)][c].merge(probe.envelope());
-          r.runs.push_back(std::move(sr));
-        }
-        std::lock_guard<std::mutex> lock(mu);
-        if (failure) return;
-        pending.emplace(k, std::move(r));
-        // Deliver every finished sample whose predecessors are all delivered.
-        const long before = res.completed;
-        for (auto it = pending.find(next_deliver); it != pending.end(); it = pending.find(next_deliver)) {
-          sink.on_sample(it->second);
-          pending.erase(it);
-          ++next_deliver;
-          ++res.completed;
-        }
-        if (res.completed == before) continue;  // waiting for an earlier sample
-        StudyProgress prog;
-        prog.study = "montecarlo";
-        prog.done = res.completed;
-        prog.total = res.requested;
-        prog.fraction = static_cast<double>(res.completed) / static_cast<double>(std::max<long>(1, res.requested));
-        prog.elapsed_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-        control.report(prog);
-      }
-    } catch (...) {
-      std::lock_guard<std::mutex> lock(mu);
-      if (!failure) failure = std::current_exception();
-      next_index = res.last;  // the others stop after their current sample
-    }
+    write_sample(r, traces, bytes);
+    return true;
   };
-  detail::run_workers(o.threads, worker);
-  if (failure) std::rethrow_exception(failure);
+  std::vector<std::vector<double>> traces;
+  plan.complete = [&](long, std::string&& bytes) {
+    SampleResult r = read_sample(bytes, &traces);
+    if (o.envelope)
+      for (std::size_t c = 0; c < controllers && c < traces.size(); ++c)
+        if (r.runs[c].ok()) merge_trace(envelopes[c], traces[c]);
+    if (o.on_result) o.on_result(r, envelopes);
+    const long k = r.draw.index;
+    pending.emplace(k, std::move(r));
+    deliver_ready();
+  };
+  res.effort = detail::run_items(plan, control, comm);
 
-  res.partial = res.completed < res.requested;
-  if (o.envelope) {
-    res.envelopes.assign(controllers, shape);
-    for (const auto& per_thread : envelopes)
-      for (std::size_t c = 0; c < controllers; ++c) res.envelopes[c].merge(per_thread[c]);
-  }
+  res.partial = coordinator && res.completed < res.requested;
+  if (o.envelope && coordinator) res.envelopes = std::move(envelopes);
   res.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return res;
 }

@@ -1,16 +1,13 @@
 #include "contrail/studies/sweep.hpp"
 
 #include <algorithm>
-#include <atomic>
 #include <chrono>
 #include <cmath>
-#include <exception>
-#include <mutex>
 
 #include "contrail/core/error.hpp"
 #include "contrail/studies/montecarlo.hpp"
 #include "contrail/studies/run.hpp"
-#include "studies/workers.hpp"
+#include "studies/items.hpp"
 
 namespace contrail {
 
@@ -84,110 +81,113 @@ SweepResult run_sweep_study(const std::vector<Problem>& points, const SweepStudy
   const long K = std::max<long>(1, o.samples);
   const std::size_t C = points.front().controllers.size();
   const int n = points.front().model->dof();
+  const std::size_t columns = metric_count(n);
+  StudyComm* comm = o.comm && o.comm->size() > 1 ? o.comm : nullptr;
   SweepResult res;
+  res.coordinator = !comm || comm->rank() == 0;
   res.items = P * K;
-  std::vector<ItemResult> items(static_cast<std::size_t>(res.items));
-  for (const SweepItem& it : o.completed) {
-    ItemResult& r = items[static_cast<std::size_t>(it.index)];
-    if (!r.done) ++res.items_done;
+  // Per point: its finished items (until the last one is in, then reduced).
+  std::vector<std::vector<ItemResult>> items(static_cast<std::size_t>(P));
+  std::vector<long> in(static_cast<std::size_t>(P), 0);
+  res.points.resize(static_cast<std::size_t>(P));
+  for (long i = 0; i < P; ++i) res.points[static_cast<std::size_t>(i)].index = i;
+  const auto reduce = [&](long i) {
+    SweepPoint& pt = res.points[static_cast<std::size_t>(i)];
+    std::vector<ItemResult>& its = items[static_cast<std::size_t>(i)];
+    for (std::size_t c = 0; c < C; ++c) {
+      SweepCell cell;
+      cell.runs = K;
+      std::vector<std::vector<double>> per_metric(columns);
+      for (long k = 0; k < K; ++k) {
+        const ItemResult& r = its[static_cast<std::size_t>(k)];
+        const bool ok = r.status[c] == RunStatus::kOk;
+        if (ok) ++cell.ok;
+        if (cell.status.empty() && !ok) cell.status = to_string(r.status[c]);
+        if (o.samples == 0) cell.values = r.metrics[c];
+        if (ok)
+          for (std::size_t m = 0; m < columns; ++m) per_metric[m].push_back(r.metrics[c][m]);
+      }
+      if (cell.status.empty()) cell.status = "ok";
+      if (o.samples > 0) {
+        for (std::size_t m = 0; m < columns; ++m) {
+          cell.stats.push_back(sweep_stats(per_metric[m]));
+          cell.values.push_back(cell.stats.back().mean);
+        }
+      }
+      pt.cells.push_back(std::move(cell));
+    }
+    std::vector<ItemResult>().swap(its);
+  };
+  const auto store = [&](const SweepItem& it) {
+    const long i = it.index / K;
+    std::vector<ItemResult>& its = items[static_cast<std::size_t>(i)];
+    if (its.empty()) its.resize(static_cast<std::size_t>(K));
+    ItemResult& r = its[static_cast<std::size_t>(it.index % K)];
+    if (r.done) return;
     r = {true, it.status, it.metrics};
+    ++res.items_done;
+    if (++in[static_cast<std::size_t>(i)] == K) reduce(i);
+  };
+  detail::ItemPlan plan;
+  plan.threads = static_cast<int>(std::max<long>(1, o.threads));
+  if (res.coordinator) {
+    std::vector<bool> done(static_cast<std::size_t>(res.items), false);
+    for (const SweepItem& it : o.completed) {
+      done[static_cast<std::size_t>(it.index)] = true;
+      store(it);
+    }
+    for (long i = 0; i < res.items; ++i)
+      if (!done[static_cast<std::size_t>(i)]) plan.todo.push_back(i);
+    plan.threads = static_cast<int>(std::min<long>(plan.threads, std::max<std::size_t>(1, plan.todo.size())));
   }
-  std::vector<long> todo;
-  for (long i = 0; i < res.items; ++i)
-    if (!items[static_cast<std::size_t>(i)].done) todo.push_back(i);
   MonteCarloStudyOptions mc;
   mc.samples = K;
   mc.seed = o.seed;
-
-  std::atomic<long> next{0};
-  std::mutex mu;
-  std::exception_ptr failure;
-  auto worker = [&](int) {
-    try {
-      for (;;) {
-        if (control.cancelled()) return;
-        const long slot = next.fetch_add(1);
-        if (slot >= static_cast<long>(todo.size())) return;
-        const long item = todo[static_cast<std::size_t>(slot)];
-        const Problem& point = points[static_cast<std::size_t>(item / K)];
-        const long k = item % K;
-        Problem sampled;
-        const Problem* p = &point;
-        if (o.samples > 0) {
-          sampled = sample_problem(point, draw_sample(point, mc, k));
-          // A metric per sample would be an SDP per run: samples report the
-          // metric-free figures (and the rate in metrics.metric, if given).
-          sampled.metrics.synthesize_metric = false;
-          p = &sampled;
-        }
-        ItemResult r;
-        for (std::size_t c = 0; c < C; ++c) {
-          RunStudyOptions ro;
-          ro.record = false;
-          ro.control.cancel = control.cancel;
-          const ControllerRun run = run_controller(*p, p->controllers[c], ro);
-          if (run.summary.result.status == RunStatus::kInterrupted) return;  // not a result
-          r.status.push_back(run.summary.result.status);
-          r.metrics.push_back(sample_metric_values(run.summary.metrics, n));
-        }
-        r.done = true;
-        std::lock_guard<std::mutex> lock(mu);
-        if (failure) return;
-        if (o.on_item) o.on_item({item, r.status, r.metrics});
-        items[static_cast<std::size_t>(item)] = std::move(r);
-        ++res.items_done;
-        StudyProgress pr;
-        pr.study = "sweep";
-        pr.done = res.items_done;
-        pr.total = res.items;
-        pr.fraction = static_cast<double>(pr.done) / static_cast<double>(pr.total);
-        pr.elapsed_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-        control.report(pr);
-      }
-    } catch (...) {
-      std::lock_guard<std::mutex> lock(mu);
-      if (!failure) failure = std::current_exception();
-      next = static_cast<long>(todo.size());
+  plan.run = [&](long item, std::string* bytes) {
+    const Problem& point = points[static_cast<std::size_t>(item / K)];
+    const long k = item % K;
+    Problem sampled;
+    const Problem* p = &point;
+    if (o.samples > 0) {
+      sampled = sample_problem(point, draw_sample(point, mc, k));
+      // A metric per sample would be an SDP per run: samples report the
+      // metric-free figures (and the rate in metrics.metric, if given).
+      sampled.metrics.synthesize_metric = false;
+      p = &sampled;
     }
+    detail::ByteWriter w(bytes);
+    for (std::size_t c = 0; c < C; ++c) {
+      RunStudyOptions ro;
+      ro.record = false;
+      ro.control.cancel = control.cancel;
+      const ControllerRun run = run_controller(*p, p->controllers[c], ro);
+      if (run.summary.result.status == RunStatus::kInterrupted) return false;  // not a result
+      w.put<std::int32_t>(static_cast<std::int32_t>(run.summary.result.status));
+      w.put_doubles(sample_metric_values(run.summary.metrics, n));
+    }
+    return true;
   };
-  const int threads = static_cast<int>(std::min<long>(o.threads, std::max<std::size_t>(1, todo.size())));
-  detail::run_workers(threads, worker);
-  if (failure) std::rethrow_exception(failure);
-
-  // Reduce per point, in index order.
-  const std::size_t columns = metric_count(n);
-  for (long i = 0; i < P; ++i) {
-    SweepPoint pt;
-    pt.index = i;
-    bool complete = true;
-    for (long k = 0; k < K; ++k) complete = complete && items[static_cast<std::size_t>(i * K + k)].done;
-    if (complete) {
-      for (std::size_t c = 0; c < C; ++c) {
-        SweepCell cell;
-        cell.runs = K;
-        std::vector<std::vector<double>> per_metric(columns);
-        for (long k = 0; k < K; ++k) {
-          const ItemResult& r = items[static_cast<std::size_t>(i * K + k)];
-          const bool ok = r.status[c] == RunStatus::kOk;
-          if (ok) ++cell.ok;
-          if (cell.status.empty() && !ok) cell.status = to_string(r.status[c]);
-          if (o.samples == 0) cell.values = r.metrics[c];
-          if (ok)
-            for (std::size_t m = 0; m < columns; ++m) per_metric[m].push_back(r.metrics[c][m]);
-        }
-        if (cell.status.empty()) cell.status = "ok";
-        if (o.samples > 0) {
-          for (std::size_t m = 0; m < columns; ++m) {
-            cell.stats.push_back(sweep_stats(per_metric[m]));
-            cell.values.push_back(cell.stats.back().mean);
-          }
-        }
-        pt.cells.push_back(std::move(cell));
-      }
+  plan.complete = [&](long item, std::string&& bytes) {
+    detail::ByteReader rd(bytes);
+    SweepItem it;
+    it.index = item;
+    for (std::size_t c = 0; c < C; ++c) {
+      it.status.push_back(static_cast<RunStatus>(rd.get<std::int32_t>()));
+      it.metrics.push_back(rd.get_doubles());
     }
-    res.points.push_back(std::move(pt));
-  }
-  res.partial = res.items_done < res.items;
+    if (o.on_item) o.on_item(it);
+    store(it);
+    StudyProgress pr;
+    pr.study = "sweep";
+    pr.done = res.items_done;
+    pr.total = res.items;
+    pr.fraction = static_cast<double>(pr.done) / static_cast<double>(pr.total);
+    pr.elapsed_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    control.report(pr);
+  };
+  res.effort = detail::run_items(plan, control, comm);
+  if (!res.coordinator) res.points.clear();
+  res.partial = res.coordinator && res.items_done < res.items;
   res.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return res;
 }

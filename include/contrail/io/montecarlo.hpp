@@ -28,6 +28,9 @@ struct MonteCarloOptions : MonteCarloStudyOptions {
   const std::atomic<bool>* cancel = nullptr;
   std::ostream* log = nullptr;  ///< progress bar with rate and ETA (nullptr: silent)
   bool figures = true;          ///< histograms and the error envelope
+  /// Continue the unfinished study journaled in OUT.partial/ (the same
+  /// scenario and study options): only the missing samples run.
+  bool resume = false;
 };
 
 struct MonteCarloReport {
@@ -35,6 +38,7 @@ struct MonteCarloReport {
   long requested = 0;
   bool partial = false;  ///< interrupted before the end
   std::string out_dir;
+  long resumed = 0;  ///< samples taken from the journal (with resume)
 };
 
 /// What run_montecarlo(scenario, ..., options, DIR) would write: samples.csv
@@ -46,10 +50,16 @@ OutputEstimate estimate_montecarlo_output(const Scenario& scenario, const MonteC
 
 /// Runs the study and writes DIR/samples.csv, DIR/summary.json (per
 /// controller: mean, median, p95, max of each metric, success rate, worst
-/// sample and its replay command) and DIR/figures (histograms, error
-/// envelope), atomically. Throws a usage Error for N < 1, threads < 1, an
-/// empty uncertainty set, a bad index range, or (before anything is written)
-/// an estimate_montecarlo_output() over scenario.max_output_bytes or the free space.
+/// sample and its replay command; `timing`: wall times, ranks, threads and
+/// the share of time outside the runs) and DIR/figures (histograms, error
+/// envelope), atomically. While it runs, DIR.partial/ journals every finished
+/// sample (study.json, journal.csv, envelope.bin: the error envelope, every
+/// second); a study stopped by a signal or a kill continues with
+/// options.resume, and its files equal those of an uninterrupted study.
+/// With options.comm, every rank calls it with the same arguments; rank 0
+/// keeps the journal and writes the files (the others return an empty report). Throws a usage Error for N < 1, threads
+/// < 1, an empty uncertainty set, a bad index range, or (before anything is written) an estimate_montecarlo_output()
+/// over scenario.max_output_bytes or the free space.
 MonteCarloReport run_montecarlo(const Scenario& scenario, const std::string& scenario_arg,
                                 const MonteCarloOptions& options, const std::string& out_dir);
 

@@ -7,7 +7,8 @@
 ///
 ///   sweep.csv    one row per point and controller: the grid values, the status, the metrics
 ///                (with samples: mean, median, p95 and max of each over the finished samples)
-///   sweep.json   the grid, the settings, the counts and the wall time
+///   sweep.json   the grid, the settings, the counts; `timing`: wall times, ranks, threads,
+///                the time in the runs and the share outside them
 ///   figures/     for a grid of two numeric keys: a heat map per controller
 ///
 /// While it runs, every finished (point, sample) item is journaled in
@@ -52,6 +53,10 @@ struct SweepOptions {
   std::ostream* log = nullptr;
   bool live = false;  ///< a live progress line (a terminal)
   const std::atomic<bool>* cancel = nullptr;
+  /// The ranks sharing the sweep (studies/distributed.hpp): every rank calls
+  /// sweep_scenario with the same arguments; rank 0 keeps the journal and
+  /// writes the files. nullptr: this process alone.
+  StudyComm* comm = nullptr;
 };
 
 struct SweepReport {

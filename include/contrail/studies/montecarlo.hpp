@@ -10,11 +10,13 @@
 /// index order; no trajectory is kept, so memory does not grow with N.
 
 #include <cstdint>
+#include <functional>
 #include <limits>
 #include <string>
 #include <vector>
 
 #include "contrail/studies/control.hpp"
+#include "contrail/studies/distributed.hpp"
 #include "contrail/studies/problem.hpp"
 
 namespace contrail {
@@ -22,28 +24,7 @@ namespace contrail {
 enum class Distribution { kUniform, kTruncatedNormal };
 std::string to_string(Distribution d);  ///< "uniform" | "truncated_normal"
 
-struct MonteCarloStudyOptions {
-  long samples = 100;  ///< N >= 1 (the study's size: indices 0..N-1)
-  std::uint64_t seed = 1;
-  int threads = 1;  ///< worker threads, >= 1 (results do not depend on it)
-  Distribution distribution = Distribution::kUniform;
-  /// Truncated normal: mean at the middle of each range, standard deviation
-  /// this fraction of its width, truncated to the range.
-  double sigma_fraction = 0.25;
-  /// Uniform dispersion of the initial state: q0 +- q0_spread, dq0 +- dq0_spread
-  /// (empty: none).
-  Vec q0_spread, dq0_spread;
-  /// Index range run: [first, first + count) (count < 0: to N).
-  long first = 0, count = -1;
-  /// Collect the error envelope (min and max of e_i(t) every 10 ms over the
-  /// samples that finished).
-  bool envelope = true;
-};
-
-/// Throws a usage Error (naming the option) for N < 1, threads < 1, a bad
-/// index range, spreads of the wrong size, or a problem without any declared
-/// range lo < hi.
-void validate(const MonteCarloStudyOptions& options, const Problem& problem);
+struct MonteCarloStudyOptions;
 
 /// One sample's draw.
 struct SampleDraw {
@@ -102,6 +83,42 @@ struct ErrorEnvelope {
   void merge(const ErrorEnvelope& other);
 };
 
+struct MonteCarloStudyOptions {
+  long samples = 100;  ///< N >= 1 (the study's size: indices 0..N-1)
+  std::uint64_t seed = 1;
+  int threads = 1;  ///< worker threads, >= 1 (results do not depend on it)
+  Distribution distribution = Distribution::kUniform;
+  /// Truncated normal: mean at the middle of each range, standard deviation
+  /// this fraction of its width, truncated to the range.
+  double sigma_fraction = 0.25;
+  /// Uniform dispersion of the initial state: q0 +- q0_spread, dq0 +- dq0_spread
+  /// (empty: none).
+  Vec q0_spread, dq0_spread;
+  /// Index range run: [first, first + count) (count < 0: to N).
+  long first = 0, count = -1;
+  /// Collect the error envelope (min and max of e_i(t) every 10 ms over the
+  /// samples that finished).
+  bool envelope = true;
+  /// Samples finished by an earlier run of the same study (a resume): taken
+  /// as they are, not rerun (their envelope is `completed_envelopes`).
+  std::vector<SampleResult> completed;
+  /// With `envelope` and `completed`: per controller, the envelope over the
+  /// completed samples (empty: none yet).
+  std::vector<ErrorEnvelope> completed_envelopes;
+  /// Called on the coordinator after every sample that finished, here or on
+  /// another rank (one call at a time, in completion order), with the
+  /// envelopes over every finished sample so far: e.g. to journal it.
+  std::function<void(const SampleResult&, const std::vector<ErrorEnvelope>&)> on_result;
+  /// The ranks sharing the study (studies/distributed.hpp; started with
+  /// start_shared_study). nullptr: this process alone.
+  StudyComm* comm = nullptr;
+};
+
+/// Throws a usage Error (naming the option) for N < 1, threads < 1, a bad
+/// index range, spreads of the wrong size, or a problem without any declared
+/// range lo < hi.
+void validate(const MonteCarloStudyOptions& options, const Problem& problem);
+
 struct MonteCarloResult {
   long completed = 0;                    ///< samples finished (each with every controller)
   long requested = 0;                    ///< samples in the index range
@@ -114,10 +131,16 @@ struct MonteCarloResult {
   /// metrics.metric, or no rates).
   std::vector<Mat> metrics;
   double wall_time_s = 0.0;
+  StudyEffort effort;  ///< ranks, threads and the time spent in the runs
+  /// False on a rank other than 0 of a shared study: it ran samples, rank 0
+  /// has the results (this one is empty).
+  bool coordinator = true;
 };
 
 /// Runs the study (validate() first). Progress: after every sample delivered
-/// (done, total, elapsed); cancel: polled per sample and inside the runs.
+/// (done, total, elapsed); cancel: polled per sample and inside the runs (from
+/// the worker threads: it must be thread-safe). With options.comm, every rank
+/// calls it; the sink receives the samples on rank 0 only.
 MonteCarloResult run_montecarlo_study(const Problem& problem, const MonteCarloStudyOptions& options, SampleSink& sink,
                                       const StudyControl& control = {});
 

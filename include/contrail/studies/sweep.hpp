@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "contrail/studies/control.hpp"
+#include "contrail/studies/distributed.hpp"
 #include "contrail/studies/problem.hpp"
 
 namespace contrail {
@@ -37,9 +38,13 @@ struct SweepStudyOptions {
   /// Items finished by an earlier, interrupted run of the same sweep (a
   /// resume): taken as they are, not rerun.
   std::vector<SweepItem> completed;
-  /// Called after every item run here (one call at a time, in completion
-  /// order), e.g. to journal it for a later resume.
+  /// Called on the coordinator after every item run here or on another rank
+  /// (one call at a time, in completion order), e.g. to journal it for a later
+  /// resume.
   std::function<void(const SweepItem&)> on_item;
+  /// The ranks sharing the sweep (studies/distributed.hpp; started with
+  /// start_shared_study). nullptr: this process alone.
+  StudyComm* comm = nullptr;
 };
 
 /// Statistics of one metric over a point's finished samples (NaN where none).
@@ -73,6 +78,10 @@ struct SweepResult {
   long items_done = 0, items = 0;  ///< (point, sample) items finished / in all
   bool partial = false;            ///< cancelled before the end
   double wall_time_s = 0.0;
+  StudyEffort effort;  ///< ranks, threads and the time spent in the runs
+  /// False on a rank other than 0 of a shared sweep: it ran items, rank 0 has
+  /// the results (this one is empty).
+  bool coordinator = true;
 };
 
 /// Statistics of `values` (NaN entries ignored): the mean, the median and the
@@ -85,7 +94,10 @@ SweepStats sweep_stats(std::vector<double> values);
 void validate(const SweepStudyOptions& options, const std::vector<Problem>& points);
 
 /// Runs the sweep (validate() first). Progress: after every item (done /
-/// items, elapsed); cancel: polled per item and inside the runs.
+/// items, elapsed); cancel: polled per item and inside the runs (from the
+/// worker threads: it must be thread-safe). With options.comm, every rank
+/// calls it. A point's items are reduced as soon as the last one is in, so
+/// the memory held is that of the points under way.
 SweepResult run_sweep_study(const std::vector<Problem>& points, const SweepStudyOptions& options,
                             const StudyControl& control = {});
 

@@ -1,0 +1,156 @@
+// `mpirun -n 3 contrail montecarlo|sweep` on this machine (Open MPI on
+// loopback, oversubscribed): rank 0 writes the files of one process with one
+// thread, byte for byte (all but the timing block); a rank killed mid-study
+// ends the job without a hang and leaves a journal that --resume completes to
+// the same files; what cannot be shared is refused once, with one line.
+// Skipped where the build has no MPI (CONTRAIL_MPIEXEC undefined).
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "support/cli.hpp"
+
+#if defined(CONTRAIL_CLI) && defined(CONTRAIL_MPIEXEC)
+namespace {
+
+namespace fs = std::filesystem;
+
+using contrail::testing::slurp;
+
+fs::path scratch() {
+  static const fs::path p = contrail::testing::make_scratch("contrail_test_mpi_cli_");
+  return p;
+}
+
+contrail::testing::CliResult run(const std::string& args) {
+  return contrail::testing::run_cli(CONTRAIL_CLI, scratch(), args);
+}
+
+/// `mpirun -n N contrail ARGS` (as root where the tests run as root; more
+/// ranks than cores), within a time limit: a hang fails the test.
+std::string mpirun(int ranks) {
+  return std::string("env OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_rmaps_base_oversubscribe=1 ") +
+         "timeout 300 '" + CONTRAIL_MPIEXEC + "' -n " + std::to_string(ranks) + " ";
+}
+
+contrail::testing::CliResult run_mpi(int ranks, const std::string& args) {
+  const fs::path out = scratch() / "stdout.txt", err = scratch() / "stderr.txt";
+  const std::string cmd = "cd '" + scratch().string() + "' && " + mpirun(ranks) + "'" + CONTRAIL_CLI + "' " + args +
+                          " >'" + out.string() + "' 2>'" + err.string() + "'";
+  const int status = std::system(cmd.c_str());
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(out), slurp(err)};
+}
+
+/// The text without its "timing" block (wall times, ranks, threads).
+std::string without_timing(const std::string& json) {
+  const auto at = json.find("\"timing\": {");
+  if (at == std::string::npos) return json;
+  const auto end = json.find('}', at);
+  return json.substr(0, at) + json.substr(end + 1);
+}
+
+/// Every file of folder a equals b's (the JSON summaries but for their timing).
+void expect_same_folders(const fs::path& a, const fs::path& b) {
+  std::vector<fs::path> files;
+  for (const auto& e : fs::recursive_directory_iterator(a))
+    if (e.is_regular_file()) files.push_back(fs::relative(e.path(), a));
+  ASSERT_FALSE(files.empty());
+  long count = 0;
+  for (const auto& e : fs::recursive_directory_iterator(b))
+    if (e.is_regular_file()) ++count;
+  EXPECT_EQ(count, static_cast<long>(files.size()));
+  for (const auto& f : files) {
+    std::string x = slurp(a / f), y = slurp(b / f);
+    if (f.extension() == ".json") {
+      EXPECT_NE(y.find("\"timing\": {"), std::string::npos) << f;
+      x = without_timing(x);
+      y = without_timing(y);
+    }
+    EXPECT_TRUE(x == y) << f << " differs between " << a << " and " << b;
+  }
+}
+
+const std::string kQuick = " --set simulation.horizon=1 --set metrics.t_a=0.5";
+
+TEST(MpiCli, MonteCarloOnThreeRanksWritesTheFilesOfOneProcess) {
+  const std::string study = "montecarlo" + kQuick + " --samples 24 --seed 5";
+  ASSERT_EQ(run(study + " --threads 1 --out one").code, 0);
+  const auto shared = run_mpi(3, study + " --threads 1 --out three");
+  ASSERT_EQ(shared.code, 0) << shared.err;
+  EXPECT_NE(shared.err.find("montecarlo: 3 ranks x 1 thread"), std::string::npos) << shared.err;
+  EXPECT_NE(shared.err.find("24 of 24 samples written to three"), std::string::npos) << shared.err;
+  expect_same_folders(scratch() / "one", scratch() / "three");
+  EXPECT_NE(slurp(scratch() / "three" / "summary.json").find("\"ranks\": 3"), std::string::npos);
+  EXPECT_FALSE(fs::exists(scratch() / "three.partial"));  // the journal goes once the study is complete
+}
+
+TEST(MpiCli, SweepOnThreeRanksWritesTheFilesOfOneProcess) {
+  const std::string sweep =
+      "sweep" + kQuick + " --grid controllers.cbr.eps=1:8:3 --grid controllers.lbr.lambda=0.5,5 --samples 3 -q";
+  ASSERT_EQ(run(sweep + " --threads 1 --out one_sweep").code, 0);
+  const auto shared = run_mpi(3, sweep + " --threads 1 --out three_sweep");
+  ASSERT_EQ(shared.code, 0) << shared.err;
+  expect_same_folders(scratch() / "one_sweep", scratch() / "three_sweep");
+}
+
+TEST(MpiCli, AKilledRankEndsTheJobAndTheStudyResumesToTheSameFiles) {
+  const std::string study = "montecarlo" + kQuick + " --samples 600 --seed 3 --no-figures";
+  ASSERT_EQ(run(study + " --threads 2 --out whole").code, 0);
+  // Kill -9 rank 1 once the journal holds 40 samples: the launcher ends the job.
+  const std::string job = mpirun(3) + "'" + CONTRAIL_CLI + "' " + study + " --threads 1 --out killed";
+  const std::string kill = "cd '" + scratch().string() + "' && { " + job + " >job.out 2>job.err & jp=$!; " +
+                           R"sh(n=0; while [ "$(cat killed.partial/journal.csv 2>/dev/null | wc -l)" -lt 40 ]; do )sh" +
+                           R"sh(sleep 0.05; n=$((n+1)); [ $n -gt 2000 ] && break; done; )sh" +
+                           // rank 1 of this job: its environment says so, and it runs in this folder
+                           R"sh(for d in /proc/[0-9]*; do [ "$(readlink $d/cwd)" = "$PWD" ] && )sh" +
+                           R"sh(tr '\0' '\n' < $d/environ 2>/dev/null | grep -qx OMPI_COMM_WORLD_RANK=1 && )sh" +
+                           R"sh(kill -9 ${d#/proc/}; done; wait $jp; echo $? > job.code; })sh";
+  std::system(kill.c_str());
+  const std::string code = slurp(scratch() / "job.code");
+  EXPECT_NE(code, "0\n") << "the job went on as if nothing happened: " << slurp(scratch() / "job.err");
+  EXPECT_NE(code, "124\n") << "the job hung after its rank died";
+  ASSERT_TRUE(fs::exists(scratch() / "killed.partial" / "journal.csv")) << slurp(scratch() / "job.err");
+  EXPECT_FALSE(fs::exists(scratch() / "killed" / "summary.json") &&
+               slurp(scratch() / "killed" / "summary.json").find("\"complete\"") != std::string::npos)
+      << "a killed job wrote a complete study";
+  // The study continues, on two ranks, from what the journal holds.
+  const auto resumed = run_mpi(2, study + " --threads 1 --resume killed");
+  ASSERT_EQ(resumed.code, 0) << resumed.err;
+  EXPECT_NE(resumed.err.find("montecarlo: resuming: "), std::string::npos) << resumed.err;
+  expect_same_folders(scratch() / "whole", scratch() / "killed");
+  EXPECT_FALSE(fs::exists(scratch() / "killed.partial"));
+}
+
+TEST(MpiCli, RefusesWhatItCannotShareWithOneLineAndLeavesNothing) {
+  // A command that does not share its work.
+  const auto r = run_mpi(2, "run --out r");
+  EXPECT_EQ(r.code, 2);
+  const std::string line = "contrail: error: contrail run does not share its work among MPI (2 ranks)";
+  ASSERT_NE(r.err.find(line), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find(line, r.err.find(line) + 1), std::string::npos) << "said more than once: " << r.err;
+  EXPECT_FALSE(fs::exists(scratch() / "r"));
+  // Ranks that would run different studies (here: different seeds).
+  const std::string cmd = "cd '" + scratch().string() + "' && " + mpirun(1) + "'" + CONTRAIL_CLI +
+                          "' montecarlo --samples 4 --out m : -n 1 '" + CONTRAIL_CLI +
+                          "' montecarlo --samples 4 --seed 2 --out m 2>mismatch.err";
+  EXPECT_NE(std::system(cmd.c_str()), 0);
+  EXPECT_NE(slurp(scratch() / "mismatch.err").find("rank 1 would run another study than rank 0"), std::string::npos)
+      << slurp(scratch() / "mismatch.err");
+  EXPECT_FALSE(fs::exists(scratch() / "m"));
+  EXPECT_FALSE(fs::exists(scratch() / "m.partial"));  // the start failed: no journal left
+  // A bad scenario value: every rank fails alike, rank 0 says it once.
+  const auto bad = run_mpi(2, "sweep --grid controllers.cbr.eps=0.5 --out b");
+  EXPECT_EQ(bad.code, 2);
+  const std::string bad_line = "contrail: error: sweep: point controllers.cbr.eps=0.5: ";
+  ASSERT_NE(bad.err.find(bad_line), std::string::npos) << bad.err;
+  EXPECT_EQ(bad.err.find(bad_line, bad.err.find(bad_line) + 1), std::string::npos) << "said more than once: " << bad.err;
+  EXPECT_FALSE(fs::exists(scratch() / "b.partial"));
+}
+
+}  // namespace
+#else
+TEST(MpiCli, NotBuilt) { GTEST_SKIP() << "this build has no MPI (libopenmpi-dev) or no contrail_cli"; }
+#endif
