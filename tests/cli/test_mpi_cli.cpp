@@ -7,6 +7,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdlib>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -31,9 +32,17 @@ contrail::testing::CliResult run(const std::string& args) {
 
 /// `mpirun -n N contrail ARGS` (as root where the tests run as root; more
 /// ranks than cores), within a time limit: a hang fails the test.
+/// Under the sanitizers, Open MPI's own allocations kept at MPI_Finalize are
+/// not contrail's leaks (tests/support/lsan-openmpi.supp; full malloc stacks
+/// so that they show Open MPI's libraries).
 std::string mpirun(int ranks) {
-  return std::string("env OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_rmaps_base_oversubscribe=1 ") +
-         "timeout 300 '" + CONTRAIL_MPIEXEC + "' -n " + std::to_string(ranks) + " ";
+  std::string env =
+      "env OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_rmaps_base_oversubscribe=1 ";
+  if (const char* asan = std::getenv("ASAN_OPTIONS"))
+    env += std::string("OMPI_MCA_mca_base_component_disable_dlclose=1 ASAN_OPTIONS='") + asan +
+           ":fast_unwind_on_malloc=0' LSAN_OPTIONS='suppressions=" + CONTRAIL_SOURCE_DIR +
+           "/tests/support/lsan-openmpi.supp' ";
+  return env + "timeout 300 '" + CONTRAIL_MPIEXEC + "' -n " + std::to_string(ranks) + " ";
 }
 
 contrail::testing::CliResult run_mpi(int ranks, const std::string& args) {
@@ -146,7 +155,8 @@ TEST(MpiCli, RefusesWhatItCannotShareWithOneLineAndLeavesNothing) {
   EXPECT_EQ(bad.code, 2);
   const std::string bad_line = "contrail: error: sweep: point controllers.cbr.eps=0.5: ";
   ASSERT_NE(bad.err.find(bad_line), std::string::npos) << bad.err;
-  EXPECT_EQ(bad.err.find(bad_line, bad.err.find(bad_line) + 1), std::string::npos) << "said more than once: " << bad.err;
+  EXPECT_EQ(bad.err.find(bad_line, bad.err.find(bad_line) + 1), std::string::npos)
+      << "said more than once: " << bad.err;
   EXPECT_FALSE(fs::exists(scratch() / "b.partial"));
 }
 
