@@ -1,13 +1,17 @@
 #include "contrail/studies/montecarlo.hpp"
 
+#include <atomic>
 #include <chrono>
 #include <cmath>
+#include <exception>
 #include <map>
+#include <mutex>
 
 #include "contrail/core/error.hpp"
 #include "contrail/studies/random.hpp"
 #include "contrail/studies/run.hpp"
 #include "studies/items.hpp"
+#include "studies/workers.hpp"
 
 namespace contrail {
 
@@ -230,24 +234,58 @@ MonteCarloResult run_montecarlo_study(const Problem& p, const MonteCarloStudyOpt
   // sent to the others.
   std::vector<Mat> metrics_of(controllers);
   if (p.metrics.contraction_stride > 0 && p.metrics.metric.size() == 0 && p.metrics.synthesize_metric) {
-    if (coordinator) {
-      for (std::size_t c = 0; c < controllers; ++c) {
-        if (control.cancelled()) break;
-        RunStudyOptions ro;
-        ro.record = false;
-        ro.control.cancel = control.cancel;
-        metrics_of[c] = run_controller(p, p.controllers[c], ro).summary.metrics.contraction.metric;
-      }
-      res.metrics = metrics_of;
-    }
+    // Controller c's metric on rank c % ranks, each rank's on its threads;
+    // then every rank gets all of them from rank 0.
+    const int ranks = comm ? comm->size() : 1, rank = comm ? comm->rank() : 0;
+    std::vector<std::size_t> mine;
+    for (std::size_t c = static_cast<std::size_t>(rank); c < controllers; c += static_cast<std::size_t>(ranks))
+      mine.push_back(c);
+    std::atomic<std::size_t> next{0};
+    std::exception_ptr failure;
+    std::mutex mu;
+    detail::run_workers(
+        static_cast<int>(std::min<std::size_t>(static_cast<std::size_t>(o.threads), mine.size())), [&](int) {
+          for (std::size_t k = next++; k < mine.size() && !control.cancelled(); k = next++) {
+            try {
+              RunStudyOptions ro;
+              ro.record = false;
+              ro.control.cancel = control.cancel;
+              metrics_of[mine[k]] = run_controller(p, p.controllers[mine[k]], ro).summary.metrics.contraction.metric;
+            } catch (...) {
+              std::lock_guard<std::mutex> lock(mu);
+              if (!failure) failure = std::current_exception();
+            }
+          }
+        });
+    if (failure && !comm) std::rethrow_exception(failure);
     if (comm) {
+      // A failure here is this rank's: it joins the exchange without a metric
+      // (the study then reports the runs' own errors), so no rank waits for it.
       std::string bytes;
-      if (coordinator)
-        for (const Mat& m : metrics_of) detail::ByteWriter(&bytes).put_mat(m);
-      comm->broadcast(&bytes, 0);
-      detail::ByteReader in(bytes);
+      for (std::size_t c : mine) {
+        detail::ByteWriter w(&bytes);
+        w.put<std::uint64_t>(c);
+        w.put_mat(metrics_of[c]);
+      }
+      const std::vector<std::string> all = comm->gather(bytes, 0);
+      std::string merged;
+      if (coordinator) {
+        for (const std::string& b : all) {
+          detail::ByteReader in(b);
+          while (!in.at_end()) {
+            const auto c = in.get<std::uint64_t>();
+            const Mat m = in.get_mat();
+            if (c < controllers) metrics_of[c] = m;
+          }
+        }
+        for (const Mat& m : metrics_of) detail::ByteWriter(&merged).put_mat(m);
+      }
+      comm->broadcast(&merged, 0);
+      detail::ByteReader in(merged);
       for (Mat& m : metrics_of) m = in.get_mat();
+      if (failure) std::rethrow_exception(failure);
     }
+    if (coordinator) res.metrics = metrics_of;
   }
 
   // Samples finished before (a resume) wait in `pending` for their turn.

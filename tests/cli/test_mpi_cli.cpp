@@ -7,8 +7,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <string>
 #include <vector>
 
@@ -158,6 +160,29 @@ TEST(MpiCli, RefusesWhatItCannotShareWithOneLineAndLeavesNothing) {
   EXPECT_EQ(bad.err.find(bad_line, bad.err.find(bad_line) + 1), std::string::npos)
       << "said more than once: " << bad.err;
   EXPECT_FALSE(fs::exists(scratch() / "b.partial"));
+}
+
+TEST(MpiCli, TheSlurmScriptRunsItsSweepUnderAStandInForSrun) {
+  // examples/slurm/sweep_mpi.sbatch with a small grid, srun replaced by
+  // mpirun on SLURM_NTASKS ranks (its own options dropped).
+  const fs::path bin = scratch() / "bin";
+  fs::create_directories(bin);
+  {
+    std::ofstream srun(bin / "srun");
+    srun << "#!/bin/sh\nwhile [ \"${1#--}\" != \"$1\" ]; do shift; done\nexec " << mpirun(2) << "\"$@\"\n";
+  }
+  fs::permissions(bin / "srun", fs::perms::owner_all);
+  fs::create_symlink(CONTRAIL_CLI, bin / "contrail");
+  const std::string cmd =
+      "cd '" + scratch().string() + "' && env PATH='" + bin.string() + ":'\"$PATH\" SLURM_NTASKS=2 SCENARIO='" +
+      CONTRAIL_SOURCE_DIR +
+      "/examples/paper_cart_pendulum.yaml' OUT=slurm SAMPLES=2 GRID='--grid controllers.cbr.eps=2,4 "
+      "--grid controllers.cbr.J=100,400' bash '" +
+      CONTRAIL_SOURCE_DIR + "/examples/slurm/sweep_mpi.sbatch' 2>slurm.err";
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << slurp(scratch() / "slurm.err");
+  const std::string csv = slurp(scratch() / "slurm" / "sweep.csv");
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 1 + 4 * 2) << csv;  // 4 points x 2 controllers
+  EXPECT_NE(slurp(scratch() / "slurm" / "sweep.json").find("\"ranks\": 2"), std::string::npos);
 }
 
 }  // namespace
