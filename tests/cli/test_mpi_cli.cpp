@@ -22,6 +22,7 @@ namespace {
 namespace fs = std::filesystem;
 
 using contrail::testing::slurp;
+using contrail::testing::without_timing;
 
 fs::path scratch() {
   static const fs::path p = contrail::testing::make_scratch("contrail_test_mpi_cli_");
@@ -53,14 +54,6 @@ contrail::testing::CliResult run_mpi(int ranks, const std::string& args) {
                           " >'" + out.string() + "' 2>'" + err.string() + "'";
   const int status = std::system(cmd.c_str());
   return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(out), slurp(err)};
-}
-
-/// The text without its "timing" block (wall times, ranks, threads).
-std::string without_timing(const std::string& json) {
-  const auto at = json.find("\"timing\": {");
-  if (at == std::string::npos) return json;
-  const auto end = json.find('}', at);
-  return json.substr(0, at) + json.substr(end + 1);
 }
 
 /// Every file of folder a equals b's (the JSON summaries but for their timing).

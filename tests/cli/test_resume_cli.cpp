@@ -18,6 +18,7 @@ namespace {
 namespace fs = std::filesystem;
 
 using contrail::testing::slurp;
+using contrail::testing::without_timing;
 
 fs::path scratch() {
   static const fs::path p = contrail::testing::make_scratch("contrail_test_resume_cli_");
@@ -26,11 +27,6 @@ fs::path scratch() {
 
 contrail::testing::CliResult run(const std::string& args) {
   return contrail::testing::run_cli(CONTRAIL_CLI, scratch(), args);
-}
-
-std::string without_timing(const std::string& json) {
-  const auto at = json.find("\"timing\": {");
-  return at == std::string::npos ? json : json.substr(0, at) + json.substr(json.find('}', at) + 1);
 }
 
 const std::string kSettings = "montecarlo --set simulation.horizon=1 --set metrics.t_a=0.5 --samples 1000";

@@ -42,4 +42,11 @@ inline CliResult run_cli(const std::string& cli, const std::filesystem::path& di
   return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(out), slurp(err)};
 }
 
+/// A JSON text without its "timing" block (montecarlo's summary.json, sweep.json:
+/// wall times, ranks and threads, the only part that depends on how a study ran).
+inline std::string without_timing(const std::string& json) {
+  const auto at = json.find("\"timing\": {");
+  return at == std::string::npos ? json : json.substr(0, at) + json.substr(json.find('}', at) + 1);
+}
+
 }  // namespace contrail::testing
