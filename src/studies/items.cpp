@@ -325,8 +325,7 @@ StudyEffort serve(const detail::ItemPlan& plan, const StudyControl& control, Stu
         if (control.cancelled()) stop = true;
         ready.swap(outbox);
         failed = failure;
-        if (!no_more && !stop && !failure && !requested)
-          want = target - static_cast<int>(queue.size()) - running;
+        if (!no_more && !stop && !failure && !requested) want = target - static_cast<int>(queue.size()) - running;
         alive = live;
       }
       for (auto& [item, result] : ready) {
@@ -461,8 +460,8 @@ namespace detail {
 StudyEffort run_items(const ItemPlan& plan, const StudyControl& control, StudyComm* comm) {
   const bool shared = comm && comm->size() > 1;
   if (shared && comm->phase() != StudyComm::Phase::kStudy)
-    throw Error(ErrorKind::kInternal, "a shared study ran before start_shared_study on rank " +
-                                          std::to_string(comm->rank()));
+    throw Error(ErrorKind::kInternal,
+                "a shared study ran before start_shared_study on rank " + std::to_string(comm->rank()));
   if (plan.threads < 1) throw_usage("threads must be >= 1 (got " + std::to_string(plan.threads) + ")");
   if (shared && comm->rank() != 0) return serve(plan, control, comm);
   return coordinate(plan, control, shared ? comm : nullptr);

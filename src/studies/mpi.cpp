@@ -43,7 +43,8 @@ void check(int rc, const char* what) {
     char text[MPI_MAX_ERROR_STRING];
     int len = 0;
     MPI_Error_string(rc, text, &len);
-    throw Error(ErrorKind::kInternal, std::string("MPI: ") + what + ": " + std::string(text, static_cast<std::size_t>(len)));
+    throw Error(ErrorKind::kInternal,
+                std::string("MPI: ") + what + ": " + std::string(text, static_cast<std::size_t>(len)));
   }
 }
 
@@ -80,8 +81,7 @@ class MpiComm final : public StudyComm {
     complete_sends(false);
     pending_.push_back({std::move(bytes), MPI_REQUEST_NULL});
     Pending& p = pending_.back();
-    check(MPI_Isend(p.bytes.data(), static_cast<int>(p.bytes.size()), MPI_BYTE, dest, tag, MPI_COMM_WORLD,
-                    &p.request),
+    check(MPI_Isend(p.bytes.data(), static_cast<int>(p.bytes.size()), MPI_BYTE, dest, tag, MPI_COMM_WORLD, &p.request),
           "MPI_Isend");
   }
   bool receive(int* source, int* tag, std::string* bytes) override {

@@ -322,7 +322,8 @@ TEST(DistributedStudy, CancellingRankZeroStopsEveryRankPromptly) {
   const auto thrown = on_ranks(3, [&](StudyComm& comm) {
     detail::ItemPlan plan = squares(100000, &got, &mu);
     StudyControl control;
-    if (comm.rank() == 0) control.cancel = [&] {
+    if (comm.rank() == 0)
+      control.cancel = [&] {
         std::lock_guard<std::mutex> lock(mu);
         return got.size() >= 50;
       };
@@ -336,9 +337,8 @@ TEST(DistributedStudy, CancellingRankZeroStopsEveryRankPromptly) {
 }
 
 TEST(DistributedStudy, TheStartRefusesRanksThatWouldRunAnotherStudyOrFailedToLoad) {
-  auto thrown = on_ranks(3, [&](StudyComm& comm) {
-    start_shared_study(&comm, comm.rank() == 2 ? "seed 2" : "seed 1");
-  });
+  auto thrown =
+      on_ranks(3, [&](StudyComm& comm) { start_shared_study(&comm, comm.rank() == 2 ? "seed 2" : "seed 1"); });
   ASSERT_TRUE(thrown[0]);
   EXPECT_NE(message_of(thrown[0]).find("rank 2 would run another study than rank 0"), std::string::npos);
   // A rank whose scenario did not load still takes part in the start: rank 0
