@@ -1,5 +1,6 @@
 #include "studies/items.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <condition_variable>
 #include <cstdio>
@@ -32,8 +33,17 @@ enum Tag : int {
 /// How long rank 0 waits for the others to confirm a stop before it gives up
 /// on leaving cleanly (the launcher then ends the job: StudyComm::abort).
 constexpr auto kStopGrace = std::chrono::seconds(10);
-/// The coordinator's and the servers' polling period while nothing happens.
-constexpr auto kPoll = std::chrono::microseconds(500);
+/// The coordinator's and the servers' polling period while nothing happens:
+/// from kPollMin, doubling up to kPollMax (a closed-loop run takes
+/// milliseconds, and each rank holds an item in reserve per thread, so the
+/// wait costs no throughput; polling faster would cost CPU).
+constexpr auto kPollMin = std::chrono::microseconds(50);
+constexpr auto kPollMax = std::chrono::microseconds(2000);
+
+/// The next polling period: back to the shortest after activity, else twice as long.
+std::chrono::microseconds next_poll(std::chrono::microseconds poll, bool activity) {
+  return activity ? kPollMin : std::min(poll * 2, kPollMax);
+}
 
 double seconds(Clock::duration d) { return std::chrono::duration<double>(d).count(); }
 
@@ -161,6 +171,7 @@ StudyEffort coordinate(const detail::ItemPlan& plan, const StudyControl& control
   long remote_items = 0;
   bool stop_sent = false, clean = true;
   Clock::time_point stop_time;
+  auto poll = kPollMin;
   try {
     for (;;) {
       bool activity = false;
@@ -232,7 +243,8 @@ StudyEffort coordinate(const detail::ItemPlan& plan, const StudyControl& control
         clean = false;
         break;
       }
-      if (!activity) std::this_thread::sleep_for(kPoll);
+      if (!activity) std::this_thread::sleep_for(poll);
+      poll = next_poll(poll, activity);
     }
   } catch (...) {
     std::lock_guard<std::mutex> lock(pool.mu);
@@ -301,11 +313,14 @@ StudyEffort serve(const detail::ItemPlan& plan, const StudyControl& control, Stu
   for (int t = 0; t < plan.threads; ++t) threads.emplace_back(work);
   bool requested = false, failure_sent = false;
   const int target = 2 * plan.threads;  // items running or queued here: one in reserve per thread
+  auto poll = kPollMin;
   try {
     for (;;) {
       int source = 0, tag = 0;
       std::string bytes;
+      bool activity = false;
       while (comm->receive(&source, &tag, &bytes)) {
+        activity = true;
         std::lock_guard<std::mutex> lock(mu);
         if (tag == kItems) {
           requested = false;
@@ -356,8 +371,10 @@ StudyEffort serve(const detail::ItemPlan& plan, const StudyControl& control, Stu
         std::lock_guard<std::mutex> lock(mu);
         if (outbox.empty()) break;
       }
+      activity = activity || !ready.empty() || want > 0;
       std::unique_lock<std::mutex> lock(mu);
-      if (outbox.empty()) cv_main.wait_for(lock, kPoll);
+      if (outbox.empty()) cv_main.wait_for(lock, poll);  // a finished item wakes it at once
+      poll = next_poll(poll, activity);
     }
     std::string msg;
     ByteWriter w(&msg);
