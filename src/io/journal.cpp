@@ -45,17 +45,26 @@ StudyJournal::StudyJournal(const std::string& out_dir, const std::string& identi
   if (!file_) throw Error(ErrorKind::kIo, "cannot write " + dir_ + "/journal.csv");
 }
 
-std::vector<std::string> StudyJournal::lines(std::size_t limit) const {
+std::vector<std::string> StudyJournal::take_lines(std::size_t limit) {
   std::vector<std::string> out;
-  std::ifstream in(dir_ + "/journal.csv", std::ios::binary);
-  std::string line;
   std::size_t used = 0;
-  while (std::getline(in, line)) {
-    if (in.eof()) break;  // no newline: cut off mid-line
-    used += line.size() + 1;
-    if (used > limit) break;
-    out.push_back(line);
+  {
+    std::ifstream in(dir_ + "/journal.csv", std::ios::binary);
+    std::string line;
+    while (std::getline(in, line)) {
+      if (in.eof()) break;  // no newline: cut off mid-line
+      if (used + line.size() + 1 > limit) break;
+      used += line.size() + 1;
+      out.push_back(line);
+    }
   }
+  file_.reset();
+  std::error_code ec;
+  std::filesystem::resize_file(dir_ + "/journal.csv", used, ec);
+  if (ec) throw Error(ErrorKind::kIo, "cannot write " + dir_ + "/journal.csv: " + ec.message());
+  file_.reset(std::fopen((dir_ + "/journal.csv").c_str(), "a"));
+  if (!file_) throw Error(ErrorKind::kIo, "cannot write " + dir_ + "/journal.csv");
+  bytes_ = used;
   return out;
 }
 

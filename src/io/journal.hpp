@@ -29,9 +29,10 @@ class StudyJournal {
   StudyJournal& operator=(const StudyJournal&) = delete;
 
   /// The whole lines journaled before (a resume), among the first `limit`
-  /// bytes of the journal (default: all); a last line cut off mid-way (the
-  /// writer was killed) is left out, so its item runs again.
-  std::vector<std::string> lines(std::size_t limit = static_cast<std::size_t>(-1)) const;
+  /// bytes of the journal (default: all). The journal is cut to them: what
+  /// follows (a last line cut off mid-way by a kill, lines past what a
+  /// checkpoint covers) is dropped, and those items run again.
+  std::vector<std::string> take_lines(std::size_t limit = static_cast<std::size_t>(-1));
   /// Appends one line (without its newline) and flushes it to the file.
   void append(const std::string& line);
   /// The journal's length in bytes (what a checkpoint covers).

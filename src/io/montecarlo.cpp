@@ -584,7 +584,7 @@ MonteCarloReport run_montecarlo(const Scenario& s, const std::string& scenario_a
         study.completed_envelopes.clear();
       }
     }
-    study.completed = read_journal(journal.lines(covered), s, o);
+    study.completed = read_journal(journal.take_lines(covered), s, o);
     rep.resumed = static_cast<long>(study.completed.size());
     if (o.log && rep.resumed > 0) *o.log << "montecarlo: resuming: " << rep.resumed << " samples done before\n";
   }

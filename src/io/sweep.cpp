@@ -328,7 +328,8 @@ SweepReport sweep_scenario(const Scenario& s, const SweepOptions& o, const std::
     journal = std::make_unique<detail::StudyJournal>(out_dir, identity, o.resume, "sweep",
                                                      "scenario, grid, --samples or --seed");
     if (o.resume) {
-      so.completed = read_journal(journal->lines(), s.controllers.size(), sample_metric_columns(s.model->dof()).size());
+      so.completed =
+          read_journal(journal->take_lines(), s.controllers.size(), sample_metric_columns(s.model->dof()).size());
       rep.resumed = static_cast<long>(so.completed.size());
     }
     validate(so, points);

@@ -50,6 +50,13 @@ TEST(ResumeCli, AKilledMonteCarloResumesToTheFilesOfAnUninterruptedOne) {
   const auto other = run(kSettings + " --seed 5 --resume killed");
   EXPECT_EQ(other.code, 2);
   EXPECT_NE(other.err.find("of another scenario or study"), std::string::npos) << other.err;
+  // Killed again while resuming: the second resume continues from the first's journal.
+  const std::string again = "cd '" + scratch().string() + "' && { '" + CONTRAIL_CLI + "' " + kStudy +
+                            " --threads 1 --resume killed 2>/dev/null & pid=$!; n=0; " +
+                            R"sh(while [ "$(cat killed.partial/journal.csv | wc -l)" -lt 500 ]; do )sh" +
+                            R"sh(sleep 0.02; n=$((n+1)); [ $n -gt 3000 ] && break; done; kill -9 $pid; wait $pid; })sh";
+  std::system(again.c_str());
+  ASSERT_TRUE(fs::exists(scratch() / "killed.partial" / "journal.csv"));
   const auto resumed = run(kStudy + " --threads 2 --resume killed");
   ASSERT_EQ(resumed.code, 0) << resumed.err;
   EXPECT_NE(resumed.err.find("montecarlo: resuming: "), std::string::npos) << resumed.err;
