@@ -78,7 +78,36 @@ void BM_PaperScenarioController(benchmark::State& s) {
   s.SetLabel(sc.controllers[static_cast<std::size_t>(s.range(0))].name);
 }
 
+/// The controller's part of the closed-loop Jacobian (the run's contraction
+/// figures): u and du/dq, du/dqd of the paper scenario's controllers at the
+/// same state (CBR: nested forward mode through the geodesic; LBR: forward
+/// mode through the law and its vertex bound).
+void BM_PaperScenarioInputJacobian(benchmark::State& state) {
+  static const Scenario sc = load_scenario_string(default_scenario_yaml(), "<built-in>");
+  const Controller& c = *sc.controllers[static_cast<std::size_t>(state.range(0))].controller;
+  auto ws = c.make_workspace();
+  Vec qr(2), qrd(2), qrdd(2), q(2), qd(2), u(2);
+  qr << 0.0, 0.5;
+  qrd << 1.0, 0.0;
+  qrdd << 0.0, 1.0;
+  q << 2.0, 1.0;
+  qd << 0.1, 0.1;
+  Mat du_dq(2, 2), du_dqd(2, 2);
+  const ReferenceSample ref{qr, qrd, qrdd};
+  double d = 1e-6;
+  for (auto _ : state) {
+    q[0] += d;
+    qd[1] -= d;
+    d = -d;
+    c.input_jacobian(0.0, q, qd, ref, *ws, u, du_dq, du_dqd);
+    benchmark::DoNotOptimize(du_dq.data());
+    benchmark::ClobberMemory();
+  }
+  state.SetLabel(sc.controllers[static_cast<std::size_t>(state.range(0))].name);
+}
+
 BENCHMARK(BM_PaperScenarioController)->Arg(0)->Arg(1);
+BENCHMARK(BM_PaperScenarioInputJacobian)->Arg(0)->Arg(1);
 BENCHMARK(BM_CbrDirectEuler10);
 BENCHMARK(BM_CbrDirectMidpoint10);
 BENCHMARK(BM_CbrDirectRk4_10);

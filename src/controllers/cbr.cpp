@@ -239,15 +239,49 @@ bool IncrementalController::incremental_gain(CVecRef q, CVecRef qd, CVecRef u, M
   return true;
 }
 
+template <class T>
+bool IncrementalController::model_geodesic(Workspace& w, const ReferenceSample& ref, const T* e, const T* ed,
+                                           const T* v, T* u) const {
+  const Plant& p = *plant_;
+  GeodesicIntegral<T> g;
+  g.theta = p.theta().data();
+  g.qr = ref.qr.data();
+  g.qrd = ref.qrd.data();
+  g.qrdd = ref.qrdd.data();
+  g.e = e;
+  g.ed = ed;
+  g.v = v;
+  if (!p.R_is_identity()) {
+    g.R = p.R().data();
+    g.R_inv = p.R_inv().data();
+  }
+  g.gain = 1.0 + eps_;
+  g.steps = geodesic_.steps;
+  g.rule = geodesic_.rule;
+  if constexpr (std::is_same_v<T, double>) {
+    return p.model().incremental_geodesic(*w.data, g, u);
+  } else {
+    return p.model().incremental_geodesic_dual(*w.data, g, u);
+  }
+}
+
 void IncrementalController::compute(double, CVecRef q, CVecRef qd, const ReferenceSample& ref, ControllerWorkspace& wsb,
                                     VecRef u) const {
   auto& w = workspace_cast<Workspace>(wsb, "cbr_direct/cbr_dual");
-  w.e = q - ref.qr;
-  w.ed = qd - ref.qrd;
+  const Eigen::Index n = w.e.size();
+  for (Eigen::Index i = 0; i < n; ++i) {
+    w.e[i] = q[i] - ref.qr[i];
+    w.ed[i] = qd[i] - ref.qrd[i];
+  }
   gain_term(w.e, w.ed, w.v);
-  target_input(ref, w);
-  integrate<double>(w, ref.qr.data(), ref.qrd.data(), w.e.data(), w.ed.data(), w.v.data(), w.ustar.data(), w.uj.data());
-  u = w.uj;
+  // The model's own geodesic (u* from its first node, shared sines and
+  // cosines), else the loop over its node kernel.
+  if (!model_geodesic<double>(w, ref, w.e.data(), w.ed.data(), w.v.data(), w.uj.data())) {
+    target_input(ref, w);
+    integrate<double>(w, ref.qr.data(), ref.qrd.data(), w.e.data(), w.ed.data(), w.v.data(), w.ustar.data(),
+                      w.uj.data());
+  }
+  for (Eigen::Index i = 0; i < n; ++i) u[i] = w.uj[i];
 }
 
 bool IncrementalController::input_jacobian(double t, CVecRef q, CVecRef qd, const ReferenceSample& ref,
@@ -258,7 +292,7 @@ bool IncrementalController::input_jacobian(double t, CVecRef q, CVecRef qd, cons
   w.e = q - ref.qr;
   w.ed = qd - ref.qrd;
   gain_term(w.e, w.ed, w.v);
-  target_input(ref, w);
+  bool in_model = true;  // the model's own geodesic (model_geodesic), else the loop over its kernel
   // One forward-mode pass per direction of x = [e; ed]: v is linear in x, so
   // its derivative along a unit direction is v(direction) itself.
   for (int k = 0; k < 2 * n; ++k) {
@@ -271,8 +305,13 @@ bool IncrementalController::input_jacobian(double t, CVecRef q, CVecRef qd, cons
       w.ed_dual[i] = Dual(w.ed[i], w.ded[i]);
       w.v_dual[i] = Dual(w.v[i], w.dv[i]);
     }
-    integrate<Dual>(w, ref.qr.data(), ref.qrd.data(), w.e_dual.data(), w.ed_dual.data(), w.v_dual.data(),
-                    w.ustar.data(), w.u_dual.data());
+    if (in_model)
+      in_model = model_geodesic<Dual>(w, ref, w.e_dual.data(), w.ed_dual.data(), w.v_dual.data(), w.u_dual.data());
+    if (!in_model) {
+      if (k == 0) target_input(ref, w);
+      integrate<Dual>(w, ref.qr.data(), ref.qrd.data(), w.e_dual.data(), w.ed_dual.data(), w.v_dual.data(),
+                      w.ustar.data(), w.u_dual.data());
+    }
     for (int i = 0; i < n; ++i) (k < n ? du_dq(i, k) : du_dqd(i, k - n)) = w.u_dual[i].d;
     if (k == 0)
       for (int i = 0; i < n; ++i) u[i] = w.u_dual[i].v;

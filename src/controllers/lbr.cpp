@@ -2,29 +2,33 @@
 
 #include <cmath>
 #include <sstream>
+#include <type_traits>
 
 #include "contrail/controllers/cbr.hpp"
 #include "contrail/core/error.hpp"
 
 namespace contrail {
 
+template <class T>
+LbrController::Scratch<T>::Scratch(int n) {
+  for (auto* x : {&q, &qd, &e, &ed, &beta, &b, &p1, &h, &hv, &phi, &mu, &tv, &Pt, &u}) x->resize(n);
+  N.resize(n, n);
+  Nv.resize(n, n);
+}
+
 LbrController::Workspace::Workspace(const Plant& plant, const UncertaintySet& s)
     : data(plant.model().make_data()),
-      e(plant.dof()),
-      ed(plant.dof()),
-      beta(plant.dof()),
-      b(plant.dof()),
-      p1(plant.dof()),
-      h(plant.dof()),
-      Pib(plant.dof()),
-      mu(plant.dof()),
-      tmp(plant.dof()),
       theta(plant.theta().size()),
-      hv(plant.dof()),
-      phi(plant.dof()),
-      N(plant.dof(), plant.dof()),
-      Nv(plant.dof(), plant.dof()),
-      llt(plant.dof()),
+      qv(plant.dof()),
+      qdv(plant.dof()),
+      dq(plant.dof()),
+      dqd(plant.dof()),
+      hval(plant.dof()),
+      dh(plant.dof()),
+      Nval(plant.dof(), plant.dof()),
+      dN(plant.dof(), plant.dof()),
+      plain(plant.dof()),
+      dual(plant.dof()),
       set(s) {}
 
 LbrController::LbrController(std::shared_ptr<const Plant> nominal, LbrGains gains, LbrBound bound, UncertaintySet set)
@@ -92,63 +96,186 @@ double LbrController::ultimate_bound() const {
   return std::sqrt(es.eigenvalues().maxCoeff() / es.eigenvalues().minCoeff() * r2);
 }
 
-double LbrController::rho_of(double t, CVecRef qd, Workspace& w) const {
+namespace {
+
+template <class T>
+using VecT = Eigen::Matrix<T, Eigen::Dynamic, 1>;
+template <class T>
+using MatT = Eigen::Matrix<T, Eigen::Dynamic, Eigen::Dynamic>;
+
+/// ||x||, with derivative 0 at x = 0 (where the norm has none).
+template <class T>
+T norm_of(const VecT<T>& x) {
+  using std::sqrt;
+  T ss(0.0);
+  for (Eigen::Index i = 0; i < x.size(); ++i) ss += x[i] * x[i];
+  return value(ss) > 0.0 ? sqrt(ss) : T(0.0);
+}
+
+/// Solves N y = r in place (N overwritten by its Cholesky factor); false if N
+/// is not positive definite. Plain loops: small n, no allocation.
+template <class T>
+bool spd_solve(MatT<T>& N, VecT<T>& r) {
+  using std::sqrt;
+  const Eigen::Index n = r.size();
+  for (Eigen::Index j = 0; j < n; ++j) {
+    T d = N(j, j);
+    for (Eigen::Index k = 0; k < j; ++k) d -= N(j, k) * N(j, k);
+    if (!(value(d) > 0.0)) return false;
+    N(j, j) = sqrt(d);
+    for (Eigen::Index i = j + 1; i < n; ++i) {
+      T sij = N(i, j);
+      for (Eigen::Index k = 0; k < j; ++k) sij -= N(i, k) * N(j, k);
+      N(i, j) = sij / N(j, j);
+    }
+  }
+  for (Eigen::Index i = 0; i < n; ++i) {
+    for (Eigen::Index k = 0; k < i; ++k) r[i] -= N(i, k) * r[k];
+    r[i] = r[i] / N(i, i);
+  }
+  for (Eigen::Index i = n - 1; i >= 0; --i) {
+    for (Eigen::Index k = i + 1; k < n; ++k) r[i] -= N(k, i) * r[k];
+    r[i] = r[i] / N(i, i);
+  }
+  return true;
+}
+
+}  // namespace
+
+template <class T>
+void LbrController::model_eval(CVecRef theta, Workspace& w, Scratch<T>& s, MatT<T>& N, VecT<T>& h) const {
+  const Model& m = plant_->model();
+  if constexpr (std::is_same_v<T, double>) {
+    m.inertia_bias(*w.data, theta, s.q, s.qd, N, h);
+  } else {
+    // N, h and their exact derivatives along the direction (w.dq, w.dqd) at (w.qv, w.qdv).
+    m.inertia_bias_jvp(*w.data, theta, w.qv, w.qdv, w.dq, w.dqd, w.Nval, w.hval, w.dN, w.dh);
+    const Eigen::Index n = h.size();
+    for (Eigen::Index j = 0; j < n; ++j) {
+      h[j] = Dual(w.hval[j], w.dh[j]);
+      for (Eigen::Index i = 0; i < n; ++i) N(i, j) = Dual(w.Nval(i, j), w.dN(i, j));
+    }
+  }
+}
+
+template <class T>
+T LbrController::evaluate(double t, const ReferenceSample& ref, Workspace& w, Scratch<T>& s, T* u,
+                          bool rho_only) const {
+  // docs/method.md §8, the file comment of lbr.hpp: beta_s, b, p1, rho, mu,
+  // gamma, u = R^-1 (p1 + p2 + p3). Plain loops (small n, no allocation).
+  const Eigen::Index n = s.q.size();
+  const double lambda = g_.lambda;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    s.e[i] = s.q[i] - ref.qr[i];
+    s.ed[i] = s.qd[i] - ref.qrd[i];
+    s.b[i] = ref.qrdd[i] - lambda * s.ed[i];
+  }
+  model_eval<T>(plant_->theta(), w, s, s.N, s.h);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    T pi = s.h[i];
+    for (Eigen::Index j = 0; j < n; ++j) pi += s.N(i, j) * s.b[j];
+    s.p1[i] = pi;
+  }
+  // rho: a polynomial in ||qd||, or the maximum over the vertices of
+  // ||P (N_v^-1 (p1 - h_v) - b)|| (a vertex where N_v is not positive
+  // definite does not count).
+  T r(0.0);
   if (!bound_.automatic) {
-    const double s = qd.norm();
-    double r = 0.0, pw = 1.0;
+    const T sn = norm_of<T>(s.qd);
+    T pw(1.0);
     for (double c : bound_.coefficients) {
       r += c * pw;
-      pw *= s;
+      pw *= sn;
     }
-    return r;
+  } else {
+    T worst(0.0);
+    const long nv = w.set.vertex_count();
+    w.set.vertex(0, t, w.theta);  // the parameters given as functions of t: evaluated once per call
+    for (long k = 0; k < nv; ++k) {
+      w.set.set_vertex(k, w.theta);
+      model_eval<T>(w.theta, w, s, s.Nv, s.hv);
+      for (Eigen::Index i = 0; i < n; ++i) s.phi[i] = s.p1[i] - s.hv[i];
+      if (!spd_solve<T>(s.Nv, s.phi)) continue;
+      for (Eigen::Index i = 0; i < n; ++i) s.phi[i] -= s.b[i];
+      for (Eigen::Index i = 0; i < n; ++i) {
+        T pi(0.0);
+        for (Eigen::Index j = 0; j < n; ++j) pi += g_.P(i, j) * s.phi[j];
+        s.Pt[i] = pi;
+      }
+      const T nk = norm_of<T>(s.Pt);
+      if (value(worst) < value(nk)) worst = nk;
+    }
+    r = bound_.safety_factor * worst + bound_.disturbance;
   }
-  // max over the vertices of ||P (N_v^-1 (p1 - h_v) - b)||, with q = w.tmp.
-  const Model& m = plant_->model();
-  double worst = 0.0;
-  const long nv = w.set.vertex_count();
-  w.set.vertex(0, t, w.theta);  // the parameters given as functions of t: evaluated once per call
-  for (long k = 0; k < nv; ++k) {
-    w.set.set_vertex(k, w.theta);
-    m.inertia_bias(*w.data, w.theta, w.tmp, qd, w.Nv, w.hv);
-    w.llt.compute(w.Nv);
-    w.phi = w.p1 - w.hv;
-    w.llt.solveInPlace(w.phi);
-    w.phi -= w.b;
-    w.hv.noalias() = g_.P * w.phi;
-    worst = std::max(worst, w.hv.norm());
+  if (rho_only) return r;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    s.beta[i] = s.ed[i] + lambda * s.e[i];
+    s.mu[i] = r * s.beta[i];
   }
-  return bound_.safety_factor * worst + bound_.disturbance;
+  const T mun = norm_of<T>(s.mu);
+  const T den = value(mun) < g_.eps_h ? T(g_.eps_h) : mun;  // max(||mu||, eps_h)
+  const T gamma = 1.0 / ((1.0 + g_.rho_E) * den);
+  // p1 + p2 + p3 = p1 - N P^-1 (kappa beta + gamma rho mu)
+  const T gr = gamma * r;
+  for (Eigen::Index i = 0; i < n; ++i) s.tv[i] = g_.kappa * s.beta[i] + gr * s.mu[i];
+  for (Eigen::Index i = 0; i < n; ++i) {
+    T pi(0.0);
+    for (Eigen::Index j = 0; j < n; ++j) pi += Pinv_(i, j) * s.tv[j];
+    s.Pt[i] = pi;
+  }
+  for (Eigen::Index i = 0; i < n; ++i) {
+    T pi = s.p1[i];
+    for (Eigen::Index j = 0; j < n; ++j) pi -= s.N(i, j) * s.Pt[j];
+    s.phi[i] = pi;
+  }
+  if (plant_->R_is_identity()) {
+    for (Eigen::Index i = 0; i < n; ++i) u[i] = s.phi[i];
+  } else {
+    const Mat& Ri = plant_->R_inv();
+    for (Eigen::Index i = 0; i < n; ++i) {
+      T ui(0.0);
+      for (Eigen::Index j = 0; j < n; ++j) ui += Ri(i, j) * s.phi[j];
+      u[i] = ui;
+    }
+  }
+  return r;
 }
 
 double LbrController::rho(double t, CVecRef q, CVecRef qd, const ReferenceSample& ref, Workspace& w) const {
-  const Plant& p = *plant_;
-  w.e = q - ref.qr;
-  w.ed = qd - ref.qrd;
-  w.b = ref.qrdd - g_.lambda * w.ed;
-  p.model().inertia_bias(*w.data, p.theta(), q, qd, w.N, w.h);
-  w.p1 = w.h;
-  w.p1.noalias() += w.N * w.b;
-  w.tmp = q;
-  return rho_of(t, qd, w);
+  w.plain.q = q;
+  w.plain.qd = qd;
+  return evaluate<double>(t, ref, w, w.plain, nullptr, true);
 }
 
 void LbrController::compute(double t, CVecRef q, CVecRef qd, const ReferenceSample& ref, ControllerWorkspace& wsb,
                             VecRef u) const {
   auto& w = workspace_cast<Workspace>(wsb, "lbr");
-  const double r = rho(t, q, qd, ref, w);  // sets e, ed, b, N, h, p1
-  w.beta = w.ed + g_.lambda * w.e;
-  w.mu = r * w.beta;
-  const double mun = w.mu.norm();
-  const double gamma = 1.0 / ((1.0 + g_.rho_E) * std::max(mun, g_.eps_h));
-  // p1 + p2 + p3 = p1 - N P^-1 (kappa beta + gamma rho mu)
-  w.tmp = g_.kappa * w.beta + (gamma * r) * w.mu;
-  w.Pib.noalias() = Pinv_ * w.tmp;
-  w.p1.noalias() -= w.N * w.Pib;
-  if (plant_->R_is_identity()) {
-    u = w.p1;
-  } else {
-    u.noalias() = plant_->R_inv() * w.p1;
+  w.plain.q = q;
+  w.plain.qd = qd;
+  evaluate<double>(t, ref, w, w.plain, u.data());
+}
+
+bool LbrController::input_jacobian(double t, CVecRef q, CVecRef qd, const ReferenceSample& ref,
+                                   ControllerWorkspace& wsb, VecRef u, MatRef du_dq, MatRef du_dqd) const {
+  auto& w = workspace_cast<Workspace>(wsb, "lbr");
+  const Eigen::Index n = q.size();
+  w.qv = q;
+  w.qdv = qd;
+  Scratch<Dual>& s = w.dual;
+  for (Eigen::Index k = 0; k < 2 * n; ++k) {
+    w.dq.setZero();
+    w.dqd.setZero();
+    (k < n ? w.dq[k] : w.dqd[k - n]) = 1.0;
+    for (Eigen::Index i = 0; i < n; ++i) {
+      s.q[i] = Dual(q[i], w.dq[i]);
+      s.qd[i] = Dual(qd[i], w.dqd[i]);
+    }
+    evaluate<Dual>(t, ref, w, s, s.u.data());
+    for (Eigen::Index i = 0; i < n; ++i) (k < n ? du_dq(i, k) : du_dqd(i, k - n)) = s.u[i].d;
+    if (k == 0)
+      for (Eigen::Index i = 0; i < n; ++i) u[i] = s.u[i].v;
   }
+  return u.allFinite() && du_dq.allFinite() && du_dqd.allFinite();
 }
 
 }  // namespace contrail

@@ -50,6 +50,11 @@ void Model::validate_parameters(CVecRef theta, const std::string& where) const {
   }
 }
 
+bool Model::incremental_geodesic(ModelData&, const GeodesicIntegral<double>&, double*) const { return false; }
+bool Model::incremental_geodesic_dual(ModelData&, const GeodesicIntegral<Dual>&, Dual*) const { return false; }
+
+SineCosine sine_cosine(double x) { return {std::sin(x), std::cos(x)}; }
+
 // --- model data -----------------------------------------------------------------
 
 /// Scratch of Model's default (central-difference) implementations.

@@ -146,8 +146,51 @@ TruePlant& TruePlant::operator=(const TruePlant& o) {
   return *this;
 }
 
+namespace {
+/// Up to this many degrees of freedom the plant's small linear algebra is plain
+/// loops (Eigen's dynamic-size kernels cost more than the 2 x 2 work itself).
+constexpr Eigen::Index kSmallDof = 8;
+
+/// N = L L' in place (lower triangle) with Eigen's LLT's rule (a pivot <= 0
+/// fails; NaN passes through), then x = N^-1 x.
+bool small_spd_solve(Mat& N, VecRef x) {
+  const Eigen::Index n = x.size();
+  for (Eigen::Index j = 0; j < n; ++j) {
+    double d = N(j, j);
+    for (Eigen::Index k = 0; k < j; ++k) d -= N(j, k) * N(j, k);
+    if (d <= 0.0) return false;
+    N(j, j) = std::sqrt(d);
+    for (Eigen::Index i = j + 1; i < n; ++i) {
+      double sij = N(i, j);
+      for (Eigen::Index k = 0; k < j; ++k) sij -= N(i, k) * N(j, k);
+      N(i, j) = sij / N(j, j);
+    }
+  }
+  for (Eigen::Index i = 0; i < n; ++i) {
+    for (Eigen::Index k = 0; k < i; ++k) x[i] -= N(i, k) * x[k];
+    x[i] /= N(i, i);
+  }
+  for (Eigen::Index i = n - 1; i >= 0; --i) {
+    for (Eigen::Index k = i + 1; k < n; ++k) x[i] -= N(k, i) * x[k];
+    x[i] /= N(i, i);
+  }
+  return true;
+}
+}  // namespace
+
 bool TruePlant::acceleration(double t, CVecRef q, CVecRef qd, CVecRef u, TruePlantWorkspace& ws, VecRef qdd) const {
   plant_terms(*model_, schedule_, disturbances_, t, q, qd, ws);
+  const Eigen::Index n = q.size();
+  if (n <= kSmallDof) {
+    // qdd = N^-1 (R sat(u) - h - F)
+    for (Eigen::Index i = 0; i < n; ++i) ws.ua[i] = limits_.size() ? std::clamp(u[i], -limits_[i], limits_[i]) : u[i];
+    for (Eigen::Index i = 0; i < n; ++i) {
+      double r = 0.0;
+      for (Eigen::Index j = 0; j < n; ++j) r += R_(i, j) * ws.ua[j];
+      qdd[i] = (r - ws.h[i]) - ws.F[i];
+    }
+    return small_spd_solve(ws.N, qdd);
+  }
   ws.llt.compute(ws.N);
   if (ws.llt.info() != Eigen::Success) return false;
   if (limits_.size()) {
@@ -165,6 +208,21 @@ bool TruePlant::acceleration(double t, CVecRef q, CVecRef qd, CVecRef u, TruePla
 
 void TruePlant::input(double t, CVecRef q, CVecRef qd, CVecRef qdd, TruePlantWorkspace& ws, VecRef u) const {
   plant_terms(*model_, schedule_, disturbances_, t, q, qd, ws);
+  const Eigen::Index n = q.size();
+  if (n <= kSmallDof) {
+    // u = R^-1 (N qdd + h + F)
+    for (Eigen::Index i = 0; i < n; ++i) {
+      double r = ws.h[i];
+      for (Eigen::Index j = 0; j < n; ++j) r += ws.N(i, j) * qdd[j];
+      ws.rhs[i] = r + ws.F[i];
+    }
+    for (Eigen::Index i = 0; i < n; ++i) {
+      double ui = 0.0;
+      for (Eigen::Index j = 0; j < n; ++j) ui += R_inv_(i, j) * ws.rhs[j];
+      u[i] = ui;
+    }
+    return;
+  }
   ws.rhs = ws.h;
   ws.rhs.noalias() += ws.N * qdd;
   ws.rhs += ws.F;

@@ -27,8 +27,14 @@ SinusoidReference::SinusoidReference(Vec offset, Vec sin_amplitude, Vec cos_ampl
 }
 
 void SinusoidReference::eval(double t, VecRef qr, VecRef qrd, VecRef qrdd) const {
+  double w_prev = std::numeric_limits<double>::quiet_NaN(), s = 0.0, c = 1.0;
   for (Eigen::Index i = 0; i < offset_.size(); ++i) {
-    const double w = w_[i], s = std::sin(w * t), c = std::cos(w * t);
+    const double w = w_[i];
+    if (!(w == w_prev)) {  // coordinates of one frequency (the paper's reference) share one sincos
+      s = std::sin(w * t);
+      c = std::cos(w * t);
+      w_prev = w;
+    }
     qr[i] = offset_[i] + a_[i] * s + b_[i] * c;
     qrd[i] = w * (a_[i] * c - b_[i] * s);
     qrdd[i] = -w * w * (a_[i] * s + b_[i] * c);

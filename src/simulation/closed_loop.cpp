@@ -16,6 +16,49 @@ void check_metric_size(CMatRef M, Eigen::Index m) {
 }
 }  // namespace
 
+namespace {
+// The closed-loop matrices are 2n x 2n, 4 x 4 for the built-in models: fixed
+// or bounded-size Eigen types there (no heap allocation, unrolled 4 x 4), the
+// dynamic ones beyond.
+constexpr int kSmall = 8;
+using Small = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kSmall, kSmall>;
+
+template <class M>
+double max_real_eigenvalue(CMatRef A) {
+  const M Am = A;
+  Eigen::EigenSolver<M> es(Am, false);
+  return es.eigenvalues().real().maxCoeff();
+}
+template <class M>
+double max_abs_eigenvalue(CMatRef A) {
+  const M Am = A;
+  Eigen::EigenSolver<M> es(Am, false);
+  return es.eigenvalues().cwiseAbs().maxCoeff();
+}
+/// Largest eigenvalue of the symmetric part of S.
+template <class M>
+double max_symmetric_eigenvalue(const M& S) {
+  const M Ssym = 0.5 * (S + S.transpose());
+  Eigen::SelfAdjointEigenSolver<M> es(Ssym, Eigen::EigenvaluesOnly);
+  return es.eigenvalues().maxCoeff();
+}
+template <class M>
+double metric_continuous(CMatRef Mm, CMatRef Mih, CMatRef A) {
+  const M MA = Mm * A;
+  const M Mi = Mih;
+  const M S = Mi * (MA.transpose() + MA) * Mi;
+  return -max_symmetric_eigenvalue<M>(S);
+}
+template <class M>
+double metric_discrete(CMatRef Mm, CMatRef Mih, CMatRef Phi) {
+  const M Mi = Mih;
+  const M P = Phi;
+  const M MP = Mm * P;
+  const M S = Mi * P.transpose() * MP * Mi;
+  return max_symmetric_eigenvalue<M>(S);
+}
+}  // namespace
+
 double contraction_rate(CMatRef A, CMatRef M) {
   if (M.size() == 0) {
     Eigen::SelfAdjointEigenSolver<Mat> es(A + A.transpose(), Eigen::EigenvaluesOnly);
@@ -31,27 +74,34 @@ MetricRate::MetricRate(CMatRef M) : M_(M) {
 }
 
 double MetricRate::continuous(CMatRef A) const {
-  const Mat MA = M_ * A;
-  const Mat S = Mih_ * (MA.transpose() + MA) * Mih_;
-  Eigen::SelfAdjointEigenSolver<Mat> es(0.5 * (S + S.transpose()), Eigen::EigenvaluesOnly);
-  return -es.eigenvalues().maxCoeff();
+  if (A.rows() == 4 && M_.rows() == 4) return metric_continuous<Eigen::Matrix4d>(M_, Mih_, A);
+  if (A.rows() <= kSmall && M_.rows() == A.rows()) return metric_continuous<Small>(M_, Mih_, A);
+  return metric_continuous<Mat>(M_, Mih_, A);
 }
 
 double MetricRate::discrete(CMatRef Phi, double h) const {
   if (!(h > 0.0)) throw_usage("discrete_contraction_rate: the period must be > 0");
-  const Mat S = Mih_ * Phi.transpose() * M_ * Phi * Mih_;
-  Eigen::SelfAdjointEigenSolver<Mat> es(0.5 * (S + S.transpose()), Eigen::EigenvaluesOnly);
-  return -std::log(es.eigenvalues().maxCoeff()) / h;
+  double l;
+  if (Phi.rows() == 4 && M_.rows() == 4) {
+    l = metric_discrete<Eigen::Matrix4d>(M_, Mih_, Phi);
+  } else if (Phi.rows() <= kSmall && M_.rows() == Phi.rows()) {
+    l = metric_discrete<Small>(M_, Mih_, Phi);
+  } else {
+    l = metric_discrete<Mat>(M_, Mih_, Phi);
+  }
+  return -std::log(l) / h;
 }
 
 double spectral_abscissa(CMatRef A) {
-  Eigen::EigenSolver<Mat> es(A, false);
-  return es.eigenvalues().real().maxCoeff();
+  if (A.rows() == 4 && A.cols() == 4) return max_real_eigenvalue<Eigen::Matrix4d>(A);
+  if (A.rows() <= kSmall && A.cols() == A.rows()) return max_real_eigenvalue<Small>(A);
+  return max_real_eigenvalue<Mat>(A);
 }
 
 double spectral_radius(CMatRef Phi) {
-  Eigen::EigenSolver<Mat> es(Phi, false);
-  return es.eigenvalues().cwiseAbs().maxCoeff();
+  if (Phi.rows() == 4 && Phi.cols() == 4) return max_abs_eigenvalue<Eigen::Matrix4d>(Phi);
+  if (Phi.rows() <= kSmall && Phi.cols() == Phi.rows()) return max_abs_eigenvalue<Small>(Phi);
+  return max_abs_eigenvalue<Mat>(Phi);
 }
 
 double discrete_contraction_rate(CMatRef Phi, CMatRef M, double h) {
@@ -91,7 +141,17 @@ ClosedLoop::ClosedLoop(const TruePlant& plant, const Reference& ref, const Contr
       du_dqd_(n_, n_),
       dFdq_(n_, n_),
       dFdqd_(n_, n_),
-      B_(n_, n_) {}
+      B_(n_, n_),
+      pj_N_(n_, n_),
+      pj_dN_(n_, n_),
+      pj_h_(n_),
+      pj_dh_(n_),
+      pj_ek_(n_),
+      pj_zero_(Vec::Zero(n_)),
+      pj_ua_(n_),
+      pj_a_(n_),
+      pj_col_(n_),
+      pj_llt_(n_) {}
 
 bool ClosedLoop::error_rhs(double t, CVecRef x, VecRef xdot) {
   ref_.eval(t, qr_, qrd_, qrdd_);
@@ -150,18 +210,20 @@ bool ClosedLoop::sampled_transition(double t, CVecRef x, double h, MatRef Phi) {
 }
 
 bool ClosedLoop::plant_jacobian(double t, CVecRef q, CVecRef qd, CVecRef u, MatRef dFdq, MatRef dFdqd, MatRef B) {
+  // dFD^/dx at fixed u: N^ a = R sat(u) - h^ - F^, so N^ da = -(dN^ a + dh^ + dF^)
+  // along each coordinate direction (exact dN^, dh^ by inertia_bias_jvp).
   const int n = n_;
   const Model& m = plant_.model();
   plant_.schedule().eval(t, pws_.theta);
-  Mat N(n, n), dN(n, n);
-  Vec h(n), dh(n), ek = Vec::Zero(n), zero = Vec::Zero(n), F = plant_.disturbance(t, q, qd);
-  m.inertia_bias(*pws_.data, pws_.theta, q, qd, N, h);
-  Eigen::LLT<Mat> llt(N);
-  if (llt.info() != Eigen::Success) return false;
-  Vec ua(n);
-  plant_.saturate(u, ua);  // the input the plant applies (input limits)
-  const Vec a = llt.solve(plant_.R() * ua - h - F);
   const bool disturbed = !plant_.disturbances().empty();
+  m.inertia_bias(*pws_.data, pws_.theta, q, qd, pj_N_, pj_h_);
+  pj_llt_.compute(pj_N_);
+  if (pj_llt_.info() != Eigen::Success) return false;
+  plant_.saturate(u, pj_ua_);  // the input the plant applies (input limits)
+  pj_a_.noalias() = plant_.R() * pj_ua_;
+  pj_a_ -= pj_h_;
+  if (disturbed) pj_a_ -= plant_.disturbance(t, q, qd);
+  pj_llt_.solveInPlace(pj_a_);
   // Central difference of the disturbance along coordinate k of q (which = 0) or qd (1).
   auto dist_diff = [&](int which, int k) {
     const Vec& base = which == 0 ? q : qd;
@@ -174,18 +236,23 @@ bool ClosedLoop::plant_jacobian(double t, CVecRef q, CVecRef qd, CVecRef u, MatR
     return Vec((Fp - Fm) / (2.0 * hk));
   };
   for (int k = 0; k < n; ++k) {
-    ek.setZero();
-    ek[k] = 1.0;
-    m.inertia_bias_jvp(*pws_.data, pws_.theta, q, qd, ek, zero, N, h, dN, dh);
-    Vec col = dN * a + dh;
-    if (disturbed) col += dist_diff(0, k);
-    dFdq.col(k) = -llt.solve(col);
-    m.inertia_bias_jvp(*pws_.data, pws_.theta, q, qd, zero, ek, N, h, dN, dh);
-    col = dN * a + dh;
-    if (disturbed) col += dist_diff(1, k);
-    dFdqd.col(k) = -llt.solve(col);
+    pj_ek_.setZero();
+    pj_ek_[k] = 1.0;
+    for (int which = 0; which < 2; ++which) {
+      if (which == 0) {
+        m.inertia_bias_jvp(*pws_.data, pws_.theta, q, qd, pj_ek_, pj_zero_, pj_N_, pj_h_, pj_dN_, pj_dh_);
+      } else {
+        m.inertia_bias_jvp(*pws_.data, pws_.theta, q, qd, pj_zero_, pj_ek_, pj_N_, pj_h_, pj_dN_, pj_dh_);
+      }
+      pj_col_.noalias() = pj_dN_ * pj_a_;
+      pj_col_ += pj_dh_;
+      if (disturbed) pj_col_ += dist_diff(which, k);
+      pj_llt_.solveInPlace(pj_col_);
+      (which == 0 ? dFdq : dFdqd).col(k) = -pj_col_;
+    }
   }
-  B = llt.solve(plant_.R());  // dFD^/du = N^^-1 R
+  B = plant_.R();
+  pj_llt_.solveInPlace(B);  // dFD^/du = N^^-1 R
   return dFdq.allFinite() && dFdqd.allFinite();
 }
 

@@ -526,8 +526,14 @@ class Runner {
   }
 
   /// SUNDIALS CVODE, BDF with Newton iterations and a dense direct solver
-  /// (difference-quotient Jacobian). Output at grid points is CVODE's own
-  /// interpolant; the segment end is a hard stop (zero-order-hold switches).
+  /// (difference-quotient Jacobian), one internal step per call (CV_ONE_STEP);
+  /// the segment end is a hard stop (zero-order-hold switches). Output at grid
+  /// points is CVODE's own interpolant, its Nordsieck polynomial of the last
+  /// step: from its derivatives D_k at the step end tn (CVodeGetDky, k = 0..q,
+  /// once per step that holds a grid point), y(t) = sum_k D_k (t - tn)^k / k!
+  /// and y'(t) = sum_k D_k+1 (t - tn)^k / k! at every grid point of the step,
+  /// the polynomial that CVode(tout, CV_NORMAL) and CVodeGetDky(t, 0 and 1)
+  /// would evaluate there, without two library calls per output sample.
   bool segment_cvode(double tb, Vec& y, SimulationResult& res) {
     if (!cv_) cv_ = std::make_unique<Cvode>(static_cast<int>(y.size()), this, o_);
     Cvode& c = *cv_;
@@ -535,10 +541,8 @@ class Runner {
     c.restart(t_);
     CVodeSetStopTime(c.mem, tb);
     while (t_ < tb) {
-      double tout = tb;
-      if (next_out_ <= last_index()) tout = std::min(tb, grid_time(next_out_));
       sunrealtype tret = t_;
-      const int flag = CVode(c.mem, tout, c.y, &tret, CV_NORMAL);
+      const int flag = CVode(c.mem, tb, c.y, &tret, CV_ONE_STEP);
       c.collect(stats_);
       if (flag < 0) {
         t_ = tret;
@@ -559,20 +563,41 @@ class Runner {
           res.status = RunStatus::kDiverged;
         return false;
       }
-      t_ = (tret >= tb - 1e-12 * std::max(1.0, std::abs(tb))) ? tb : tret;
+      const double t_end = (tret >= tb - 1e-12 * std::max(1.0, std::abs(tb))) ? tb : tret;
       y = Eigen::Map<Vec>(N_VGetArrayPointer(c.y), y.size());
       plant_fail_ = false;
       t_fail_plant_ = std::numeric_limits<double>::quiet_NaN();
-      if (!check_state(y, res)) return false;
-      const Vec* yd = nullptr;
-      if (dynamics_input_ && !hold_ && next_out_ <= last_index()) {
-        // CVODE's interpolant's derivative at tret (its Nordsieck history).
-        if (CVodeGetDky(c.mem, tret, 1, c.dky) == CV_SUCCESS) {
-          ydout_ = Eigen::Map<const Vec>(N_VGetArrayPointer(c.dky), y.size());
-          yd = &ydout_;
+      // The grid points of this step, each checked like a step end.
+      const bool want_yd = dynamics_input_ && !hold_;
+      int q = -1;  // the interpolant's degree, once its derivatives are loaded
+      bool yd_ok = false;
+      while (next_out_ <= last_index()) {
+        const double tk = grid_time(next_out_);
+        if (tk > t_end + 1e-12 * std::max(1.0, std::abs(t_end))) break;
+        if (tk >= seg_end_ - 1e-12 * std::max(1.0, std::abs(seg_end_))) break;
+        if (q < 0) {
+          q = c.load_derivatives(tret);
+          yd_ok = q >= 1;
         }
+        if (q < 0) {  // no interpolant (cannot happen after a successful step): the step end
+          yout_ = y;
+        } else {
+          const double dt = tk - tret;
+          // Horner in dt: y = sum_k D_k dt^k / k!, y' = sum_k D_k+1 dt^k / k!.
+          yout_ = c.D.col(q);
+          for (int k = q - 1; k >= 0; --k) yout_ = c.D.col(k) + (dt / (k + 1)) * yout_;
+          if (want_yd && yd_ok) {
+            ydout_ = c.D.col(q);
+            for (int k = q - 1; k >= 1; --k) ydout_ = c.D.col(k) + (dt / k) * ydout_;
+          }
+        }
+        t_ = tk;
+        if (!check_state(yout_, res)) return false;
+        emit(tk, yout_, want_yd && yd_ok ? &ydout_ : nullptr);
+        ++next_out_;
       }
-      emit_range(t_, t_, y, yd, [](double, Vec&, Vec*) {});
+      t_ = t_end;
+      if (!check_state(y, res)) return false;
     }
     return true;
   }
@@ -594,6 +619,7 @@ class Runner {
       y = N_VNew_Serial(m, ctx);
       N_VConst(0.0, y);
       dky = N_VNew_Serial(m, ctx);
+      D.resize(m, 6);
       A = SUNDenseMatrix(m, m, ctx);
       LS = SUNLinSol_Dense(y, A, ctx);
       mem = CVodeCreate(CV_BDF, ctx);
@@ -616,6 +642,18 @@ class Runner {
     }
     Cvode(const Cvode&) = delete;
     Cvode& operator=(const Cvode&) = delete;
+    /// D.col(k) = the k-th derivative of CVODE's interpolant at t (the last
+    /// step's end), k = 0..q; returns q, or -1 when it could not be read.
+    int load_derivatives(double t) {
+      int q = 0;
+      if (CVodeGetLastOrder(mem, &q) != CV_SUCCESS) return -1;
+      q = std::clamp(q, 0, static_cast<int>(D.cols()) - 1);
+      for (int k = 0; k <= q; ++k) {
+        if (CVodeGetDky(mem, t, k, dky) != CV_SUCCESS) return k - 1;
+        D.col(k) = Eigen::Map<const Vec>(N_VGetArrayPointer(dky), D.rows());
+      }
+      return q;
+    }
     void restart(double t) {
       CVodeReInit(mem, t, y);
       counted_steps = counted_fails = counted_rhs = 0;
@@ -636,7 +674,8 @@ class Runner {
     }
     SUNContext ctx = nullptr;
     N_Vector y = nullptr;
-    N_Vector dky = nullptr;  ///< the interpolant's derivative (OutputInput::kDynamics)
+    N_Vector dky = nullptr;  ///< one derivative of the interpolant
+    Mat D;                   ///< the interpolant's derivatives at the step end (load_derivatives), BDF order <= 5
     SUNMatrix A = nullptr;
     SUNLinearSolver LS = nullptr;
     void* mem = nullptr;

@@ -12,12 +12,7 @@
 
 namespace contrail {
 
-/// Quadrature rule for the geodesic integral du/ds = K(s x, u(s)) x (docs/method.md §5.1).
-enum class GeodesicRule {
-  kEuler,     ///< the paper's left-point sum (24): first order in 1/N_g
-  kMidpoint,  ///< explicit midpoint: second order
-  kRk4,       ///< classical Runge-Kutta: fourth order
-};
+// GeodesicRule, the quadrature rule of the geodesic integral (24), is declared in models/model.hpp.
 GeodesicRule parse_geodesic_rule(const std::string& name);  ///< "euler" | "midpoint" | "rk4"
 std::string to_string(GeodesicRule rule);
 
@@ -118,6 +113,11 @@ class IncrementalController : public Controller {
   template <class T, class Rs, int N>
   void integrate_n(Workspace& w, const Rs* qr, const Rs* qrd, const T* e, const T* ed, const T* v, const Rs* ustar,
                    T* u) const;
+  /// The geodesic integral by the model itself (Model::incremental_geodesic,
+  /// T = double, or incremental_geodesic_dual, T = Dual), u* included; false
+  /// when the model does not provide it (then integrate() after target_input()).
+  template <class T>
+  bool model_geodesic(Workspace& w, const ReferenceSample& ref, const T* e, const T* ed, const T* v, T* u) const;
   /// w.ustar = ID(qr, qrd, qrdd).
   void target_input(const ReferenceSample& ref, Workspace& w) const;
 

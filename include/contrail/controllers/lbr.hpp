@@ -57,12 +57,22 @@ struct LbrGains {
 
 class LbrController final : public Controller {
  public:
+  /// The law's intermediate values over the scalar T (double: the control
+  /// step; Dual: its derivative along one direction of (q, qd)), sized once.
+  template <class T>
+  struct Scratch {
+    explicit Scratch(int n);
+    Eigen::Matrix<T, Eigen::Dynamic, 1> q, qd, e, ed, beta, b, p1, h, hv, phi, mu, tv, Pt, u;
+    Eigen::Matrix<T, Eigen::Dynamic, Eigen::Dynamic> N, Nv;
+  };
   struct Workspace final : ControllerWorkspace {
     Workspace(const Plant& plant, const UncertaintySet& set);
     std::unique_ptr<ModelData> data;  // the nominal model's (also at the set's vertices)
-    Vec e, ed, beta, b, p1, h, Pib, mu, tmp, theta, hv, phi;
-    Mat N, Nv;
-    Eigen::LLT<Mat> llt;
+    Vec theta;                        // a vertex's parameters
+    Vec qv, qdv, dq, dqd, hval, dh;   // input_jacobian: the point, the direction, the model's h and dh along it
+    Mat Nval, dN;
+    Scratch<double> plain;
+    Scratch<Dual> dual;
     UncertaintySet set;  // a per-thread copy (it may hold expressions)
   };
 
@@ -74,6 +84,14 @@ class LbrController final : public Controller {
   std::unique_ptr<ControllerWorkspace> make_workspace() const override;
   void compute(double t, CVecRef q, CVecRef qd, const ReferenceSample& ref, ControllerWorkspace& ws,
                VecRef u) const override;
+  /// Exact du/dq, du/dqd: the law over dual numbers, one forward-mode pass
+  /// per direction of (q, qd), the model's N and h with their exact
+  /// directional derivatives (inertia_bias_jvp), at the nominal parameters
+  /// and at each vertex of the set for rho. Where the law switches (the
+  /// vertex of the maximum, ||mu|| = eps_h) it is the derivative of the
+  /// branch taken at (q, qd).
+  bool input_jacobian(double t, CVecRef q, CVecRef qd, const ReferenceSample& ref, ControllerWorkspace& ws, VecRef u,
+                      MatRef du_dq, MatRef du_dqd) const override;
 
   /// rho(t, q, qd) for the reference sample (evaluates p1 and b itself).
   double rho(double t, CVecRef q, CVecRef qd, const ReferenceSample& ref, Workspace& ws) const;
@@ -83,7 +101,14 @@ class LbrController final : public Controller {
   const LbrBound& bound() const { return bound_; }
 
  private:
-  double rho_of(double t, CVecRef qd, Workspace& w) const;  // needs w.p1, w.b set
+  /// The law over T (see Scratch) at s.q, s.qd (with their derivative along
+  /// the direction for T = Dual): u, or with `rho_only` rho alone (returned).
+  template <class T>
+  T evaluate(double t, const ReferenceSample& ref, Workspace& w, Scratch<T>& s, T* u, bool rho_only = false) const;
+  /// N and h over T at (s.q, s.qd) with parameters theta.
+  template <class T>
+  void model_eval(CVecRef theta, Workspace& w, Scratch<T>& s, Eigen::Matrix<T, Eigen::Dynamic, Eigen::Dynamic>& N,
+                  Eigen::Matrix<T, Eigen::Dynamic, 1>& h) const;
   std::shared_ptr<const Plant> plant_;
   LbrGains g_;
   LbrBound bound_;

@@ -21,6 +21,8 @@
 /// CBR control step 8% more instructions (bench/RESULTS.md).
 
 #include <Eigen/Cholesky>
+#include <array>
+#include <limits>
 #include <type_traits>
 #include <utility>
 
@@ -29,6 +31,93 @@
 #include "contrail/models/model.hpp"
 
 namespace contrail {
+
+/// sin(x) and cos(x).
+struct SineCosine {
+  double sin, cos;
+};
+/// Both in one call. Declared `const` (no side effect, the result depends on x
+/// only: errno is not part of the contract), so the compiler drops a call
+/// whose result is unused: the geodesic's sines of coordinates a model does
+/// not take the sine of.
+[[gnu::const]] SineCosine sine_cosine(double x);
+
+/// The scalar of the coordinates at a geodesic node (LagrangianModel's
+/// incremental_geodesic): a DualT<T> that may carry the sine and cosine of its
+/// innermost value (`trig`), which the geodesic computes by a rotation
+/// recurrence along the straight line instead of a sincos call per node.
+/// sin and cos of such a coordinate read them; any arithmetic gives a plain
+/// DualT<T> (or, for the sum or difference of two carriers, a carrier by the
+/// angle-addition formulas), so a model's eval() written for DualT works
+/// unchanged. Compound assignment drops the carried values.
+template <class T>
+struct TrigDual : DualT<T> {
+  double sn = 0.0, cs = 1.0;  ///< sin and cos of value(*this) when `trig`
+  bool trig = false;
+  constexpr TrigDual() = default;
+  constexpr TrigDual(double x) : DualT<T>(x) {}           // NOLINT(google-explicit-constructor)
+  constexpr TrigDual(const DualT<T>& x) : DualT<T>(x) {}  // NOLINT(google-explicit-constructor)
+  constexpr TrigDual(const DualT<T>& x, SineCosine t) : DualT<T>(x), sn(t.sin), cs(t.cos), trig(true) {}
+  TrigDual& operator+=(const DualT<T>& o) { return assign(DualT<T>::operator+=(o)); }
+  TrigDual& operator-=(const DualT<T>& o) { return assign(DualT<T>::operator-=(o)); }
+  TrigDual& operator*=(const DualT<T>& o) { return assign(DualT<T>::operator*=(o)); }
+  TrigDual& operator/=(const DualT<T>& o) { return assign(DualT<T>::operator/=(o)); }
+
+ private:
+  TrigDual& assign(DualT<T>&) {
+    trig = false;
+    return *this;
+  }
+};
+
+namespace detail {
+template <class T>
+[[gnu::always_inline]] inline T carried_cos(const T& a, double sn, double cs);
+/// sin and cos of a (T: double or Dual) whose innermost value has sine sn and cosine cs.
+template <class T>
+[[gnu::always_inline]] inline T carried_sin(const T& a, double sn, double cs) {
+  if constexpr (std::is_same_v<T, double>) {
+    (void)a;
+    (void)cs;
+    return sn;
+  } else {
+    return {carried_sin(a.v, sn, cs), carried_cos(a.v, sn, cs) * a.d};
+  }
+}
+template <class T>
+[[gnu::always_inline]] inline T carried_cos(const T& a, double sn, double cs) {
+  if constexpr (std::is_same_v<T, double>) {
+    (void)a;
+    (void)sn;
+    return cs;
+  } else {
+    return {carried_cos(a.v, sn, cs), -carried_sin(a.v, sn, cs) * a.d};
+  }
+}
+}  // namespace detail
+
+template <class T>
+[[gnu::always_inline]] inline DualT<T> sin(const TrigDual<T>& a) {
+  if (!a.trig) return sin(static_cast<const DualT<T>&>(a));
+  return {detail::carried_sin(a.v, a.sn, a.cs), detail::carried_cos(a.v, a.sn, a.cs) * a.d};
+}
+template <class T>
+[[gnu::always_inline]] inline DualT<T> cos(const TrigDual<T>& a) {
+  if (!a.trig) return cos(static_cast<const DualT<T>&>(a));
+  return {detail::carried_cos(a.v, a.sn, a.cs), -detail::carried_sin(a.v, a.sn, a.cs) * a.d};
+}
+template <class T>
+[[gnu::always_inline]] inline TrigDual<T> operator+(const TrigDual<T>& a, const TrigDual<T>& b) {
+  TrigDual<T> r(DualT<T>(a.v + b.v, a.d + b.d));
+  if (a.trig && b.trig) r = TrigDual<T>(r, {a.sn * b.cs + a.cs * b.sn, a.cs * b.cs - a.sn * b.sn});
+  return r;
+}
+template <class T>
+[[gnu::always_inline]] inline TrigDual<T> operator-(const TrigDual<T>& a, const TrigDual<T>& b) {
+  TrigDual<T> r(DualT<T>(a.v - b.v, a.d - b.d));
+  if (a.trig && b.trig) r = TrigDual<T>(r, {a.sn * b.cs - a.cs * b.sn, a.cs * b.cs + a.sn * b.sn});
+  return r;
+}
 
 template <class Derived, int Dof>
 class LagrangianModel : public Model {
@@ -153,6 +242,32 @@ class LagrangianModel : public Model {
   }
   bool has_dual_kernel() const override { return true; }
 
+  /// The geodesic integral in one call (Model::incremental_geodesic) for a
+  /// fixed Dof; Eigen::Dynamic returns false (the controllers' loop over
+  /// incremental_kernel, with its scratch in the data, serves it).
+  bool incremental_geodesic(ModelData& data, const GeodesicIntegral<double>& g, double* u) const override {
+    data_of(data);
+    if constexpr (Dof == Eigen::Dynamic) {
+      (void)g;
+      (void)u;
+      return false;
+    } else {
+      geodesic<double>(g, u);
+      return true;
+    }
+  }
+  bool incremental_geodesic_dual(ModelData& data, const GeodesicIntegral<Dual>& g, Dual* u) const override {
+    data_of(data);
+    if constexpr (Dof == Eigen::Dynamic) {
+      (void)g;
+      (void)u;
+      return false;
+    } else {
+      geodesic<Dual>(g, u);
+      return true;
+    }
+  }
+
   void coriolis(ModelData& data, CVecRef theta, CVecRef q, CVecRef qd, MatRef C) const override {
     with_scratch<&Scratch::plain>(data_of(data), [&](Eval<double>& s) {
       s.q = q;
@@ -266,6 +381,199 @@ class LagrangianModel : public Model {
     return true;
   }
 
+  /// The geodesic integral (Model::incremental_geodesic) over T = double or
+  /// Dual, for a fixed Dof: the same nodes and quadrature as
+  /// IncrementalController's loop over incremental_kernel (docs/method.md §5.1-§5.2),
+  /// with three savings. (1) The first node is at s = 0 with u = u*, where
+  /// R u* - h = N qrdd: there a = qrdd without a solve, and u* = R^-1 (N qrdd + h)
+  /// comes from the same evaluation. (2) Every node lies on the grid s_m = m hg
+  /// (hg = 1 / N_g for Euler, 1 / (2 N_g) for the midpoint rule and RK4), where
+  /// coordinate i is qr_i + m hg e_i: its sine and cosine follow from those at
+  /// m - 1 by one rotation by hg e_i (exact sincos at m = 0 and every 64
+  /// grid points, so rounding stays below ~100 ulp), carried to eval() by
+  /// TrigDual. (3) Everything is inlined, with fixed-size locals.
+  template <class T>
+  [[gnu::optimize("no-tree-slp-vectorize")]] void geodesic(const GeodesicIntegral<T>& g, T* u_out) const {
+    constexpr int n = Dof;
+    const double hs = 1.0 / g.steps;
+    const int sub = g.rule == GeodesicRule::kEuler ? 1 : 2;  // grid points per step
+    const double hg = hs / sub;
+    // Rotation state of each coordinate's sine and cosine at grid point m_at.
+    double sn[n], cs[n], dsn[n], dcs[n];
+    int m_at = 0;
+    const auto seed = [&](int m) {
+      for (int i = 0; i < n; ++i) {
+        const SineCosine t = sine_cosine(g.qr[i] + (m * hg) * value(g.e[i]));
+        sn[i] = t.sin;
+        cs[i] = t.cos;
+      }
+      m_at = m;
+    };
+    seed(0);
+    for (int i = 0; i < n; ++i) {
+      const SineCosine t = sine_cosine(hg * value(g.e[i]));
+      dsn[i] = t.sin;
+      dcs[i] = t.cos;
+    }
+    const auto advance = [&](int m) {
+      while (m_at < m) {
+        if ((m_at + 1) % 64 == 0) {
+          seed(m_at + 1);
+          continue;
+        }
+        for (int i = 0; i < n; ++i) {
+          const double s1 = sn[i] * dcs[i] + cs[i] * dsn[i];
+          cs[i] = cs[i] * dcs[i] - sn[i] * dsn[i];
+          sn[i] = s1;
+        }
+        ++m_at;
+      }
+    };
+    using A = std::array<T, Dof>;  // by value: in registers for small n
+    A uj, tmp;
+    // The node at grid point m with input *uin (nullptr: the first node, u = u*,
+    // which it writes to uj): du = gain R^-1 w.
+    const auto node = [&](int m, const A* uin) -> A {
+      advance(m);
+      return geodesic_node<T>(g, m * hg, sn, cs, uin, uj);
+    };
+    for (int j = 0; j < g.steps; ++j) {
+      const A* uin = j == 0 ? nullptr : &uj;  // the first node also gives u*
+      switch (g.rule) {
+        case GeodesicRule::kEuler: {
+          const A k1 = node(j, uin);
+          for (int i = 0; i < n; ++i) uj[i] += hs * k1[i];
+          break;
+        }
+        case GeodesicRule::kMidpoint: {
+          const A k1 = node(2 * j, uin);
+          for (int i = 0; i < n; ++i) tmp[i] = uj[i] + (0.5 * hs) * k1[i];
+          const A k2 = node(2 * j + 1, &tmp);
+          for (int i = 0; i < n; ++i) uj[i] += hs * k2[i];
+          break;
+        }
+        case GeodesicRule::kRk4: {
+          const A k1 = node(2 * j, uin);
+          for (int i = 0; i < n; ++i) tmp[i] = uj[i] + (0.5 * hs) * k1[i];
+          const A k2 = node(2 * j + 1, &tmp);
+          for (int i = 0; i < n; ++i) tmp[i] = uj[i] + (0.5 * hs) * k2[i];
+          const A k3 = node(2 * j + 1, &tmp);
+          for (int i = 0; i < n; ++i) tmp[i] = uj[i] + hs * k3[i];
+          const A k4 = node(2 * j + 2, &tmp);
+          for (int i = 0; i < n; ++i) uj[i] += (hs / 6.0) * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+          break;
+        }
+      }
+    }
+    for (int i = 0; i < n; ++i) u_out[i] = uj[i];
+  }
+
+  /// One node of geodesic(): du = gain R^-1 w at s (coordinate sines sn,
+  /// cosines cs) with input *uin, or for uin = nullptr the first node (s = 0,
+  /// u = u*, which it writes to ustar). Its scratch is local; du comes back by
+  /// value (in registers for small n: through memory, the caller's packed
+  /// loads of it after the node's scalar stores stalled on store forwarding).
+  template <class T>
+  [[gnu::optimize("no-tree-slp-vectorize")]] std::array<T, Dof> geodesic_node(const GeodesicIntegral<T>& g, double s,
+                                                                              const double* sn, const double* cs,
+                                                                              const std::array<T, Dof>* uin,
+                                                                              std::array<T, Dof>& ustar) const {
+    constexpr int n = Dof;
+    using D = TrigDual<T>;
+    Eval<D> ev(n);
+    for (int i = 0; i < n; ++i) {  // field by field (a built temporary copied in stalled on store forwarding)
+      D& qi = ev.q[i];
+      qi.v = g.qr[i] + s * g.e[i];
+      qi.d = g.e[i];
+      qi.sn = sn[i];
+      qi.cs = cs[i];
+      qi.trig = true;
+      D& qdi = ev.qd[i];
+      qdi.v = g.qrd[i] + s * g.ed[i];
+      qdi.d = g.ed[i];
+    }
+    derived().eval(g.theta, ev.q, ev.qd, ev.N, ev.C, ev.G);
+    T hv[n], dh[n], a[n], r[n], w[n];
+    M<T> Nv, L;
+    for (int i = 0; i < n; ++i) {
+      DualT<T> hi = ev.G[i];
+      for (int j = 0; j < n; ++j) {
+        hi += ev.C(i, j) * ev.qd[j];
+        Nv(i, j) = ev.N(i, j).v;
+      }
+      hv[i] = hi.v;
+      dh[i] = hi.d;
+    }
+    bool ok;
+    if (!uin) {  // s = 0, u = u*: R u* - h = N qrdd, so a = qrdd
+      L = Nv;
+      ok = spd_factor<T>(L);
+      for (int i = 0; i < n; ++i) {
+        T ri = hv[i];
+        for (int j = 0; j < n; ++j) ri += Nv(i, j) * g.qrdd[j];
+        r[i] = ri;
+        a[i] = T(g.qrdd[i]);
+      }
+      apply_R<T>(g.R_inv, r, ustar.data());
+    } else {
+      apply_R<T>(g.R, uin->data(), a);
+      V<T> av;
+      for (int i = 0; i < n; ++i) av[i] = a[i] - hv[i];
+      L = Nv;
+      ok = spd_solve<T>(L, av, n);
+      for (int i = 0; i < n; ++i) a[i] = av[i];
+    }
+    for (int i = 0; i < n; ++i) {
+      T wi = dh[i];
+      for (int j = 0; j < n; ++j) wi += ev.N(i, j).d * a[j] - Nv(i, j) * g.v[j];
+      w[i] = ok ? wi : T(std::numeric_limits<double>::quiet_NaN());
+    }
+    apply_R<T>(g.R_inv, w, r);
+    std::array<T, Dof> du;
+    for (int i = 0; i < n; ++i) du[i] = g.gain * r[i];
+    return du;
+  }
+
+  /// y = A x for an n x n column-major A (nullptr: the identity).
+  template <class T>
+  static void apply_R(const double* A, const T* x, T* y) {
+    constexpr int n = Dof;
+    for (int i = 0; i < n; ++i) {
+      if (!A) {
+        y[i] = x[i];
+        continue;
+      }
+      T yi(0.0);
+      for (int j = 0; j < n; ++j) yi += A[i + j * n] * x[j];
+      y[i] = yi;
+    }
+  }
+
+  /// Whether N is positive definite (N overwritten by its Cholesky factor
+  /// beyond n = 2), without a solve.
+  template <class T>
+  static bool spd_factor(M<T>& N) {
+    using std::sqrt;
+    if constexpr (Dof == 1) {
+      return value(N(0, 0)) > 0.0;
+    } else if constexpr (Dof == 2) {
+      return value(N(0, 0)) > 0.0 && value(N(0, 0) * N(1, 1) - N(0, 1) * N(1, 0)) > 0.0;
+    } else {
+      for (int j = 0; j < Dof; ++j) {
+        T d = N(j, j);
+        for (int k = 0; k < j; ++k) d -= N(j, k) * N(j, k);
+        if (!(value(d) > 0.0)) return false;
+        N(j, j) = sqrt(d);
+        for (int i = j + 1; i < Dof; ++i) {
+          T sij = N(i, j);
+          for (int k = 0; k < j; ++k) sij -= N(i, k) * N(j, k);
+          N(i, j) = sij / N(j, j);
+        }
+      }
+      return true;
+    }
+  }
+
   /// Solves N a = r in place for SPD N (closed form for n = 2, Cholesky
   /// otherwise, which overwrites N with its factor); false if N is not
   /// positive definite.
@@ -325,3 +633,13 @@ class LagrangianModel : public Model {
 };
 
 }  // namespace contrail
+
+namespace Eigen {
+template <class T>
+struct NumTraits<contrail::TrigDual<T>> : NumTraits<contrail::DualT<T>> {
+  using Real = contrail::TrigDual<T>;
+  using NonInteger = contrail::TrigDual<T>;
+  using Nested = contrail::TrigDual<T>;
+  using Literal = contrail::TrigDual<T>;
+};
+}  // namespace Eigen

@@ -42,6 +42,36 @@ struct ParameterInfo {
 
 class Model;
 
+/// Quadrature rule for the geodesic integral du/ds = K(s x, u(s)) x of the CBR
+/// controllers (docs/method.md §5.1; the integral (24) of the paper). Declared
+/// with the model because a model may integrate the geodesic itself
+/// (Model::incremental_geodesic).
+enum class GeodesicRule {
+  kEuler,     ///< the paper's left-point sum (24): first order in 1/N_g
+  kMidpoint,  ///< explicit midpoint: second order
+  kRk4,       ///< classical Runge-Kutta: fourth order
+};
+
+/// One geodesic integral (24) of the CBR controllers (docs/method.md §5.1-§5.2):
+///
+///     du/ds = gain R^-1 w(s, u),  w = dN[e] a + dh[e, ed] - N v,  a = N^-1 (R u - h),
+///
+/// N, h at q = qr + s e, qd = qrd + s ed, from u(0) = u* = R^-1 (N(qr) qrdd + h(qr, qrd))
+/// (= ID(qr, qrd, qrdd)) to u(1), with `steps` steps of `rule`. T = double (the
+/// control step) or Dual (its derivative along one direction of x: e, ed and v
+/// carry it). Arrays of length n (theta: p; R, R_inv: n x n column-major).
+template <class T>
+struct GeodesicIntegral {
+  const double* theta = nullptr;
+  const double *qr = nullptr, *qrd = nullptr, *qrdd = nullptr;  ///< the reference sample
+  const T *e = nullptr, *ed = nullptr, *v = nullptr;            ///< x = [e; ed] and the gain term v
+  const double* R = nullptr;                                    ///< nullptr: R = I
+  const double* R_inv = nullptr;                                ///< nullptr: R = I
+  double gain = 2.0;                                            ///< 1 + eps
+  int steps = 10;                                               ///< N_g >= 1
+  GeodesicRule rule = GeodesicRule::kEuler;
+};
+
 /// Per-thread scratch of one model's evaluations. A Model is immutable and
 /// shared; each thread (each controller workspace, true-plant workspace,
 /// closed loop, recorder) keeps the data that Model::make_data() returned and
@@ -134,6 +164,21 @@ class Model {
   virtual bool incremental_kernel_dual(ModelData& data, const double* theta, const Dual* q, const Dual* qd,
                                        const Dual* dq, const Dual* dqd, const Dual* Ru, const Dual* v, Dual* w) const;
   virtual bool has_dual_kernel() const { return false; }
+
+  /// The whole geodesic integral `g` (see GeodesicIntegral) in one call, u
+  /// (n) its end value u(1); NaN entries when N is not positive definite at a
+  /// node. The same quadrature as the CBR controllers' loop over
+  /// incremental_kernel, evaluated where the model's code is visible: u* comes
+  /// out of the first node (at s = 0 with u = u*, a = qrdd exactly, so that
+  /// node needs no solve and u* no evaluation of its own), and the sines and
+  /// cosines of the coordinates come from one rotation recurrence along the
+  /// straight line (LagrangianModel). Returns false when the model does not
+  /// provide it (the default): the caller then runs its own loop.
+  /// Allocation-free.
+  virtual bool incremental_geodesic(ModelData& data, const GeodesicIntegral<double>& g, double* u) const;
+  /// incremental_geodesic over Dual (the derivative of the control step along
+  /// one direction of x, for the closed-loop Jacobian); false by default.
+  virtual bool incremental_geodesic_dual(ModelData& data, const GeodesicIntegral<Dual>& g, Dual* u) const;
 
   /// Coriolis/centripetal matrix C(q, qd) with Ndot - 2C skew-symmetric.
   virtual void coriolis(ModelData& data, CVecRef theta, CVecRef q, CVecRef qd, MatRef C) const = 0;

@@ -5,6 +5,7 @@
 /// (the true plant's error dynamics under the controller, docs/method.md §10.2), its
 /// Jacobian Acl = dF/dx and the contraction rate in a flat metric M.
 
+#include <Eigen/Cholesky>
 #include <memory>
 
 #include "contrail/controllers/controller.hpp"
@@ -97,6 +98,10 @@ class ClosedLoop {
   /// the linearisation jacobian() and sampled_transition() assemble.
   bool linearise(double t, CVecRef x);
   Mat du_dq_, du_dqd_, dFdq_, dFdqd_, B_;
+  // plant_jacobian's scratch (sized once: the linearisation does not allocate without disturbances)
+  Mat pj_N_, pj_dN_;
+  Vec pj_h_, pj_dh_, pj_ek_, pj_zero_, pj_ua_, pj_a_, pj_col_;
+  Eigen::LLT<Mat> pj_llt_;
   long controller_evals_ = 0;
 };
 
