@@ -13,7 +13,10 @@ build="${BUILD_DIR:-$root/build-fuzz}"
 jobs="${JOBS:-$(nproc)}"
 seconds="${FUZZ_SECONDS:-60}"
 "$root/scripts/install-deps.sh"
+# -O1 -g1 (line tables) as in scripts/sanitize.sh: half the build time of -O2 -g.
 CC="${CC:-clang}" CXX="${CXX:-clang++}" cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" -DCMAKE_C_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" \
+  -DCONTRAIL_WERROR=ON \
   -DCONTRAIL_FUZZ=ON -DCONTRAIL_BUILD_TESTS=OFF -DCONTRAIL_BUILD_BENCHMARKS=OFF \
   -DCONTRAIL_BUILD_APPS=OFF -DCONTRAIL_BUILD_EXAMPLES=OFF
 cmake --build "$build" -j "$jobs" --target fuzz_scenario

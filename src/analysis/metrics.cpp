@@ -5,10 +5,6 @@
 
 namespace contrail {
 
-namespace {
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-}
-
 MetricsAccumulator::MetricsAccumulator(int n, double t0, double horizon, MetricsOptions options, ClosedLoop* loop)
     : n_(n), o_(std::move(options)), loop_(loop), sum_sq_(Vec::Zero(n)), u_prev_(n), x_(2 * n), A_(2 * n, 2 * n) {
   m_.t_a = std::isnan(o_.t_a) ? t0 + 0.5 * horizon : o_.t_a;

@@ -40,7 +40,7 @@ class Search {
  public:
   Search(const Problem& p, const std::vector<TuneParameter>& params, const TuneControllerFactory& factory,
          const TuneStudyOptions& o, const StudyControl& control)
-      : p_(p), params_(params), factory_(factory), o_(o), control_(control), start_(Clock::now()) {
+      : params_(params), factory_(factory), o_(o), control_(control), start_(Clock::now()) {
     plants_ = tune_plants(p, o);
   }
 
@@ -216,7 +216,6 @@ class Search {
     return true;
   }
 
-  const Problem& p_;
   const std::vector<TuneParameter>& params_;
   const TuneControllerFactory& factory_;
   const TuneStudyOptions& o_;

@@ -101,7 +101,9 @@ TEST(MpiCli, SweepOnThreeRanksWritesTheFilesOfOneProcess) {
 }
 
 TEST(MpiCli, AKilledRankEndsTheJobAndTheStudyResumesToTheSameFiles) {
-  const std::string study = "montecarlo" + kQuick + " --samples 600 --seed 3 --no-figures";
+  // Long enough to kill a rank mid-way (fewer samples under the sanitizers, where each costs ~15x).
+  const int samples = contrail::testing::kSanitized ? 200 : 600;
+  const std::string study = "montecarlo" + kQuick + " --samples " + std::to_string(samples) + " --seed 3 --no-figures";
   ASSERT_EQ(run(study + " --threads 2 --out whole").code, 0);
   // Kill -9 rank 1 once the journal holds 40 samples: the launcher ends the job.
   const std::string job = mpirun(3) + "'" + CONTRAIL_CLI + "' " + study + " --threads 1 --out killed";

@@ -29,7 +29,10 @@ contrail::testing::CliResult run(const std::string& args) {
   return contrail::testing::run_cli(CONTRAIL_CLI, scratch(), args);
 }
 
-const std::string kSettings = "montecarlo --set simulation.horizon=1 --set metrics.t_a=0.5 --samples 1000";
+// Long enough to be killed twice mid-way (fewer samples under the sanitizers, where each costs ~15x).
+const int kSamples = contrail::testing::kSanitized ? 300 : 1000;
+const std::string kSettings =
+    "montecarlo --set simulation.horizon=1 --set metrics.t_a=0.5 --samples " + std::to_string(kSamples);
 const std::string kStudy = kSettings + " --seed 4";
 
 TEST(ResumeCli, AKilledMonteCarloResumesToTheFilesOfAnUninterruptedOne) {
@@ -53,7 +56,8 @@ TEST(ResumeCli, AKilledMonteCarloResumesToTheFilesOfAnUninterruptedOne) {
   // Killed again while resuming: the second resume continues from the first's journal.
   const std::string again = "cd '" + scratch().string() + "' && { '" + CONTRAIL_CLI + "' " + kStudy +
                             " --threads 1 --resume killed 2>/dev/null & pid=$!; n=0; " +
-                            R"sh(while [ "$(cat killed.partial/journal.csv | wc -l)" -lt 500 ]; do )sh" +
+                            "while [ \"$(cat killed.partial/journal.csv | wc -l)\" -lt " +
+                            std::to_string(kSamples / 2) + " ]; do " +
                             R"sh(sleep 0.02; n=$((n+1)); [ $n -gt 3000 ] && break; done; kill -9 $pid; wait $pid; })sh";
   std::system(again.c_str());
   ASSERT_TRUE(fs::exists(scratch() / "killed.partial" / "journal.csv"));

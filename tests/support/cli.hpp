@@ -12,6 +12,21 @@
 
 namespace contrail::testing {
 
+/// True in a sanitizer build (scripts/sanitize.sh, scripts/fuzz.sh), where a
+/// closed-loop run costs about 15x: a study that only has to last long enough
+/// to be killed mid-way runs fewer samples there.
+#if defined(__SANITIZE_ADDRESS__)
+inline constexpr bool kSanitized = true;
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+inline constexpr bool kSanitized = true;
+#else
+inline constexpr bool kSanitized = false;
+#endif
+#else
+inline constexpr bool kSanitized = false;
+#endif
+
 struct CliResult {
   int code;
   std::string out, err;

@@ -30,6 +30,15 @@
 #include "contrail/core/error.hpp"
 #include "contrail/models/model.hpp"
 
+/// GCC: no straight-line (SLP) vectorization of the geodesic's node loops, whose
+/// packed loads of scalar stores stalled on store forwarding (bench/RESULTS.md).
+/// Other compilers have no such attribute and get nothing.
+#if defined(__GNUC__) && !defined(__clang__)
+#define CONTRAIL_NO_SLP_VECTORIZE [[gnu::optimize("no-tree-slp-vectorize")]]
+#else
+#define CONTRAIL_NO_SLP_VECTORIZE
+#endif
+
 namespace contrail {
 
 /// sin(x) and cos(x).
@@ -126,6 +135,11 @@ class LagrangianModel : public Model {
   using V = Eigen::Matrix<S, Dof, 1>;
   template <class S>
   using M = Eigen::Matrix<S, Dof, Dof>;
+  /// A fixed-size array of Dof values, for the fixed-Dof geodesic (only a fixed
+  /// Dof calls it; with Eigen::Dynamic the size 1 only keeps its declaration
+  /// well-formed, as clang checks it when the class is instantiated).
+  template <class S>
+  using FixedArray = std::array<S, (Dof > 0 ? Dof : 1)>;
 
   /// The arguments and results of one call of eval() over the scalar S.
   template <class S>
@@ -393,7 +407,7 @@ class LagrangianModel : public Model {
   /// grid points, so rounding stays below ~100 ulp), carried to eval() by
   /// TrigDual. (3) Everything is inlined, with fixed-size locals.
   template <class T>
-  [[gnu::optimize("no-tree-slp-vectorize")]] void geodesic(const GeodesicIntegral<T>& g, T* u_out) const {
+  CONTRAIL_NO_SLP_VECTORIZE void geodesic(const GeodesicIntegral<T>& g, T* u_out) const {
     constexpr int n = Dof;
     const double hs = 1.0 / g.steps;
     const int sub = g.rule == GeodesicRule::kEuler ? 1 : 2;  // grid points per step
@@ -429,7 +443,7 @@ class LagrangianModel : public Model {
         ++m_at;
       }
     };
-    using A = std::array<T, Dof>;  // by value: in registers for small n
+    using A = FixedArray<T>;  // by value: in registers for small n
     A uj, tmp;
     // The node at grid point m with input *uin (nullptr: the first node, u = u*,
     // which it writes to uj): du = gain R^-1 w.
@@ -474,10 +488,9 @@ class LagrangianModel : public Model {
   /// value (in registers for small n: through memory, the caller's packed
   /// loads of it after the node's scalar stores stalled on store forwarding).
   template <class T>
-  [[gnu::optimize("no-tree-slp-vectorize")]] std::array<T, Dof> geodesic_node(const GeodesicIntegral<T>& g, double s,
-                                                                              const double* sn, const double* cs,
-                                                                              const std::array<T, Dof>* uin,
-                                                                              std::array<T, Dof>& ustar) const {
+  CONTRAIL_NO_SLP_VECTORIZE FixedArray<T> geodesic_node(const GeodesicIntegral<T>& g, double s, const double* sn,
+                                                        const double* cs, const FixedArray<T>* uin,
+                                                        FixedArray<T>& ustar) const {
     constexpr int n = Dof;
     using D = TrigDual<T>;
     Eval<D> ev(n);
@@ -529,7 +542,7 @@ class LagrangianModel : public Model {
       w[i] = ok ? wi : T(std::numeric_limits<double>::quiet_NaN());
     }
     apply_R<T>(g.R_inv, w, r);
-    std::array<T, Dof> du;
+    FixedArray<T> du;
     for (int i = 0; i < n; ++i) du[i] = g.gain * r[i];
     return du;
   }
