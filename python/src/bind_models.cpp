@@ -50,14 +50,17 @@ Batch common_batch(std::initializer_list<std::pair<const Array*, const char*>> a
   return b;
 }
 
+// Shapes as explicit vectors: a braced one-element list would bind to a scalar
+// parameter of another constructor (clang: -Wbraced-scalar-init).
+using Shape = std::vector<py::ssize_t>;
 Array vectors(const Batch& b, int n) {
-  return b.single ? Array({static_cast<py::ssize_t>(n)}) : Array({b.count, static_cast<py::ssize_t>(n)});
+  return b.single ? Array(Shape{static_cast<py::ssize_t>(n)}) : Array(Shape{b.count, static_cast<py::ssize_t>(n)});
 }
 Array matrices(const Batch& b, int rows, int cols) {
-  return b.single ? Array({static_cast<py::ssize_t>(rows), static_cast<py::ssize_t>(cols)})
-                  : Array({b.count, static_cast<py::ssize_t>(rows), static_cast<py::ssize_t>(cols)});
+  return b.single ? Array(Shape{static_cast<py::ssize_t>(rows), static_cast<py::ssize_t>(cols)})
+                  : Array(Shape{b.count, static_cast<py::ssize_t>(rows), static_cast<py::ssize_t>(cols)});
 }
-Array scalars(const Batch& b) { return b.single ? Array(std::vector<py::ssize_t>{}) : Array({b.count}); }
+Array scalars(const Batch& b) { return b.single ? Array(Shape{}) : Array(Shape{b.count}); }
 
 using VMap = Eigen::Map<const Vec>;
 using OutVec = Eigen::Map<Vec>;
