@@ -260,26 +260,10 @@ class LagrangianModel : public Model {
   /// fixed Dof; Eigen::Dynamic returns false (the controllers' loop over
   /// incremental_kernel, with its scratch in the data, serves it).
   bool incremental_geodesic(ModelData& data, const GeodesicIntegral<double>& g, double* u) const override {
-    data_of(data);
-    if constexpr (Dof == Eigen::Dynamic) {
-      (void)g;
-      (void)u;
-      return false;
-    } else {
-      geodesic<double>(g, u);
-      return true;
-    }
+    return model_geodesic<double>(data, g, u);
   }
   bool incremental_geodesic_dual(ModelData& data, const GeodesicIntegral<Dual>& g, Dual* u) const override {
-    data_of(data);
-    if constexpr (Dof == Eigen::Dynamic) {
-      (void)g;
-      (void)u;
-      return false;
-    } else {
-      geodesic<Dual>(g, u);
-      return true;
-    }
+    return model_geodesic<Dual>(data, g, u);
   }
 
   void coriolis(ModelData& data, CVecRef theta, CVecRef q, CVecRef qd, MatRef C) const override {
@@ -393,6 +377,21 @@ class LagrangianModel : public Model {
       w[i] = wi;
     }
     return true;
+  }
+
+  /// Both overrides of the geodesic integral: geodesic<T> for a fixed Dof,
+  /// false for Eigen::Dynamic.
+  template <class T>
+  bool model_geodesic(ModelData& data, const GeodesicIntegral<T>& g, T* u) const {
+    data_of(data);
+    if constexpr (Dof == Eigen::Dynamic) {
+      (void)g;
+      (void)u;
+      return false;
+    } else {
+      geodesic<T>(g, u);
+      return true;
+    }
   }
 
   /// The geodesic integral (Model::incremental_geodesic) over T = double or
