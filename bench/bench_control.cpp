@@ -21,10 +21,13 @@ std::shared_ptr<const Plant> paper_plant() {
   return std::make_shared<Plant>(std::make_shared<CartPendulum>(), theta);
 }
 
-void run_steps(benchmark::State& state, const Controller& c) {
+/// Calls `step(q, qd, ref, ws)` once per iteration at the paper's reference at
+/// t = 0 and its initial state (e = [2, 1.5]), the state varied slightly per
+/// iteration.
+template <class Step>
+void at_paper_point(benchmark::State& state, const Controller& c, Step&& step) {
   auto ws = c.make_workspace();
-  Vec qr(2), qrd(2), qrdd(2), q(2), qd(2), u(2);
-  // The paper's reference at t = 0 and its initial state (e = [2, 1.5]).
+  Vec qr(2), qrd(2), qrdd(2), q(2), qd(2);
   qr << 0.0, 0.5;
   qrd << 1.0, 0.0;
   qrdd << 0.0, 1.0;
@@ -33,13 +36,20 @@ void run_steps(benchmark::State& state, const Controller& c) {
   const ReferenceSample ref{qr, qrd, qrdd};
   double d = 1e-6;
   for (auto _ : state) {
-    q[0] += d;  // vary the state slightly per iteration
+    q[0] += d;
     qd[1] -= d;
     d = -d;
-    c.compute(0.0, q, qd, ref, *ws, u);
-    benchmark::DoNotOptimize(u.data());
+    step(q, qd, ref, *ws);
     benchmark::ClobberMemory();
   }
+}
+
+void run_steps(benchmark::State& state, const Controller& c) {
+  Vec u(2);
+  at_paper_point(state, c, [&](const Vec& q, const Vec& qd, const ReferenceSample& ref, ControllerWorkspace& ws) {
+    c.compute(0.0, q, qd, ref, ws, u);
+    benchmark::DoNotOptimize(u.data());
+  });
 }
 
 const Mat kJ = 400.0 * Mat::Identity(2, 2);
@@ -85,24 +95,12 @@ void BM_PaperScenarioController(benchmark::State& s) {
 void BM_PaperScenarioInputJacobian(benchmark::State& state) {
   static const Scenario sc = load_scenario_string(default_scenario_yaml(), "<built-in>");
   const Controller& c = *sc.controllers[static_cast<std::size_t>(state.range(0))].controller;
-  auto ws = c.make_workspace();
-  Vec qr(2), qrd(2), qrdd(2), q(2), qd(2), u(2);
-  qr << 0.0, 0.5;
-  qrd << 1.0, 0.0;
-  qrdd << 0.0, 1.0;
-  q << 2.0, 1.0;
-  qd << 0.1, 0.1;
+  Vec u(2);
   Mat du_dq(2, 2), du_dqd(2, 2);
-  const ReferenceSample ref{qr, qrd, qrdd};
-  double d = 1e-6;
-  for (auto _ : state) {
-    q[0] += d;
-    qd[1] -= d;
-    d = -d;
-    c.input_jacobian(0.0, q, qd, ref, *ws, u, du_dq, du_dqd);
+  at_paper_point(state, c, [&](const Vec& q, const Vec& qd, const ReferenceSample& ref, ControllerWorkspace& ws) {
+    c.input_jacobian(0.0, q, qd, ref, ws, u, du_dq, du_dqd);
     benchmark::DoNotOptimize(du_dq.data());
-    benchmark::ClobberMemory();
-  }
+  });
   state.SetLabel(sc.controllers[static_cast<std::size_t>(state.range(0))].name);
 }
 
