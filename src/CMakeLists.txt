@@ -2,7 +2,7 @@
 # folder belongs to which; tests/scripts/check_layers.sh keeps the includes so):
 #
 #   contrail_core       (contrail::core)       models, references, controllers, simulation, analysis
-#   contrail_synthesis  (contrail::synthesis)  contraction metrics and conditions (DSDP)
+#   contrail_synthesis  (contrail::synthesis)  contraction metrics and conditions (own small SDP solver, DSDP)
 #   contrail_studies    (contrail::studies)    run, Monte Carlo, rate, certify, reproduce, tune (NLopt): typed results
 #   contrail_app        (contrail::app)        scenarios, registries, writers, figures, expressions
 #   contrail_mpi        (contrail::mpi)        the MPI transport of shared studies (studies layer; the CLI links it)
@@ -90,6 +90,8 @@ endif()
 # synthesis: the core plus DSDP.
 contrail_layer(contrail_synthesis synthesis ${CONTRAIL_SYNTHESIS_SOURCES})
 target_link_libraries(contrail_synthesis PUBLIC contrail_core PRIVATE contrail::dsdp)
+# Internal headers of src/contraction/ (contraction/small_sdp.hpp, our own small SDP solver).
+target_include_directories(contrail_synthesis PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 
 # studies: the studies on a plain C++ problem (no file, no text format), with
 # NLopt for the gain tuning (studies/tune.cpp).

@@ -35,6 +35,11 @@ target_include_directories(test_studies PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PR
 contrail_warnings(test_studies)
 gtest_discover_tests(test_studies DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 
+# The contraction tests include the synthesis' internal SDP solver (src/contraction/small_sdp.hpp).
+if(TARGET test_contraction)
+  target_include_directories(test_contraction PRIVATE ${PROJECT_SOURCE_DIR}/src)
+endif()
+
 # io and cli tests: the source tree (example scenarios) and the built CLI.
 if(TARGET test_io)
   target_compile_definitions(test_io PRIVATE CONTRAIL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -16,6 +16,7 @@
 #include <numeric>
 #include <sstream>
 
+#include "contraction/small_sdp.hpp"
 #include "contrail/core/error.hpp"
 #include "contrail/simulation/closed_loop.hpp"
 
@@ -131,10 +132,12 @@ struct Solve {
   std::string why;
 };
 
-/// DSDP settings tried in turn when a run ends without a decision (DSDP's
-/// interior-point iteration occasionally breaks down: short steps, an
-/// indefinite Schur matrix, "numerical error").
+/// The solvers tried in turn until one run decides: our own dense
+/// interior-point method (contraction/small_sdp.hpp), then DSDP with the
+/// settings below (DSDP's interior-point iteration occasionally breaks down:
+/// short steps, an indefinite Schur matrix, "numerical error").
 enum class Config {
+  kSmallSdp,     ///< solve_small_sdp; stops as soon as t >= kEarlyStopT unless the test wants the optimum
   kEarlyStop,    ///< default settings, stop as soon as t >= kEarlyStopT
   kPlain,        ///< default settings, solved to optimality
   kPenalty,      ///< DSDPUsePenalty(1)
@@ -142,20 +145,21 @@ enum class Config {
   kInteriorY0,   ///< start at the strictly feasible point M = I, t = -10
   kStepTol,      ///< DSDPSetStepTolerance(1e-6)
 };
-constexpr Config kConfigs[] = {Config::kEarlyStop,   Config::kPlain,      Config::kPenalty,
+constexpr Config kConfigs[] = {Config::kSmallSdp,    Config::kEarlyStop,  Config::kPlain,  Config::kPenalty,
                                Config::kTrustRadius, Config::kInteriorY0, Config::kStepTol};
 
 /// Synthesis state shared by the feasibility tests (all in scaled units:
 /// ||A_i||_F <= 1, so |beta| <= 2 in the bisection range).
 class Synthesizer {
  public:
-  Synthesizer(const std::vector<Mat>& A, double c, double margin, int cuts, MetricSynthesisResult& res)
+  Synthesizer(const std::vector<Mat>& A, double c, double margin, int cuts, bool dsdp_only, MetricSynthesisResult& res)
       : A_(A),
         m_(static_cast<int>(A.front().rows())),
         p_(m_ * (m_ + 1) / 2),
         c_(c),
         margin_(margin),
         cuts_(cuts),
+        dsdp_only_(dsdp_only),
         res_(res),
         in_w_(A.size(), 0) {}
 
@@ -180,7 +184,8 @@ class Synthesizer {
       std::string last_why;
       for (Config cfg : kConfigs) {
         if (optimal && cfg == Config::kEarlyStop) continue;
-        const Solve s = solve(beta, cfg);
+        if (dsdp_only_ && cfg == Config::kSmallSdp) continue;
+        const Solve s = cfg == Config::kSmallSdp ? solve_small(beta, optimal) : solve(beta, cfg);
         upper = std::min(upper, s.upper);
         r = judge(beta, s);
         if (s.converged && s.slope > 0.0) r.newton = beta + s.t / s.slope;
@@ -361,6 +366,86 @@ class Synthesizer {
     return {Test::kCut, {}, {}};
   }
 
+  /// F_k = A'E_k + E_k A + beta E_k for sample i and the basis E_k of
+  /// symmetric matrices (E_k = e_i e_j' + e_j e_i', or e_i e_i' on the
+  /// diagonal, k = packed(i, j)): M = sum_k y_k E_k.
+  void lmi_coefficient(std::size_t sample, int k, double beta, Mat& F) const {
+    const Mat& A = A_[sample];
+    const Mat E = basis(k);
+    F.noalias() = A.transpose() * E;
+    F.noalias() += E * A;
+    F += beta * E;
+  }
+  Mat basis(int k) const {
+    int i = 0;
+    while ((i + 1) * (i + 2) / 2 <= k) ++i;
+    const int j = k - i * (i + 1) / 2;
+    Mat E = Mat::Zero(m_, m_);
+    E(i, j) = 1.0;
+    E(j, i) = 1.0;
+    return E;
+  }
+
+  /// The same problem as solve() below, by solve_small_sdp: the working set's
+  /// LMI blocks -(A_w'M + M A_w + beta M) - t I >= 0 and the two bound blocks
+  /// M - c^-1/2 I >= 0, c^1/2 I - M >= 0; maximise t. Unless `optimal`, it
+  /// stops as soon as t >= kEarlyStopT (as DSDP's first configuration).
+  Solve solve_small(double beta, bool optimal) {
+    Solve out;
+    const int nvars = p_ + 1;
+    const double sc = std::sqrt(c_);
+    detail::SmallSdp P;
+    const std::size_t nb = W_.size() + 2;
+    P.C.assign(nb, Mat::Zero(m_, m_));
+    P.A.assign(nb, std::vector<Mat>(static_cast<std::size_t>(nvars), Mat::Zero(m_, m_)));
+    P.b = Vec::Zero(nvars);
+    P.b[p_] = 1.0;
+    for (std::size_t w = 0; w < W_.size(); ++w) {
+      for (int k = 0; k < p_; ++k) lmi_coefficient(W_[w], k, beta, P.A[w][static_cast<std::size_t>(k)]);
+      P.A[w][static_cast<std::size_t>(p_)] = Mat::Identity(m_, m_);
+    }
+    const std::size_t blo = nb - 2, bhi = nb - 1;
+    P.C[blo] = -(1.0 / sc) * Mat::Identity(m_, m_);
+    P.C[bhi] = sc * Mat::Identity(m_, m_);
+    for (int k = 0; k < p_; ++k) {
+      P.A[blo][static_cast<std::size_t>(k)] = -basis(k);
+      P.A[bhi][static_cast<std::size_t>(k)] = basis(k);
+    }
+    detail::SmallSdpOptions so;
+    if (!optimal) so.stop_at = kEarlyStopT;
+    ++res_.solver_calls;
+    const detail::SmallSdpResult r = detail::solve_small_sdp(P, so);
+    using St = detail::SmallSdpResult::Status;
+    out.converged = r.status == St::kOptimal;
+    out.reason = r.status == St::kOptimal         ? DSDP_CONVERGED
+                 : r.status == St::kStopAt        ? DSDP_UPPERBOUND
+                 : r.status == St::kMaxIterations ? DSDP_MAX_IT
+                                                  : DSDP_NUMERICAL_ERROR;
+    out.type = out.converged ? DSDP_PDFEASIBLE : DSDP_PDUNKNOWN;
+    if (!out.converged)
+      out.why = "the interior-point solver stopped with \"" + reason_name(out.reason) + "\" after " +
+                std::to_string(r.iterations) + " iterations";
+    out.M.resize(m_, m_);
+    for (int i = 0; i < m_; ++i)
+      for (int j = 0; j <= i; ++j) out.M(i, j) = out.M(j, i) = r.y[packed(i, j)];
+    out.t = r.y[p_];
+    out.pobj = r.pobj;
+    out.dobj = r.dobj;
+    out.pinfeas = r.pinfeas;
+    if (!out.M.allFinite() || !std::isfinite(out.t)) {
+      out.error = true;
+      out.why = "the interior-point solver returned a non-finite point (" + reason_name(out.reason) + ")";
+      return out;
+    }
+    if (r.X.size() == nb) {
+      std::vector<Mat> X(r.X.begin(), r.X.begin() + static_cast<std::ptrdiff_t>(W_.size()));
+      bool ok = true;
+      for (const Mat& x : X) ok = ok && x.allFinite();
+      if (ok) out.upper = dual_rate_bound(X, beta, out.M, out.slope);
+    }
+    return out;
+  }
+
   /// One DSDP solve on the working set at fixed beta. Variables y_1..y_p are
   /// the entries M(i, j), i >= j, in packed order; y_{p+1} = t. DSDP's dual
   /// form is: maximise b'y s.t. C - sum_k y_k A_k >= 0 in every block. The
@@ -379,23 +464,13 @@ class Synthesizer {
     for (int i = 0; i < m_; ++i) diag_idx[i] = packed(i, i);
     std::iota(e_idx.begin(), e_idx.end(), 0);
 
-    // F_k = A'E_k + E_k A + beta E_k for the basis E_k of symmetric matrices
-    // (E_k = e_i e_j' + e_j e_i', or e_i e_i' on the diagonal): M = sum_k y_k E_k.
-    Mat E = Mat::Zero(m_, m_), F(m_, m_);
+    Mat F(m_, m_);
     for (std::size_t w = 0; w < W_.size(); ++w) {
-      const Mat& A = A_[W_[w]];
-      for (int i = 0, k = 0; i < m_; ++i) {
-        for (int j = 0; j <= i; ++j, ++k) {
-          E.setZero();
-          E(i, j) = 1.0;
-          E(j, i) = 1.0;
-          F.noalias() = A.transpose() * E;
-          F.noalias() += E * A;
-          F += beta * E;
-          double* dst = dense.data() + (w * p_ + k) * p_;
-          for (int r = 0; r < m_; ++r)
-            for (int s = 0; s <= r; ++s) dst[packed(r, s)] = F(r, s);
-        }
+      for (int k = 0; k < p_; ++k) {
+        lmi_coefficient(W_[w], k, beta, F);
+        double* dst = dense.data() + (w * p_ + k) * p_;
+        for (int r = 0; r < m_; ++r)
+          for (int s = 0; s <= r; ++s) dst[packed(r, s)] = F(r, s);
       }
     }
 
@@ -439,6 +514,7 @@ class Synthesizer {
           info = DSDPSetDualBound(dsdp.get(), kEarlyStopT);
           break;
         case Config::kPlain:
+        case Config::kSmallSdp:  // not a DSDP setting (solve_small)
           break;
         case Config::kPenalty:
           info = DSDPUsePenalty(dsdp.get(), 1);
@@ -459,6 +535,7 @@ class Synthesizer {
     if (info != 0) return fail("DSDP data setup failed", info);
     if ((info = DSDPSetup(dsdp.get())) != 0) return fail("DSDPSetup failed", info);
     ++res_.solver_calls;
+    ++res_.dsdp_calls;
     if ((info = DSDPSolve(dsdp.get())) != 0) return fail("DSDPSolve failed", info);
     DSDPStopReason(dsdp.get(), &out.reason);
     DSDPGetSolutionType(dsdp.get(), &out.type);
@@ -510,6 +587,7 @@ class Synthesizer {
   int m_, p_;
   double c_, margin_;
   int cuts_;
+  bool dsdp_only_;
   MetricSynthesisResult& res_;
   std::vector<char> in_w_;
   std::vector<std::size_t> W_;
@@ -599,7 +677,7 @@ MetricSynthesisResult synthesize_metric(const std::vector<Mat>& A_in, const Metr
   res.beta_spectral_bound = hi * scale + 0.0;  // + 0.0: no "-0"
   Mat M_lo = Mat::Identity(m, m);
 
-  Synthesizer syn(A, opts.max_condition, opts.feasibility_margin, opts.max_cuts_per_round, res);
+  Synthesizer syn(A, opts.max_condition, opts.feasibility_margin, opts.max_cuts_per_round, opts.dsdp_only, res);
   syn.add_to_working_set(arg_spec);
   syn.add_to_working_set(arg_log);
 

@@ -141,6 +141,7 @@ json controller_json(const ControllerCertificate& cc) {
                {"max_residual_eigenvalue", num(syn.max_residual_eigenvalue)},
                {"bisections", syn.bisections},
                {"solver_calls", syn.solver_calls},
+               {"dsdp_calls", syn.dsdp_calls},
                {"solve_time_s", syn.solve_time_s},
                {"samples", sr.samples},
                {"subset", sr.subset_size},

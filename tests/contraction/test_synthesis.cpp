@@ -92,7 +92,8 @@ TEST(MetricSynthesis, SingleNonNormalSampleRecoversSpectralRate) {
   EXPECT_LE(r.condition_number, opts.max_condition * (1 + 1e-6));
   EXPECT_GE(r.min_eigenvalue_M, 1.0 - 1e-6);  // the normalisation M >= I
   expect_certificate({A}, r);
-  EXPECT_EQ(r.solver, "DSDP 5.8");
+  EXPECT_EQ(r.solver, "built-in interior point, DSDP 5.8 fallback");
+  EXPECT_EQ(r.dsdp_calls, 0);  // a well-posed problem: the built-in solver decides every test
 }
 
 TEST(MetricSynthesis, ScaledSampleGivesScaledRate) {
@@ -328,7 +329,7 @@ TEST(MetricSynthesis, LargeSampleSets) {
     EXPECT_LE(r.beta, min_spec + 1e-9);
     std::cout << "[ timing   ] K = " << K << ": " << secs << " s, beta = " << r.beta << " (spectral bound "
               << r.beta_spectral_bound << "), cond = " << r.condition_number << ", " << r.bisections << " bisections, "
-              << r.solver_calls << " DSDP solves, working set " << r.working_set_size << ", max residual "
+              << r.solver_calls << " SDP solves, working set " << r.working_set_size << ", max residual "
               << r.max_residual_eigenvalue << "\n";
     RecordProperty("seconds_K" + std::to_string(K), std::to_string(secs));
     EXPECT_LT(secs, 60.0);  // generous: the machine is shared; see the printed time
@@ -375,10 +376,20 @@ TEST(MetricSynthesis, BracketStepsReachTheBisectionRateWithFewerSolves) {
     EXPECT_LE(rs.condition_number, c.max_condition * (1 + 1e-6));
     EXPECT_LE(rs.beta_upper - rs.beta, steps.beta_tolerance);
     EXPECT_LE(rp.beta_upper - rp.beta, plain.beta_tolerance);
-    // Overlapping brackets (a margin for DSDP's resolution rejections).
-    EXPECT_LE(rs.beta, rp.beta_upper + 1e-7);
-    EXPECT_LE(rp.beta, rs.beta_upper + 1e-7);
-    EXPECT_NEAR(rs.beta, rp.beta, steps.beta_tolerance + 1e-7);
+    // Overlapping brackets, up to the rate that the acceptance check's slack
+    // admits: a residual up to feasibility_margin * lambda_max(M) * (2 max
+    // ||A_i||_F + |beta|) with lambda_min(M) = 1, so a verified beta may
+    // exceed the working-set optimum (which a sharp dual certificate bounds)
+    // by up to that times cond(M) (2e-4 for the coupled 2 x 2 at cond 1e4),
+    // plus 1e-7 for the solvers' resolution rejections.
+    double a_max = 0.0;
+    for (const Mat& a : c.A) a_max = std::max(a_max, a.norm());
+    const double slack = plain.feasibility_margin * std::max(rp.condition_number, rs.condition_number) *
+                             (2.0 * a_max + std::abs(rp.beta)) +
+                         1e-7;
+    EXPECT_LE(rs.beta, rp.beta_upper + slack);
+    EXPECT_LE(rp.beta, rs.beta_upper + slack);
+    EXPECT_NEAR(rs.beta, rp.beta, steps.beta_tolerance + slack);
     EXPECT_LE(rs.beta_upper, rs.beta_spectral_bound + 1e-12);
     EXPECT_LT(rs.max_residual_eigenvalue, 0.0);  // the Dinkelbach step stays a little below M's own rate
     if (c.name == "needs cuts") {
@@ -386,11 +397,53 @@ TEST(MetricSynthesis, BracketStepsReachTheBisectionRateWithFewerSolves) {
     }
     std::cout << "[ steps    ] " << c.name << ": beta " << rs.beta << " / " << rp.beta << " (plain), " << rs.bisections
               << " / " << rp.bisections << " tests, " << rs.solver_calls << " / " << rp.solver_calls
-              << " DSDP solves, working set " << rs.working_set_size << " / " << rp.working_set_size << "\n";
+              << " SDP solves, working set " << rs.working_set_size << " / " << rp.working_set_size << "\n";
     plain_solves += rp.solver_calls;
     step_solves += rs.solver_calls;
   }
   EXPECT_LT(2 * step_solves, plain_solves);
+}
+
+TEST(MetricSynthesis, TheBuiltInSolverAgreesWithDsdp) {
+  // The same syntheses with every SDP solved by DSDP alone (dsdp_only): the
+  // same status, rates within the bisection tolerance (plus the acceptance
+  // check's slack, as above), and both results certified on all samples.
+  Mat coupled(2, 2);
+  coupled << -1.0, 100.0, 0.0, -2.0;
+  const std::vector<std::pair<std::string, std::vector<Mat>>> cases = {
+      {"polytope",
+       {make_matrix(random_basis(3), -0.8, 1.0, -2.0, -3.0), make_matrix(random_basis(4), -1.2, 3.0, -0.9, -2.5),
+        make_matrix(random_basis(5), -2.0, 0.5, -1.1, -4.0)}},
+      {"not contracting",
+       {make_matrix(random_basis(10), -1.0, 1.0, -2.0, -1.0), make_matrix(random_basis(9), 0.3, 1.0, -2.0, -1.0)}},
+      {"condition bound active", {coupled}},
+      {"needs cuts", perturbed_samples(400, 5)},
+  };
+  int own_calls = 0, dsdp_calls = 0;
+  for (const auto& [name, A] : cases) {
+    SCOPED_TRACE(name);
+    MetricSynthesisOptions own;
+    MetricSynthesisOptions dsdp = own;
+    dsdp.dsdp_only = true;
+    const auto ro = synthesize_metric(A, own);
+    const auto rd = synthesize_metric(A, dsdp);
+    ASSERT_TRUE(ro.status == SynthesisStatus::kOk || ro.status == SynthesisStatus::kNotContracting) << ro.message;
+    ASSERT_EQ(rd.status, ro.status) << rd.message;
+    expect_certificate(A, ro);
+    expect_certificate(A, rd);
+    double a_max = 0.0;
+    for (const Mat& a : A) a_max = std::max(a_max, a.norm());
+    const double slack = own.feasibility_margin * std::max(ro.condition_number, rd.condition_number) *
+                             (2.0 * a_max + std::abs(ro.beta)) +
+                         1e-7;
+    EXPECT_NEAR(ro.beta, rd.beta, own.beta_tolerance + slack);
+    EXPECT_LE(ro.beta, rd.beta_upper + slack);
+    EXPECT_LE(rd.beta, ro.beta_upper + slack);
+    own_calls += ro.solver_calls;
+    dsdp_calls += rd.solver_calls;
+  }
+  // The built-in solver decides (almost) every test itself: DSDP is a fallback.
+  EXPECT_LE(own_calls, dsdp_calls + 4);
 }
 
 TEST(MetricSynthesis, BracketStepsNeverRejectAnAchievableRate) {

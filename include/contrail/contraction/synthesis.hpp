@@ -1,9 +1,14 @@
 #pragma once
 /// @file
 /// Synthesis of a constant contraction metric from Jacobian samples, by
-/// bisection on the contraction rate over semidefinite feasibility problems
-/// solved with the DSDP interior-point solver, and an independent check of the
-/// result with Eigen.
+/// bisection on the contraction rate over semidefinite feasibility problems,
+/// and an independent check of the result with Eigen. Each problem goes first
+/// to a built-in dense primal-dual interior-point solver for such small block
+/// problems (src/contraction/small_sdp.hpp), then, when that run does not
+/// decide the test, to DSDP under several settings in turn. The solvers only
+/// propose: acceptance is the Eigen check, rejection needs a converged run
+/// with a negative optimum, and the upper end comes from a dual certificate
+/// checked here (so a solver's inaccuracy can cost precision, never soundness).
 ///
 /// Problem. Given samples A_1, ..., A_K (each m x m: Jacobians of the closed
 /// loop error dynamics, m = 2n for n degrees of freedom), find a constant
@@ -41,7 +46,7 @@
 /// contracting (beta_hi <= 0) the result reports the best, non-positive rate
 /// and the status kNotContracting, never a positive certificate.
 ///
-/// Feasibility test at a fixed beta. DSDP solves (in its dual form)
+/// Feasibility test at a fixed beta. The SDP solver solves (in DSDP's dual form)
 ///
 ///     maximise t  over  M = M' (m(m+1)/2 unknowns) and t
 ///     subject to  -(A_i' M + M A_i + beta M) - t I >= 0   (i in W),
@@ -51,7 +56,7 @@
 /// c^-1/2 I <= M <= c^1/2 I, the same set scaled by c^-1/2, which keeps the
 /// variables far from DSDP's internal limits for any c). The LMI holds at
 /// beta on W iff the optimal t* >= 0; since M >= I, t* >= beta_W - beta where
-/// beta_W is the optimum rate over W. DSDP's answer is never the certificate:
+/// beta_W is the optimum rate over W. The solver's answer is never the certificate:
 /// the candidate M is checked on ALL K samples with Eigen (symmetric
 /// eigenvalues) and beta is accepted iff M > 0 and
 ///
@@ -63,14 +68,14 @@
 ///    are added to W and the SDP is solved again (cutting planes / active
 ///    set: the SDP sees a few dozen of the K samples, the certificate is
 ///    checked on all of them; W persists across the bisection);
-///  - beta is rejected if DSDP shows t* < 0 on W (W is a subset, so beta is
-///    infeasible for all samples): a converged run (DSDP_CONVERGED with
-///    DSDP_PDFEASIBLE) with t < 0, or a run stopped by numerical difficulties
+///  - beta is rejected if a solver shows t* < 0 on W (W is a subset, so beta
+///    is infeasible for all samples): a converged run (the built-in solver's
+///    optimum, or DSDP_CONVERGED with DSDP_PDFEASIBLE) with t < 0, or a run stopped by numerical difficulties
 ///    whose primal objective, an upper bound on t*, is negative with a
 ///    feasible primal point and a small duality gap;
 ///  - a run that ends without a decision (short steps, indefinite Schur
 ///    matrix, "numerical error", a point that does not verify) is repeated
-///    with other DSDP settings (solve to optimality, penalty, trust radius,
+///    with DSDP, then with other DSDP settings (solve to optimality, penalty, trust radius,
 ///    interior starting point, step tolerance). If none decides but DSDP's
 ///    primal bound shows t* < 1e-6 (normalised units), beta is within the
 ///    solver's resolution of the optimum and is rejected; this is counted in
@@ -88,7 +93,7 @@
 ///    beta + t / lambda_max(M) for the M of a test with margin t). beta(M) is
 ///    confirmed by the same Eigen check before lo moves there (a
 ///    Dinkelbach step for this generalized-eigenvalue problem).
-///  - Upper end: DSDP's primal matrices X_w >= 0 of the LMI blocks (any
+///  - Upper end: the solver's primal matrices X_w >= 0 of the LMI blocks (any
 ///    run, converged or not; projected onto the PSD cone and scaled to
 ///    sum_w tr X_w = 1) are a dual certificate. For every M in the scaled
 ///    normalisation a I <= M <= b I (a = c^-1/2, b = c^1/2) and every t that
@@ -99,8 +104,8 @@
 ///    so every beta' with phi(beta') < 0 (minus a round-off guard) is
 ///    infeasible on W, hence on all samples. phi is convex and non-increasing
 ///    in beta', and its root (found by bisection, with Eigen only) lowers hi.
-///    This holds whatever DSDP reports, for the tested beta and any other.
-///  - Next point: DSDP's optimum also gives the derivative of t* in beta,
+///    This holds whatever the solver reports, for the tested beta and any other.
+///  - Next point: the solver's optimum also gives the derivative of t* in beta,
 ///    -<M, S> (S = sum_w X_w), and with it the Newton estimate
 ///    beta + t* / <M, S> of the working-set optimum. The next test is there
 ///    when it lies inside the bracket (but at least a tenth of the way up
@@ -112,7 +117,7 @@
 /// The stopping rule (bracket width <= beta_tolerance) and the meaning of
 /// beta and beta_upper are the same as for plain bisection; bisections then
 /// counts all feasibility tests (midpoints, lo and Newton points). On the
-/// default certify scenario this takes about a fifth of the DSDP solves, and
+/// default certify scenario this takes about a fifth of the SDP solves, and
 /// the optimal M's violate fewer samples outside W, so W stays smaller.
 ///
 /// Result. M is returned scaled to lambda_min(M) = 1 (so I <= M <= cond(M) I,
@@ -123,8 +128,9 @@
 /// Samples are scaled internally by 1 / max_i ||A_i||_F (beta scales the same
 /// way); all reported numbers are in the units of the input.
 ///
-/// DSDP is not thread-safe (it keeps static event logs); calls into it are
-/// serialised by a process-wide mutex. DSDP itself prints nothing during a
+/// The built-in solver keeps no state: syntheses on several threads run in
+/// parallel. DSDP is not thread-safe (it keeps static event logs); calls into
+/// it are serialised by a process-wide mutex. DSDP itself prints nothing during a
 /// normal solve; on an internal error it writes a trace to stdout, which the
 /// library cannot redirect.
 
@@ -156,7 +162,7 @@ struct MetricSynthesisOptions {
   /// kInfeasible if no metric achieves it (or if it exceeds the spectral upper
   /// bound beta_hi). -infinity (default): the search starts at beta_lo.
   double min_beta = -std::numeric_limits<double>::infinity();
-  /// Most samples added to the DSDP working set per cutting-plane round. >= 1.
+  /// Most samples added to the working set per cutting-plane round. >= 1.
   int max_cuts_per_round = 4;
   /// true (default): the bracket steps of the file comment (each test solved
   /// to optimality; the verified metric's own rate raises the lower end, the
@@ -164,6 +170,10 @@ struct MetricSynthesisOptions {
   /// end and the midpoint). false: plain bisection with feasibility runs that
   /// stop at the first t > 0 (the reference the steps are tested against).
   bool bracket_steps = true;
+  /// true: every SDP goes to DSDP alone, without the built-in small solver
+  /// first (the cross-check of that solver; about ten times slower on the
+  /// run's 4 x 4 problems).
+  bool dsdp_only = false;
 };
 
 /// Outcome of synthesize_metric().
@@ -171,7 +181,7 @@ enum class SynthesisStatus {
   kOk,              ///< verified M with beta > 0: the samples contract at rate beta in M
   kNotContracting,  ///< verified M, but the best rate found is beta <= 0: no contraction certificate
   kInfeasible,      ///< no M with I <= M <= c I achieves min_beta (only with a finite min_beta)
-  kSolverFailed,    ///< DSDP did not converge / reported an infeasible or unbounded problem
+  kSolverFailed,    ///< neither SDP solver converged, or one reported an infeasible or unbounded problem
 };
 std::string to_string(SynthesisStatus status);  ///< "ok", "not_contracting", "infeasible", "solver_failed"
 
@@ -196,15 +206,17 @@ struct MetricSynthesisResult {
   /// Feasibility tests (an SDP at one rate, with its cutting-plane rounds):
   /// bisection midpoints and, with bracket_steps, the lo and Newton points.
   int bisections = 0;
-  int solver_calls = 0;      ///< DSDP solves (several per test when cutting planes are added)
-  int working_set_size = 0;  ///< samples in the DSDP working set at the end
+  int solver_calls = 0;      ///< SDP solves, both solvers (several per test when cutting planes are added)
+  int dsdp_calls = 0;        ///< of which DSDP's: what the built-in solver left undecided (or all, with dsdp_only)
+  int working_set_size = 0;  ///< samples in the SDP working set at the end
   /// Bisection tests whose sign DSDP could not decide with any of its
   /// settings but whose optimum it bounds by a tiny margin (t* < 1e-6 in the
   /// normalised problem): rejected "at the solver's resolution" (listed in
   /// the message). Such a rejection only lowers beta_upper, never beta.
   int unresolved_tests = 0;
   double solve_time_s = 0.0;  ///< wall time of the whole synthesis
-  std::string solver = "DSDP 5.8";
+  /// The SDP solvers, first to last: the built-in one (src/contraction/small_sdp.hpp), then DSDP.
+  std::string solver = "built-in interior point, DSDP 5.8 fallback";
 };
 
 /// Synthesises a constant metric for the samples A (see the file comment).
