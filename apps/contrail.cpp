@@ -143,8 +143,8 @@ void add_run_command(CLI::App& app, std::function<int()>& action) {
   cmd->add_flag("--no-figures", args->no_figures,
                 "Skip comparison.csv and the figures (render them later with `contrail plot DIR`)");
   cmd->add_option("--threads,-j", args->threads,
-                  "Controllers simulated at once, one thread each (0: one per controller, at most the "
-                  "machine's cores; results do not depend on it)")
+                  "Worker threads: the controllers simulated at once, one per thread, then their files and "
+                  "metric syntheses shared out (0: the machine's cores; results do not depend on it)")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   cmd->add_flag("--frames", args->frames,

@@ -347,7 +347,7 @@ def run(
     """Runs the scenario's controllers (or those named) and returns {name: RunResult}.
 
     The same run as ``contrail run``: the same trajectory to the last digit.
-    ``threads``: controllers simulated at once (0: one per controller). With
+    ``threads``: worker threads, the controllers simulated at once (0: the machine's cores). With
     ``out``, also writes the CLI's output folder (trajectory.csv, summary.json,
     assumptions.csv per controller, scenario.yaml, and with ``figures`` the
     figures), atomically. ``progress``: True for a progress bar on stderr, or a

@@ -90,14 +90,17 @@ void MetricsAccumulator::contraction_point(const Sample& s) {
       for (std::size_t r = 0; r < kept_.size(); r += 2, ++w) {
         kept_[w] = std::move(kept_[r]);
         kept_t_[w] = kept_t_[r];
+        kept_a_[w] = kept_a_[r];
       }
       kept_.resize(w);
       kept_t_.resize(w);
+      kept_a_.resize(w);
       keep_stride_ *= 2;
     }
     if (c.evaluations % keep_stride_ == 0) {
       kept_.push_back(A_);
       kept_t_.push_back(s.t);
+      kept_a_.push_back(abscissa);
     }
   }
   ++c.evaluations;

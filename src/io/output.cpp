@@ -5,6 +5,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
@@ -24,13 +25,27 @@ void write_trajectory_csv(const std::string& path, const TrajectoryRecorder& tra
   TextFileWriter out(path);
   out.put(TrajectoryRecorder::csv_header(trajectory.dof(), trajectory.has_applied()));
   out.put('\n');
-  const auto& data = trajectory.data();
-  const std::size_t c = static_cast<std::size_t>(trajectory.columns());
-  for (std::size_t k = 0; k < data.size(); ++k) {
-    out.put_double(data[k]);
-    out.put((k % c == c - 1) ? '\n' : ',');
+  std::string rows;
+  const std::size_t n = trajectory.rows(), step = 1024;
+  for (std::size_t r = 0; r < n; r += step) {
+    rows.clear();
+    append_trajectory_rows(rows, trajectory, r, std::min(n, r + step));
+    out.put(rows);
   }
   out.close();
+}
+
+void append_trajectory_rows(std::string& out, const TrajectoryRecorder& trajectory, std::size_t first,
+                            std::size_t last) {
+  const auto& data = trajectory.data();
+  const std::size_t c = static_cast<std::size_t>(trajectory.columns());
+  for (std::size_t r = first; r < last; ++r) {
+    const double* row = data.data() + r * c;
+    for (std::size_t k = 0; k < c; ++k) {
+      append_double(out, row[k]);
+      out += k + 1 == c ? '\n' : ',';
+    }
+  }
 }
 
 void write_text_file(const std::string& path, const std::string& text) {

@@ -6,8 +6,12 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <condition_variable>
+#include <deque>
 #include <exception>
 #include <filesystem>
+#include <functional>
+#include <memory>
 #include <mutex>
 #include <optional>
 #include <ostream>
@@ -87,18 +91,53 @@ RunReport run_scenario(const Scenario& scenario, const std::string& out_dir, con
   const std::size_t count = scenario.controllers.size();
   std::size_t threads = options.threads > 0 ? static_cast<std::size_t>(options.threads)
                                             : std::max(1U, std::thread::hardware_concurrency());
-  threads = std::max<std::size_t>(1, std::min(threads, count));
+  threads = std::max<std::size_t>(1, threads);
 
-  // Every slot is filled by one worker; the per-run lines go to the log in the
-  // controllers' order, each as soon as it and those before it are done.
+  // The work items (a small task graph on `threads` workers): each
+  // controller's simulation; after it, independently, its metric synthesis
+  // and its trajectory.csv formatted in row chunks (written in order as they
+  // come, at most `window` chunks formatted ahead of the file, so memory stays
+  // bounded); the controller's files are complete when its last item ends.
+  // The per-run lines go to the log in the controllers' order, each as soon as
+  // it and those before it are done. The files do not depend on `threads`.
+  struct Job {
+    std::optional<ControllerRun> run;
+    RunStudyOptions study;
+    std::string staged;
+    std::unique_ptr<TextFileWriter> csv;
+    std::size_t rows = 0, chunk_rows = 1, chunks = 0, dispatched = 0, flushed = 0;
+    std::vector<std::string> text;   ///< formatted chunks not yet written
+    std::vector<std::string> spare;  ///< written chunks' buffers, reused (fresh pages fault slowly on a VM)
+    std::vector<char> ready;
+    int pending = 0;  ///< items left after the simulation
+    std::mutex m;
+  };
+  std::vector<Job> jobs(count);
   std::vector<std::optional<ControllerRun>> runs(count);
   std::vector<std::string> lines(count);
   std::vector<char> done(count, 0);
   std::vector<std::exception_ptr> errors(count);
   std::size_t released = 0;
-  std::mutex mutex;
-  std::atomic<std::size_t> next{0};
+  std::mutex mutex;  // lines, done, released, the log
   std::atomic<bool> failed{false};
+  const std::size_t window = 2 * threads;
+
+  std::deque<std::function<void()>> queue;
+  std::mutex qm;
+  std::condition_variable cv;
+  std::size_t outstanding = 0;  // queued or running items
+  auto push = [&](std::function<void()> item, bool urgent) {
+    {
+      std::lock_guard<std::mutex> lock(qm);
+      ++outstanding;
+      if (urgent)
+        queue.push_front(std::move(item));
+      else
+        queue.push_back(std::move(item));
+    }
+    cv.notify_one();
+  };
+
   auto finish = [&](std::size_t i) {
     std::lock_guard<std::mutex> lock(mutex);
     done[i] = 1;
@@ -112,36 +151,136 @@ RunReport run_scenario(const Scenario& scenario, const std::string& out_dir, con
         control.progress(p);
       }
   };
-  auto work = [&] {
-    while (!failed) {
-      const std::size_t i = next++;
-      if (i >= count) break;
-      try {
-        const ControllerSpec& spec = scenario.controllers[i];
-        RunStudyOptions study;
-        study.control.cancel = control.cancel;
-        if (control.progress)
-          study.control.progress = [&, i](const StudyProgress& p) {
-            std::lock_guard<std::mutex> lock(mutex);
-            if (p.message.empty())
-              control.progress(p);
-            else
-              lines[i] = p.message;  // released in order by finish()
-          };
-        ControllerRun run = run_controller(scenario, spec, study);
-        const std::string staged = dir.path() + "/" + spec.name;
-        std::error_code ec;
-        std::filesystem::create_directory(staged, ec);
-        if (ec) throw Error(ErrorKind::kIo, "cannot create " + staged + ": " + ec.message());
-        write_trajectory_csv(staged + "/trajectory.csv", *run.trajectory);
-        write_summary_json(staged + "/summary.json", run.summary);
-        write_assumptions_csv(staged + "/assumptions.csv", run.inertia);
-        runs[i] = std::move(run);
-      } catch (...) {
-        errors[i] = std::current_exception();
-        failed = true;
+  // Runs `body` for controller i; an error stops the study (the first one,
+  // in the controllers' order, is rethrown below).
+  auto guarded = [&](std::size_t i, auto&& body) {
+    if (failed) return;
+    try {
+      body();
+    } catch (...) {
+      std::lock_guard<std::mutex> lock(mutex);
+      if (!errors[i]) errors[i] = std::current_exception();
+      failed = true;
+    }
+  };
+  // The last item of controller i writes its other files.
+  auto item_done = [&](std::size_t i) {
+    Job& job = jobs[i];
+    {
+      std::lock_guard<std::mutex> lock(job.m);
+      if (--job.pending > 0) return;
+    }
+    guarded(i, [&] {
+      if (job.csv) job.csv->close();
+      job.csv.reset();
+      write_summary_json(job.staged + "/summary.json", job.run->summary);
+      write_assumptions_csv(job.staged + "/assumptions.csv", job.run->inertia);
+      runs[i] = std::move(job.run);
+    });
+    finish(i);
+  };
+  std::function<void(std::size_t)> dispatch_chunks;  // job.m held
+  auto format_chunk = [&](std::size_t i, std::size_t k) {
+    Job& job = jobs[i];
+    std::string text;
+    {
+      std::lock_guard<std::mutex> lock(job.m);
+      if (!job.spare.empty()) {
+        text = std::move(job.spare.back());
+        job.spare.pop_back();
       }
+    }
+    text.clear();
+    guarded(i, [&] {
+      const std::size_t first = k * job.chunk_rows;
+      append_trajectory_rows(text, *job.run->trajectory, first, std::min(job.rows, first + job.chunk_rows));
+    });
+    {
+      std::lock_guard<std::mutex> lock(job.m);
+      job.text[k] = std::move(text);
+      job.ready[k] = 1;
+      guarded(i, [&] {  // append every chunk whose predecessors are written
+        for (; job.flushed < job.chunks && job.ready[job.flushed]; ++job.flushed) {
+          job.csv->put(job.text[job.flushed]);
+          job.spare.push_back(std::move(job.text[job.flushed]));
+          job.text[job.flushed] = {};
+        }
+      });
+      dispatch_chunks(i);
+    }
+    item_done(i);
+  };
+  dispatch_chunks = [&](std::size_t i) {
+    Job& job = jobs[i];
+    for (; job.dispatched < job.chunks && job.dispatched < job.flushed + window; ++job.dispatched) {
+      const std::size_t k = job.dispatched;
+      push([&format_chunk, i, k] { format_chunk(i, k); }, false);
+    }
+  };
+  auto simulate_one = [&](std::size_t i) {
+    Job& job = jobs[i];
+    bool ran = false;
+    guarded(i, [&] {
+      const ControllerSpec& spec = scenario.controllers[i];
+      RunStudyOptions& study = job.study;
+      study.control.cancel = control.cancel;
+      study.defer_synthesis = true;
+      if (control.progress)
+        study.control.progress = [&, i](const StudyProgress& p) {
+          std::lock_guard<std::mutex> lock(mutex);
+          if (p.message.empty())
+            control.progress(p);
+          else
+            lines[i] = p.message;  // released in order by finish()
+        };
+      job.run = run_controller(scenario, spec, study);
+      job.staged = dir.path() + "/" + spec.name;
+      std::error_code ec;
+      std::filesystem::create_directory(job.staged, ec);
+      if (ec) throw Error(ErrorKind::kIo, "cannot create " + job.staged + ": " + ec.message());
+      const TrajectoryRecorder& tr = *job.run->trajectory;
+      job.csv = std::make_unique<TextFileWriter>(job.staged + "/trajectory.csv");
+      job.csv->put(TrajectoryRecorder::csv_header(tr.dof(), tr.has_applied()));
+      job.csv->put('\n');
+      job.rows = tr.rows();
+      // About 150 kB of text a chunk (n = 2): small enough to reuse heap memory.
+      job.chunk_rows = 256;
+      job.chunks = (job.rows + job.chunk_rows - 1) / job.chunk_rows;
+      job.text.resize(job.chunks);
+      job.ready.assign(job.chunks, 0);
+      ran = true;
+    });
+    if (!ran) {
       finish(i);
+      return;
+    }
+    std::lock_guard<std::mutex> lock(job.m);
+    job.pending = 1 + static_cast<int>(job.chunks);
+    push(
+        [&, i] {
+          guarded(i, [&] { finish_run_metric(*jobs[i].run, jobs[i].study); });
+          item_done(i);
+        },
+        true);
+    dispatch_chunks(i);
+  };
+  for (std::size_t i = 0; i < count; ++i) push([&simulate_one, i] { simulate_one(i); }, false);
+
+  auto work = [&] {
+    for (;;) {
+      std::function<void()> item;
+      {
+        std::unique_lock<std::mutex> lock(qm);
+        cv.wait(lock, [&] { return !queue.empty() || outstanding == 0; });
+        if (queue.empty()) return;  // nothing queued or running: the study is done
+        item = std::move(queue.front());
+        queue.pop_front();
+      }
+      item();
+      {
+        std::lock_guard<std::mutex> lock(qm);
+        if (--outstanding == 0) cv.notify_all();
+      }
     }
   };
   if (threads == 1) {

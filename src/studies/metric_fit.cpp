@@ -14,8 +14,11 @@ MetricFit fit_metric(const std::vector<Mat>& samples, const MetricFitOptions& o)
   const bool sampled = o.period > 0.0;
   MetricFit fit;
   fit.max_spectral_abscissa = -std::numeric_limits<double>::infinity();
+  const bool given = o.abscissas && o.abscissas->size() == K;
   for (std::size_t k = 0; k < K; ++k) {
-    const double a = sampled ? std::log(spectral_radius(samples[k])) / o.period : spectral_abscissa(samples[k]);
+    const double a = given     ? (*o.abscissas)[k]
+                     : sampled ? std::log(spectral_radius(samples[k])) / o.period
+                               : spectral_abscissa(samples[k]);
     if (a > fit.max_spectral_abscissa) fit.max_spectral_abscissa = a, fit.argmax_abscissa = k;
   }
   std::vector<char> in(K, 0);

@@ -39,8 +39,10 @@ std::string seconds(double s) {
 }  // namespace
 
 void synthesize_run_metric(const std::vector<Mat>& kept, const std::vector<double>& times,
-                           const MetricSynthesisOptions& opts, ContractionMetrics& c, int max_samples) {
+                           const MetricSynthesisOptions& opts, ContractionMetrics& c, int max_samples,
+                           const std::vector<double>* abscissas) {
   MetricFitOptions fo;
+  if (abscissas && abscissas->size() == kept.size()) fo.abscissas = abscissas;
   fo.synthesis = opts;
   fo.max_samples = max_samples;
   fo.relative_tolerance = true;
@@ -79,6 +81,15 @@ std::string TrajectoryRecorder::csv_header(int n, bool applied) {
   if (applied)
     for (int i = 1; i <= n; ++i) h += ",u_applied_" + std::to_string(i);
   return h;
+}
+
+void finish_run_metric(ControllerRun& run, const RunStudyOptions& options) {
+  if (run.deferred_kept.empty()) return;
+  synthesize_run_metric(run.deferred_kept, run.deferred_times, options.synthesis, run.summary.metrics.contraction,
+                        options.synthesis_samples, &run.deferred_abscissas);
+  run.deferred_kept = {};
+  run.deferred_times = {};
+  run.deferred_abscissas = {};
 }
 
 ControllerRun run_controller(const Problem& problem, const ControllerSpec& spec, const RunStudyOptions& options,
@@ -136,9 +147,12 @@ ControllerRun run_controller(const Problem& problem, const ControllerSpec& spec,
                           " degrees of freedom > metrics.synthesis_max_dof = " + std::to_string(mo.synthesis_max_dof) +
                           " (raise it to synthesise a " + std::to_string(2 * n) + " x " + std::to_string(2 * n) +
                           " metric)";
-  } else if (c.metric_source == "none" && mo.synthesize_metric && !metrics.kept_matrices().empty())
-    synthesize_run_metric(metrics.kept_matrices(), metrics.kept_times(), options.synthesis, c,
-                          options.synthesis_samples);
+  } else if (c.metric_source == "none" && mo.synthesize_metric && !metrics.kept_matrices().empty()) {
+    run.deferred_kept = metrics.kept_matrices();
+    run.deferred_times = metrics.kept_times();
+    run.deferred_abscissas = metrics.kept_abscissas();
+    if (!options.defer_synthesis) finish_run_metric(run, options);
+  }
   run.summary.simulation = problem.simulation;
   run.summary.simulation.progress = nullptr;
   run.summary.simulation.cancel = nullptr;

@@ -96,9 +96,11 @@ class MetricsAccumulator final : public Observer {
   /// Metrics so far (the window and settling logic use the samples seen).
   Metrics result() const;
   /// The kept closed-loop matrices (Acl or Phi; see MetricsOptions::max_kept)
-  /// and their times, for a metric synthesis after the run.
+  /// and their times, for a metric synthesis after the run, and their
+  /// spectral abscissas (max Re lambda, or ln(rho) / period for the maps).
   const std::vector<Mat>& kept_matrices() const { return kept_; }
   const std::vector<double>& kept_times() const { return kept_t_; }
+  const std::vector<double>& kept_abscissas() const { return kept_a_; }
 
  private:
   void contraction_point(const Sample& s);
@@ -118,7 +120,7 @@ class MetricsAccumulator final : public Observer {
   double t_first_ = 0.0;
   std::unique_ptr<MetricRate> in_metric_;  ///< with a metric: M^-1/2 computed once
   std::vector<Mat> kept_;
-  std::vector<double> kept_t_;
+  std::vector<double> kept_t_, kept_a_;
   long keep_stride_ = 1;
 };
 

@@ -22,6 +22,12 @@ namespace contrail {
 /// Error(kIo) on failure.
 void write_trajectory_csv(const std::string& path, const TrajectoryRecorder& trajectory);
 
+/// Appends rows [first, last) of the trajectory as write_trajectory_csv
+/// writes them (each ending in a newline), so that row ranges can be
+/// formatted in parallel and appended in order to the header line.
+void append_trajectory_rows(std::string& out, const TrajectoryRecorder& trajectory, std::size_t first,
+                            std::size_t last);
+
 /// summary.json text (pretty-printed; NaN and infinities become null).
 std::string summary_json(const RunSummary& s);
 /// Writes summary_json(s) to `path`; throws Error(kIo) on failure.

@@ -40,10 +40,11 @@ struct RunOptions {
   const std::atomic<bool>* cancel = nullptr;
   /// Write DIR/comparison.csv and DIR/figures/ (gnuplot) after the runs.
   bool figures = true;
-  /// Controllers simulated at the same time, each on its own thread (which
-  /// also writes that controller's files). 0: one per controller, at most the
-  /// machine's hardware threads. The results do not depend on it; the
-  /// per-run lines in the log keep the controllers' order.
+  /// Worker threads. The controllers' simulations run at the same time, one
+  /// per worker; each run's metric synthesis and its trajectory.csv (formatted
+  /// in chunks of rows, written in order) then go to whichever workers are
+  /// free. 0: the machine's hardware threads. The results do not depend on
+  /// it; the per-run lines in the log keep the controllers' order.
   int threads = 0;
   /// Called after all runs with the *staging* folder (which becomes out_dir
   /// on success) and the report: the hook for extra files, which are then

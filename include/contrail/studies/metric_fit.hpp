@@ -29,6 +29,9 @@ struct MetricFitOptions {
   bool relative_tolerance = false;
   /// > 0: the matrices are one-period maps of a loop sampled with this period [s].
   double period = 0.0;
+  /// Optional, one per matrix: their spectral abscissas (max Re lambda, or
+  /// ln(rho) / period for maps), already computed by the caller.
+  const std::vector<double>* abscissas = nullptr;
 };
 
 struct MetricFit {

@@ -77,6 +77,11 @@ struct ControllerRun {
   std::shared_ptr<const TrajectoryRecorder> trajectory;
   /// ||N^(q(t))|| and ||N(q(t))|| along the run (every 10 output samples; with record).
   std::vector<InertiaRatioSample> inertia;
+  /// With RunStudyOptions::defer_synthesis: the kept closed-loop matrices,
+  /// their times and spectral abscissas, waiting for finish_run_metric (which
+  /// empties them); otherwise empty.
+  std::vector<Mat> deferred_kept;
+  std::vector<double> deferred_times, deferred_abscissas;
   bool ok() const { return summary.result.ok(); }
 };
 
@@ -98,6 +103,11 @@ struct RunStudyOptions {
   /// Most matrices the synthesis sees at once (an even subset of the kept
   /// ones, refined by the worst violators; the rate is always recomputed on all).
   int synthesis_samples = 64;
+  /// Leave the metric synthesis to a later finish_run_metric call, so that a
+  /// caller can overlap it with other work (contrail run writes the
+  /// trajectory meanwhile). The summary's contraction block is complete only
+  /// after that call.
+  bool defer_synthesis = false;
   static MetricSynthesisOptions default_run_synthesis() {
     MetricSynthesisOptions o;
     o.beta_tolerance = 1e-2;
@@ -109,8 +119,17 @@ struct RunStudyOptions {
 /// (synthesize_metric, or synthesize_discrete_metric for a sampled loop), and
 /// the rate along the run recomputed in it; fills `c`'s metric, rate,
 /// synthesis status and message.
+/// `abscissas` (optional, one per matrix): their spectral abscissas as the
+/// run computed them (MetricsAccumulator::kept_abscissas), not recomputed.
 void synthesize_run_metric(const std::vector<Mat>& kept, const std::vector<double>& times,
-                           const MetricSynthesisOptions& opts, ContractionMetrics& c, int max_samples = 128);
+                           const MetricSynthesisOptions& opts, ContractionMetrics& c, int max_samples = 128,
+                           const std::vector<double>* abscissas = nullptr);
+
+/// Completes a run made with RunStudyOptions::defer_synthesis (the same
+/// options): synthesises its metric from the kept matrices and fills the
+/// summary's contraction block as run_controller would have. Nothing to do
+/// for a run without deferred matrices.
+void finish_run_metric(ControllerRun& run, const RunStudyOptions& options);
 
 /// Runs one controller of the problem. `extra` (may be null) observes the samples too.
 ControllerRun run_controller(const Problem& problem, const ControllerSpec& spec, const RunStudyOptions& options,
