@@ -22,7 +22,8 @@ struct Block {
   Mat C, vA;
   double c_norm = 0.0;
   // Iterates and scratch, sized once.
-  Mat X, S, Sinv, Rd, T, dX, dS, dXa, dSa, R, G, Kron;
+  Mat X, S, Sinv, Rd, T, dX, dS, dXa, dSa, R, G, XAS;
+  std::vector<char> nonzero;  ///< per variable: A_jk != 0
   Eigen::LLT<Mat> llt_s, llt_x;
   Eigen::SelfAdjointEigenSolver<Mat> es;
 };
@@ -82,14 +83,16 @@ SmallSdpResult solve_small_sdp(const SmallSdp& P, const SmallSdpOptions& o) {
     B.X = xi * Mat::Identity(n, n);
     B.S = eta * Mat::Identity(n, n);
     for (Mat* m : {&B.Sinv, &B.Rd, &B.T, &B.dX, &B.dS, &B.dXa, &B.dSa, &B.R, &B.G}) m->resize(n, n);
-    B.Kron.resize(static_cast<Eigen::Index>(n) * n, static_cast<Eigen::Index>(n) * n);
+    B.XAS.resize(n, n);
+    B.nonzero.resize(static_cast<std::size_t>(nv));
+    for (Eigen::Index k = 0; k < nv; ++k) B.nonzero[static_cast<std::size_t>(k)] = B.vA.col(k).squaredNorm() > 0.0;
     B.es = Eigen::SelfAdjointEigenSolver<Mat>(n);
     total_n += n;
   }
 
   Vec& y = res.y;
   Vec rp(nv), rhs(nv), dy(nv), dya(nv), Ay(nv);
-  Mat H(nv, nv), KA;
+  Mat H(nv, nv);
   Eigen::LLT<Mat> llt_h(nv);
 
   // The right-hand side of the Schur system for the current R_j (in B.R):
@@ -177,8 +180,9 @@ SmallSdpResult solve_small_sdp(const SmallSdp& P, const SmallSdpOptions& o) {
       break;
     }
 
-    // The Schur matrix H = sum_j vA_j' (S_j^-1 (x) X_j) vA_j, i.e.
-    // H_kl = sum_j tr(A_jk X_j A_jl S_j^-1).
+    // The Schur matrix H_kl = sum_j tr(A_jk X_j A_jl S_j^-1) = sum_j
+    // <A_jk, X_j A_jl S_j^-1>: one product X A_l S^-1 per variable l and
+    // block, then its inner products with the A_k, k >= l (H is symmetric).
     H.setZero();
     bool ok = true;
     for (Block& B : blocks) {
@@ -190,11 +194,13 @@ SmallSdpResult solve_small_sdp(const SmallSdp& P, const SmallSdpOptions& o) {
       B.Sinv = B.llt_s.solve(Mat::Identity(B.n, B.n));
       B.Sinv = 0.5 * (B.Sinv + B.Sinv.transpose()).eval();
       const int n = B.n;
-      for (int c = 0; c < n; ++c)
-        for (int a = 0; a < n; ++a)
-          B.Kron.block(static_cast<Eigen::Index>(a) * n, static_cast<Eigen::Index>(c) * n, n, n) = B.Sinv(a, c) * B.X;
-      KA.noalias() = B.Kron * B.vA;
-      H.noalias() += B.vA.transpose() * KA;
+      for (Eigen::Index l = 0; l < nv; ++l) {
+        if (!B.nonzero[static_cast<std::size_t>(l)]) continue;
+        const Eigen::Map<const Mat> Al(B.vA.col(l).data(), n, n);
+        B.G.noalias() = B.X * Al;
+        B.XAS.noalias() = B.G * B.Sinv;
+        H.col(l).tail(nv - l).noalias() += B.vA.rightCols(nv - l).transpose() * as_vec(B.XAS);
+      }
       B.G.noalias() = B.X * B.Rd;
       B.T.noalias() = B.G * B.Sinv;
     }
@@ -202,8 +208,7 @@ SmallSdpResult solve_small_sdp(const SmallSdp& P, const SmallSdpOptions& o) {
       res.status = SmallSdpResult::Status::kNumerical;
       break;
     }
-    H = 0.5 * (H + H.transpose()).eval();
-    llt_h.compute(H);
+    llt_h.compute(H);  // reads the lower triangle, the one filled above
     if (llt_h.info() != Eigen::Success) {
       res.status = SmallSdpResult::Status::kNumerical;
       break;
