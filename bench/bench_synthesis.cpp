@@ -1,0 +1,77 @@
+// Metric synthesis (contraction/synthesis.hpp) with the built-in small SDP
+// solver first (DSDP as its fallback) against DSDP alone (dsdp_only), on a
+// fixed set of random problems per size m (the closed-loop dimension 2n): a
+// stable m x m matrix, shifted so that its spectral abscissa is between -0.2
+// and -0.7, perturbed into 12 samples. Counters: SDP solves, DSDP's share, and
+// the rate found (the same to the bisection tolerance for both solvers; the
+// agreement itself is asserted by MetricSynthesis.TheBuiltInSolverAgreesWithDsdp).
+
+#include <benchmark/benchmark.h>
+
+#include <Eigen/Eigenvalues>
+#include <random>
+#include <vector>
+
+#include "contrail/contraction/synthesis.hpp"
+
+namespace {
+
+using namespace contrail;
+
+std::vector<std::vector<Mat>> problems(int m) {
+  std::mt19937 gen(static_cast<unsigned>(1000 + m));
+  std::normal_distribution<double> nd;
+  std::vector<std::vector<Mat>> out;
+  for (int p = 0; p < 4; ++p) {
+    Mat A0(m, m);
+    for (int i = 0; i < m; ++i)
+      for (int j = 0; j < m; ++j) A0(i, j) = nd(gen);
+    Eigen::EigenSolver<Mat> es(A0, false);
+    A0 -= (es.eigenvalues().real().maxCoeff() + 0.2 + 0.5 * std::abs(nd(gen))) * Mat::Identity(m, m);
+    std::vector<Mat> A;
+    for (int k = 0; k < 12; ++k) {
+      Mat P(m, m);
+      for (int i = 0; i < m; ++i)
+        for (int j = 0; j < m; ++j) P(i, j) = 0.1 * nd(gen);
+      A.push_back(A0 + P);
+    }
+    out.push_back(std::move(A));
+  }
+  return out;
+}
+
+/// Args: m, solver (0: built-in first, 1: DSDP alone).
+void BM_Synthesis(benchmark::State& state) {
+  const int m = static_cast<int>(state.range(0));
+  MetricSynthesisOptions o;
+  o.dsdp_only = state.range(1) != 0;
+  const auto set = problems(m);
+  int calls = 0, dsdp = 0;
+  double beta = 0.0;
+  for (auto _ : state) {
+    calls = dsdp = 0;
+    beta = 0.0;
+    for (const auto& A : set) {
+      const MetricSynthesisResult r = synthesize_metric(A, o);
+      calls += r.solver_calls;
+      dsdp += r.dsdp_calls;
+      beta += r.beta;
+    }
+    benchmark::DoNotOptimize(beta);
+  }
+  state.SetLabel(std::string(o.dsdp_only ? "DSDP alone" : "built-in, DSDP fallback") + ", " +
+                 std::to_string(set.size()) + " problems");
+  state.counters["solves"] = calls;
+  state.counters["dsdp_solves"] = dsdp;
+  state.counters["sum_beta"] = beta;
+}
+
+BENCHMARK(BM_Synthesis)
+    ->ArgsProduct({{2, 4, 8, 12}, {0, 1}})
+    ->Unit(benchmark::kMillisecond)
+    ->MeasureProcessCPUTime()
+    ->UseRealTime();
+
+}  // namespace
+
+BENCHMARK_MAIN();
