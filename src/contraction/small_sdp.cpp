@@ -86,7 +86,6 @@ SmallSdpResult solve_small_sdp(const SmallSdp& P, const SmallSdpOptions& o) {
     B.XAS.resize(n, n);
     B.nonzero.resize(static_cast<std::size_t>(nv));
     for (Eigen::Index k = 0; k < nv; ++k) B.nonzero[static_cast<std::size_t>(k)] = B.vA.col(k).squaredNorm() > 0.0;
-    B.es = Eigen::SelfAdjointEigenSolver<Mat>(n);
     total_n += n;
   }
 
