@@ -153,9 +153,7 @@ SmallSdpResult solve_small_sdp(const SmallSdp& P, const SmallSdpOptions& o) {
     if (dobj >= o.stop_at) {  // is y itself dual feasible?
       bool feasible = true;
       for (Block& B : blocks) {
-        B.G = B.C;
-        combine(B, y, B.T);
-        B.G -= B.T;
+        B.G = B.Rd + B.S;  // C - sum_k y_k A_k, the slack of y itself
         B.llt_x.compute(B.G);
         if (B.llt_x.info() != Eigen::Success) {
           feasible = false;

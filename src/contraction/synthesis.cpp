@@ -376,6 +376,24 @@ class Synthesizer {
     F.noalias() += E * A;
     F += beta * E;
   }
+  /// The symmetric m x m matrix whose entries (i, j), i >= j, are
+  /// `values[packed(i, j)]` (the solvers' y, DSDP's X blocks).
+  Mat unpack(const double* values) const {
+    Mat S(m_, m_);
+    for (int i = 0; i < m_; ++i)
+      for (int j = 0; j <= i; ++j) S(i, j) = S(j, i) = values[packed(i, j)];
+    return S;
+  }
+  /// M and t from a solver's y (M's entries in packed order, then t); a
+  /// non-finite point is an error of the run.
+  void take_point(Solve& out, const double* y, const std::string& solver) const {
+    out.M = unpack(y);
+    out.t = y[p_];
+    if (!out.M.allFinite() || !std::isfinite(out.t)) {
+      out.error = true;
+      out.why = solver + " returned a non-finite point (" + reason_name(out.reason) + ")";
+    }
+  }
   Mat basis(int k) const {
     int i = 0;
     while ((i + 1) * (i + 2) / 2 <= k) ++i;
@@ -425,18 +443,11 @@ class Synthesizer {
     if (!out.converged)
       out.why = "the interior-point solver stopped with \"" + reason_name(out.reason) + "\" after " +
                 std::to_string(r.iterations) + " iterations";
-    out.M.resize(m_, m_);
-    for (int i = 0; i < m_; ++i)
-      for (int j = 0; j <= i; ++j) out.M(i, j) = out.M(j, i) = r.y[packed(i, j)];
-    out.t = r.y[p_];
+    take_point(out, r.y.data(), "the interior-point solver");
     out.pobj = r.pobj;
     out.dobj = r.dobj;
     out.pinfeas = r.pinfeas;
-    if (!out.M.allFinite() || !std::isfinite(out.t)) {
-      out.error = true;
-      out.why = "the interior-point solver returned a non-finite point (" + reason_name(out.reason) + ")";
-      return out;
-    }
+    if (out.error) return out;
     if (r.X.size() == nb) {
       std::vector<Mat> X(r.X.begin(), r.X.begin() + static_cast<std::ptrdiff_t>(W_.size()));
       bool ok = true;
@@ -544,17 +555,10 @@ class Synthesizer {
       out.why = "DSDP stopped with \"" + reason_name(out.reason) + "\", solution type \"" + type_name(out.type) + "\"";
     std::vector<double> y(nvars);
     if ((info = DSDPGetY(dsdp.get(), y.data(), nvars)) != 0) return fail("DSDPGetY failed", info);
-    out.M.resize(m_, m_);
-    for (int i = 0; i < m_; ++i)
-      for (int j = 0; j <= i; ++j) out.M(i, j) = out.M(j, i) = y[packed(i, j)];
-    out.t = y[p_];
+    take_point(out, y.data(), "DSDP");
     DSDPGetPPObjective(dsdp.get(), &out.pobj);
     DSDPGetDDObjective(dsdp.get(), &out.dobj);
     DSDPGetPInfeasibility(dsdp.get(), &out.pinfeas);
-    if (!out.M.allFinite() || !std::isfinite(out.t)) {
-      out.error = true;
-      out.why = "DSDP returned a non-finite point (" + reason_name(out.reason) + ")";
-    }
     // DSDP's primal matrices of the LMI blocks: a dual certificate, whatever
     // the run's status (dual_rate_bound checks it independently).
     if (DSDPComputeX(dsdp.get()) == 0) {
@@ -564,8 +568,7 @@ class Synthesizer {
         double* xx = nullptr;
         int nn = 0;
         ok = SDPConeGetXArray(cone, static_cast<int>(w), &xx, &nn) == 0 && xx != nullptr && nn == p_;
-        for (int i = 0; i < m_ && ok; ++i)
-          for (int j = 0; j <= i; ++j) X[w](i, j) = X[w](j, i) = xx[packed(i, j)];
+        if (ok) X[w] = unpack(xx);
         ok = ok && X[w].allFinite();
       }
       if (ok) out.upper = dual_rate_bound(X, beta, out.M, out.slope);

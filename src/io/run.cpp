@@ -105,7 +105,7 @@ RunReport run_scenario(const Scenario& scenario, const std::string& out_dir, con
     RunStudyOptions study;
     std::string staged;
     std::unique_ptr<TextFileWriter> csv;
-    std::size_t rows = 0, chunk_rows = 1, chunks = 0, dispatched = 0, flushed = 0;
+    std::size_t rows = 0, chunks = 0, dispatched = 0, flushed = 0;
     std::vector<std::string> text;   ///< formatted chunks not yet written
     std::vector<std::string> spare;  ///< written chunks' buffers, reused (fresh pages fault slowly on a VM)
     std::vector<char> ready;
@@ -121,6 +121,7 @@ RunReport run_scenario(const Scenario& scenario, const std::string& out_dir, con
   std::mutex mutex;  // lines, done, released, the log
   std::atomic<bool> failed{false};
   const std::size_t window = 2 * threads;
+  constexpr std::size_t kChunkRows = 256;  // about 150 kB of text (n = 2): small enough to reuse heap memory
 
   std::deque<std::function<void()>> queue;
   std::mutex qm;
@@ -192,8 +193,8 @@ RunReport run_scenario(const Scenario& scenario, const std::string& out_dir, con
     }
     text.clear();
     guarded(i, [&] {
-      const std::size_t first = k * job.chunk_rows;
-      append_trajectory_rows(text, *job.run->trajectory, first, std::min(job.rows, first + job.chunk_rows));
+      const std::size_t first = k * kChunkRows;
+      append_trajectory_rows(text, *job.run->trajectory, first, std::min(job.rows, first + kChunkRows));
     });
     {
       std::lock_guard<std::mutex> lock(job.m);
@@ -203,7 +204,6 @@ RunReport run_scenario(const Scenario& scenario, const std::string& out_dir, con
         for (; job.flushed < job.chunks && job.ready[job.flushed]; ++job.flushed) {
           job.csv->put(job.text[job.flushed]);
           job.spare.push_back(std::move(job.text[job.flushed]));
-          job.text[job.flushed] = {};
         }
       });
       dispatch_chunks(i);
@@ -243,9 +243,7 @@ RunReport run_scenario(const Scenario& scenario, const std::string& out_dir, con
       job.csv->put(TrajectoryRecorder::csv_header(tr.dof(), tr.has_applied()));
       job.csv->put('\n');
       job.rows = tr.rows();
-      // About 150 kB of text a chunk (n = 2): small enough to reuse heap memory.
-      job.chunk_rows = 256;
-      job.chunks = (job.rows + job.chunk_rows - 1) / job.chunk_rows;
+      job.chunks = (job.rows + kChunkRows - 1) / kChunkRows;
       job.text.resize(job.chunks);
       job.ready.assign(job.chunks, 0);
       ran = true;

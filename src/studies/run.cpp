@@ -42,7 +42,7 @@ void synthesize_run_metric(const std::vector<Mat>& kept, const std::vector<doubl
                            const MetricSynthesisOptions& opts, ContractionMetrics& c, int max_samples,
                            const std::vector<double>* abscissas) {
   MetricFitOptions fo;
-  if (abscissas && abscissas->size() == kept.size()) fo.abscissas = abscissas;
+  fo.abscissas = abscissas;  // fit_metric ignores it unless there is one per matrix
   fo.synthesis = opts;
   fo.max_samples = max_samples;
   fo.relative_tolerance = true;
@@ -148,10 +148,14 @@ ControllerRun run_controller(const Problem& problem, const ControllerSpec& spec,
                           " (raise it to synthesise a " + std::to_string(2 * n) + " x " + std::to_string(2 * n) +
                           " metric)";
   } else if (c.metric_source == "none" && mo.synthesize_metric && !metrics.kept_matrices().empty()) {
-    run.deferred_kept = metrics.kept_matrices();
-    run.deferred_times = metrics.kept_times();
-    run.deferred_abscissas = metrics.kept_abscissas();
-    if (!options.defer_synthesis) finish_run_metric(run, options);
+    if (options.defer_synthesis) {  // finish_run_metric later
+      run.deferred_kept = metrics.kept_matrices();
+      run.deferred_times = metrics.kept_times();
+      run.deferred_abscissas = metrics.kept_abscissas();
+    } else {
+      synthesize_run_metric(metrics.kept_matrices(), metrics.kept_times(), options.synthesis, c,
+                            options.synthesis_samples, &metrics.kept_abscissas());
+    }
   }
   run.summary.simulation = problem.simulation;
   run.summary.simulation.progress = nullptr;
