@@ -1,9 +1,209 @@
 #include "contrail/core/format.hpp"
 
+#include <array>
+#include <bit>
 #include <charconv>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 
 namespace contrail {
+
+namespace {
+
+// The shortest decimal of a double, computed exactly with 128-bit integers for
+// the doubles that the trajectory files are made of (|v| in about [1e-6, 4.5e15],
+// not a power of two); every other value goes to std::to_chars. The text is the
+// same as std::to_chars(first, last, v) gives, character for character (the test
+// tests/core/test_format.cpp compares the two on millions of doubles), at about
+// a fifth of its cost: libstdc++'s general Ryu path was half of the instructions
+// of `contrail run` (bench/RESULTS.md, session 14).
+//
+// The method, for v = m * 2^e2 (m the 53-bit significand, e2 < 0):
+//  1. Scale by 10^k, k = 16 - floor(log10 v) estimated from e2, so that v 10^k
+//     lies in [1e16, 2^64). The double's rounding interval, the reals that read
+//     back as v, is (2m -/+ 1) 2^(e2-1), which scaled is (2m -/+ 1) 10^k / 2^s with
+//     s = 1 - e2: both numerators fit in 128 bits for k <= 22, and the division by
+//     2^s is a shift whose remainder says exactly whether a bound is an integer.
+//     The interval is closed when m is even (round-half-even reading), open when
+//     odd; its width, v 10^k 2^-52 > 1.1, holds at least one integer.
+//  2. [lo, hi] are the integers in it. While a multiple of ten is in [lo, hi],
+//     drop a digit (lo rounds up, hi down): what is left is the shortest length.
+//  3. Of the integers of that length in [lo, hi], the nearest to the exact scaled
+//     value (its floor, its remainder digits and the shift's remainder decide, a
+//     tie to the even one), clamped into [lo, hi].
+//  4. Fixed or scientific notation, whichever is shorter, fixed on a tie, as
+//     std::to_chars does without a format.
+__extension__ using u128 = unsigned __int128;
+
+constexpr std::array<u128, 23> kPow10 = [] {
+  std::array<u128, 23> p{};
+  p[0] = 1;
+  for (std::size_t i = 1; i < p.size(); ++i) p[i] = p[i - 1] * 10;
+  return p;
+}();
+
+constexpr char kDigitPairs[] =
+    "00010203040506070809101112131415161718192021222324252627282930313233343536373839"
+    "40414243444546474849505152535455565758596061626364656667686970717273747576777879"
+    "8081828384858687888990919293949596979899";
+
+constexpr std::array<std::uint64_t, 20> kPow10u64 = [] {
+  std::array<std::uint64_t, 20> p{};
+  p[0] = 1;
+  for (std::size_t i = 1; i < p.size(); ++i) p[i] = p[i - 1] * 10;
+  return p;
+}();
+
+// Writes the two digits of x < 100 at p.
+inline void write_pair(char* p, std::uint32_t x) { std::memcpy(p, kDigitPairs + 2 * x, 2); }
+
+// Writes the four digits of x < 10^4 at p (5243 / 2^19 divides by 100 exactly below 43 699).
+inline void write_four(char* p, std::uint32_t x) {
+  const std::uint32_t hi = (x * 5243) >> 19;
+  write_pair(p, hi);
+  write_pair(p + 2, x - hi * 100);
+}
+
+// Writes the eight digits of x < 10^8 at p.
+inline void write_eight(char* p, std::uint32_t x) {
+  const std::uint32_t hi = x / 10000;
+  write_four(p, hi);
+  write_four(p + 4, x - hi * 10000);
+}
+
+// Writes the n decimal digits of d (d < 10^n, n <= 19) ending just before `end`:
+// eight at a time in 32-bit arithmetic, then what is left.
+void write_digits(char* end, std::uint64_t d, int n) {
+  while (n >= 8) {
+    const std::uint64_t hi = d / 100'000'000;
+    end -= 8;
+    write_eight(end, static_cast<std::uint32_t>(d - hi * 100'000'000));
+    d = hi;
+    n -= 8;
+  }
+  auto x = static_cast<std::uint32_t>(d);
+  while (n >= 2) {
+    const std::uint32_t q = x / 100;
+    end -= 2;
+    write_pair(end, x - q * 100);
+    x = q;
+    n -= 2;
+  }
+  if (n == 1) *--end = static_cast<char>('0' + x);
+}
+
+// Steps 1-3: the shortest digits c (n of them) and the exponent so that the text
+// reads c * 10^exp10. False when v (positive, finite) is outside the exact range.
+bool shortest_decimal(double v, std::uint64_t& c, int& n, int& exp10) {
+  const auto bits = std::bit_cast<std::uint64_t>(v);
+  const std::uint64_t fraction = bits & ((std::uint64_t{1} << 52) - 1);
+  const int biased = static_cast<int>(bits >> 52) & 0x7ff;
+  if (biased == 0 || fraction == 0) return false;  // subnormal, or a power of two (asymmetric interval)
+  const std::uint64_t m = fraction | (std::uint64_t{1} << 52);
+  const int e2 = biased - 1075;  // v = m 2^e2
+  if (e2 >= 0) return false;
+  // floor((e2 + 52) log10 2) <= log10 v; 78913 / 2^18 is log10 2 to 6 digits,
+  // and a wrong estimate is caught by the range check below.
+  const int e10 = ((e2 + 52) * 78913) >> 18;
+  const int k = 16 - e10;
+  const int s = 1 - e2;
+  if (k < 0 || k > 22 || s > 127) return false;
+  const u128 p10 = kPow10[static_cast<std::size_t>(k)];
+  const u128 mask = (u128{1} << s) - 1;
+  const u128 exact = u128{2 * m} * p10;  // v 10^k = exact / 2^s
+  const u128 upper = exact + p10;
+  const u128 lower = exact - p10;
+  std::uint64_t vr = static_cast<std::uint64_t>(exact >> s);  // floor(v 10^k), 17 or 18 digits
+  if (vr < kPow10u64[16]) return false;                       // the estimate of e10 was one too high
+  n = vr < kPow10u64[17] ? 17 : 18;
+  const bool closed = (m & 1) == 0;
+  std::uint64_t hi = static_cast<std::uint64_t>(upper >> s);
+  if ((upper & mask) == 0 && !closed) --hi;
+  std::uint64_t lo = static_cast<std::uint64_t>(lower >> s);
+  if ((lower & mask) != 0 || !closed) ++lo;
+  // Drop digits while a multiple of ten is in [lo, hi]; vr keeps the floor of
+  // the exact value at the current length, `last` the last digit dropped and
+  // `zeros` whether the ones before it were all zero.
+  int j = 0;
+  unsigned last = 0;
+  bool zeros = true;
+  while (hi / 10 >= (lo + 9) / 10) {
+    hi /= 10;
+    lo = (lo + 9) / 10;
+    zeros = zeros && last == 0;
+    last = static_cast<unsigned>(vr % 10);
+    vr /= 10;
+    ++j;
+  }
+  // Round the exact value at this length to the nearest integer, a tie to the even one.
+  bool up = false;
+  if (j == 0) {
+    const u128 rem = exact & mask;
+    const u128 half = u128{1} << (s - 1);
+    up = rem > half || (rem == half && (vr & 1) != 0);
+  } else {
+    const bool beyond = !zeros || (exact & mask) != 0;  // anything after the last dropped digit
+    up = last > 5 || (last == 5 && (beyond || (vr & 1) != 0));
+  }
+  c = vr + (up ? 1 : 0);
+  if (c < lo) c = lo;
+  if (c > hi) c = hi;
+  n -= j;
+  if (c == kPow10u64[static_cast<std::size_t>(n)]) ++n;  // rounding carried into a new digit
+  exp10 = j - k;
+  return true;
+}
+
+// Step 4: c (n digits) * 10^exp10 as text at `p` (at most 24 characters); returns the end.
+char* write_shortest(char* p, std::uint64_t c, int n, int exp10) {
+  const int sci_exp = exp10 + n - 1;
+  const int abs_sci = sci_exp < 0 ? -sci_exp : sci_exp;
+  const int exp_digits = abs_sci >= 100 ? 3 : 2;
+  const int sci_len = n + (n > 1 ? 1 : 0) + 2 + exp_digits;
+  int fixed_len = 0;
+  if (exp10 >= 0) {
+    fixed_len = n + exp10;
+  } else if (-exp10 < n) {
+    fixed_len = n + 1;
+  } else {
+    fixed_len = 2 - exp10;
+  }
+  if (fixed_len <= sci_len) {
+    if (exp10 >= 0) {  // ddd000
+      write_digits(p + n, c, n);
+      std::memset(p + n, '0', static_cast<std::size_t>(exp10));
+    } else if (-exp10 < n) {  // ddd.ddd: the digits one to the right, then the integer part back
+      const int int_digits = n + exp10;
+      write_digits(p + 1 + n, c, n);
+      std::memmove(p, p + 1, static_cast<std::size_t>(int_digits));
+      p[int_digits] = '.';
+    } else {  // 0.000ddd
+      p[0] = '0';
+      p[1] = '.';
+      std::memset(p + 2, '0', static_cast<std::size_t>(-exp10 - n));
+      write_digits(p + fixed_len, c, n);
+    }
+    return p + fixed_len;
+  }
+  // d[.ddd]e(+|-)XX
+  write_digits(p + 1 + n, c, n);
+  char* q = p;
+  if (n > 1) {
+    p[0] = p[1];
+    p[1] = '.';
+    q += n + 1;
+  } else {
+    p[0] = p[1];
+    q += 1;
+  }
+  *q++ = 'e';
+  *q++ = sci_exp < 0 ? '-' : '+';
+  write_digits(q + exp_digits, static_cast<std::uint64_t>(abs_sci), exp_digits);
+  return q + exp_digits;
+}
+
+}  // namespace
 
 std::string format_double(double v) {
   std::string s;
@@ -11,18 +211,34 @@ std::string format_double(double v) {
   return s;
 }
 
-void append_double(std::string& out, double v) {
+char* format_double_to(char* first, double v) {
   if (std::isnan(v)) {
-    out += "nan";
-    return;
+    std::memcpy(first, "nan", 3);
+    return first + 3;
   }
   if (std::isinf(v)) {
-    out += v > 0 ? "inf" : "-inf";
-    return;
+    if (v > 0) {
+      std::memcpy(first, "inf", 3);
+      return first + 3;
+    }
+    std::memcpy(first, "-inf", 4);
+    return first + 4;
   }
-  char buf[32];  // the longest shortest-round-trip double has 24 characters
-  const auto r = std::to_chars(buf, buf + sizeof buf, v);
-  out.append(buf, r.ptr);
+  std::uint64_t c = 0;
+  int n = 0;
+  int exp10 = 0;
+  if (shortest_decimal(std::fabs(v), c, n, exp10)) {
+    char* p = first;
+    if (v < 0) *p++ = '-';
+    return write_shortest(p, c, n, exp10);
+  }
+  return std::to_chars(first, first + kMaxDoubleChars, v).ptr;
+}
+
+void append_double(std::string& out, double v) {
+  char buf[kMaxDoubleChars];
+  char* end = format_double_to(buf, v);
+  out.append(buf, end);
 }
 
 }  // namespace contrail

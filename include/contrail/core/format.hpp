@@ -2,16 +2,28 @@
 /// @file
 /// Numbers as text, for messages and for every file the application writes.
 
+#include <cstddef>
 #include <string>
 
 namespace contrail {
 
+/// Room that format_double_to needs: the longest text it writes is 24 characters
+/// ("-2.2250738585072014e-308").
+inline constexpr std::size_t kMaxDoubleChars = 32;
+
 /// Shortest decimal text that reads back to exactly `v` ("nan", "inf", "-inf"
-/// for non-finite), so that outputs are deterministic and lossless.
+/// for non-finite), so that outputs are deterministic and lossless. Finite
+/// values read exactly as `std::to_chars(first, last, v)` writes them: the
+/// shortest digits, the nearest of those to `v`, fixed or scientific notation,
+/// whichever is shorter.
 std::string format_double(double v);
 
-/// Appends format_double(v) to `out` without a temporary string (the CSV
-/// writers format hundreds of thousands of numbers per run).
+/// Writes format_double(v) at `first` (room for kMaxDoubleChars characters) and
+/// returns the end of the text. No allocation; the CSV writers format hundreds of
+/// thousands of numbers per run with it.
+char* format_double_to(char* first, double v);
+
+/// Appends format_double(v) to `out` without a temporary string.
 void append_double(std::string& out, double v);
 
 }  // namespace contrail
