@@ -26,8 +26,9 @@ if(NOT CONTRAIL_MUJOCO_RENDER)
   list(FILTER _contrail_sources EXCLUDE REGEX "^engines/mujoco_render\\.cpp$")
 endif()
 # The MPI transport (studies/mpi.cpp) is a library of its own, contrail::mpi,
-# linked only by what launches studies (the CLI), so that nothing else loads MPI.
-list(FILTER _contrail_sources EXCLUDE REGEX "^studies/mpi\\.cpp$")
+# linked only by what launches studies (the CLI), and MPI itself is in a module
+# (studies/mpi_transport.cpp) that it loads only under an MPI launcher.
+list(FILTER _contrail_sources EXCLUDE REGEX "^studies/mpi(_transport)?\\.cpp$")
 set(CONTRAIL_CORE_SOURCES "")
 set(CONTRAIL_SYNTHESIS_SOURCES "")
 set(CONTRAIL_STUDIES_SOURCES "")
@@ -71,25 +72,27 @@ target_link_libraries(contrail_core
   PRIVATE SUNDIALS::cvode_shared SUNDIALS::nvecserial_shared SUNDIALS::sunmatrixdense_shared
           SUNDIALS::sunlinsoldense_shared)
 
-# DSDP (semidefinite programming, used by contraction/synthesis.cpp). An
-# imported target so that the exported contrail_synthesis (a static library)
-# carries $<LINK_ONLY:contrail::dsdp>; contrailConfig.cmake recreates the target.
+# DSDP (semidefinite programming, the synthesis' fallback solver): only its
+# header at build time. contraction/dsdp_library.cpp loads the shared library on
+# the first DSDP solve (dlopen), so that the processes that never need it (nearly
+# all: the built-in solver decides most tests) do not map it and its LAPACK, BLAS
+# and gfortran at start. CONTRAIL_DSDP_SONAME is the file the library's name
+# resolves to (its soname on Debian, libdsdp-5.8gf.so), CONTRAIL_DSDP_PATH its
+# full path, tried second.
 find_library(DSDP_LIBRARY NAMES dsdp REQUIRED)
 find_path(DSDP_INCLUDE_DIR dsdp5.h PATH_SUFFIXES dsdp REQUIRED)
-if(NOT TARGET contrail::dsdp)
-  add_library(contrail::dsdp UNKNOWN IMPORTED GLOBAL)
-  set_target_properties(contrail::dsdp PROPERTIES
-    IMPORTED_LOCATION ${DSDP_LIBRARY}
-    INTERFACE_INCLUDE_DIRECTORIES ${DSDP_INCLUDE_DIR})
-  if(DSDP_LIBRARY MATCHES "\\.a$")  # a static DSDP needs LAPACK/BLAS explicitly
-    find_package(LAPACK REQUIRED)
-    set_property(TARGET contrail::dsdp PROPERTY INTERFACE_LINK_LIBRARIES ${LAPACK_LIBRARIES})
-  endif()
+if(DSDP_LIBRARY MATCHES "\\.a$")
+  message(FATAL_ERROR "DSDP: ${DSDP_LIBRARY} is a static library; the synthesis loads DSDP's shared library (Debian: libdsdp-dev)")
 endif()
+file(REAL_PATH ${DSDP_LIBRARY} _contrail_dsdp_path)
+get_filename_component(_contrail_dsdp_soname ${_contrail_dsdp_path} NAME)
 
-# synthesis: the core plus DSDP.
+# synthesis: the core plus DSDP (loaded at run time).
 contrail_layer(contrail_synthesis synthesis ${CONTRAIL_SYNTHESIS_SOURCES})
-target_link_libraries(contrail_synthesis PUBLIC contrail_core PRIVATE contrail::dsdp)
+target_link_libraries(contrail_synthesis PUBLIC contrail_core PRIVATE ${CMAKE_DL_LIBS})
+target_include_directories(contrail_synthesis SYSTEM PRIVATE ${DSDP_INCLUDE_DIR})
+set_property(SOURCE ${CMAKE_CURRENT_SOURCE_DIR}/contraction/dsdp_library.cpp APPEND PROPERTY COMPILE_DEFINITIONS
+  CONTRAIL_DSDP_SONAME="${_contrail_dsdp_soname}" CONTRAIL_DSDP_PATH="${_contrail_dsdp_path}")
 # Internal headers of src/contraction/ (contraction/small_sdp.hpp, our own small SDP solver).
 target_include_directories(contrail_synthesis PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 
@@ -105,8 +108,24 @@ target_include_directories(contrail_studies PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 contrail_layer(contrail_mpi mpi ${CMAKE_CURRENT_SOURCE_DIR}/studies/mpi.cpp)
 target_link_libraries(contrail_mpi PUBLIC contrail_studies)
 if(CONTRAIL_WITH_MPI)
-  target_link_libraries(contrail_mpi PRIVATE MPI::MPI_C)
-  target_compile_definitions(contrail_mpi PRIVATE CONTRAIL_WITH_MPI=1)
+  # The module with the MPI calls, loaded (dlopen) by mpi_session() only when an
+  # MPI launcher started the process: a plain run maps none of Open MPI's
+  # libraries. It sits next to the CLI in the build tree and in
+  # <libdir>/contrail/ when installed; studies/mpi.cpp looks in both.
+  add_library(contrail_mpi_transport MODULE ${CMAKE_CURRENT_SOURCE_DIR}/studies/mpi_transport.cpp)
+  target_include_directories(contrail_mpi_transport PRIVATE ${PROJECT_SOURCE_DIR}/include)
+  target_compile_features(contrail_mpi_transport PRIVATE cxx_std_20)
+  target_link_libraries(contrail_mpi_transport PRIVATE MPI::MPI_C)
+  set_target_properties(contrail_mpi_transport PROPERTIES PREFIX "lib" LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/apps)
+  contrail_warnings(contrail_mpi_transport)
+  install(TARGETS contrail_mpi_transport LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/contrail)
+  target_link_libraries(contrail_mpi PRIVATE ${CMAKE_DL_LIBS})
+  add_dependencies(contrail_mpi contrail_mpi_transport)
+  target_compile_definitions(contrail_mpi PRIVATE CONTRAIL_WITH_MPI=1
+    CONTRAIL_MPI_TRANSPORT_FILE="libcontrail_mpi_transport.so"
+    CONTRAIL_INSTALL_LIBDIR="${CMAKE_INSTALL_LIBDIR}"
+    CONTRAIL_MPI_TRANSPORT_INSTALLED="${CMAKE_INSTALL_FULL_LIBDIR}/contrail/libcontrail_mpi_transport.so"
+    CONTRAIL_MPI_TRANSPORT_BUILT="$<TARGET_FILE:contrail_mpi_transport>")
 endif()
 
 # app: everything that touches text and files (scenarios and their registries,

@@ -16,13 +16,10 @@
 #include <numeric>
 #include <sstream>
 
+#include "contraction/dsdp_library.hpp"
 #include "contraction/small_sdp.hpp"
 #include "contrail/core/error.hpp"
 #include "contrail/simulation/closed_loop.hpp"
-
-extern "C" {
-#include <dsdp5.h>
-}
 
 namespace contrail {
 
@@ -37,7 +34,8 @@ std::mutex& dsdp_mutex() {
 }
 
 struct DsdpDeleter {
-  void operator()(DSDP_C* p) const { DSDPDestroy(p); }
+  decltype(&::DSDPDestroy) destroy;
+  void operator()(DSDP_C* p) const { destroy(p); }
 };
 using DsdpHandle = std::unique_ptr<DSDP_C, DsdpDeleter>;
 
@@ -492,82 +490,91 @@ class Synthesizer {
       out.why = what + " (DSDP error code " + std::to_string(code) + ")";
       return out;
     };
+    const char* why = nullptr;
+    const detail::DsdpLibrary* api = detail::dsdp_library(&why);
+    if (api == nullptr) {
+      out.error = true;
+      out.hard = true;
+      out.why = why;
+      return out;
+    }
     DSDP raw = nullptr;
-    int info = DSDPCreate(nvars, &raw);
+    int info = api->DSDPCreate(nvars, &raw);
     if (info != 0 || raw == nullptr) return fail("DSDPCreate failed", info);
-    DsdpHandle dsdp(raw);
+    DsdpHandle dsdp(raw, DsdpDeleter{api->DSDPDestroy});
     SDPCone cone = nullptr;
-    info = DSDPCreateSDPCone(dsdp.get(), nblocks, &cone);
-    for (int b = 0; b < nblocks && info == 0; ++b) info = SDPConeSetBlockSize(cone, b, m_);
+    info = api->DSDPCreateSDPCone(dsdp.get(), nblocks, &cone);
+    for (int b = 0; b < nblocks && info == 0; ++b) info = api->SDPConeSetBlockSize(cone, b, m_);
     // LMI blocks: C = 0, A_k = F_k, A_t = I:  -(A'M + M A + beta M) - t I >= 0.
     for (std::size_t w = 0; w < W_.size() && info == 0; ++w) {
       const int b = static_cast<int>(w);
       for (int k = 0; k < p_ && info == 0; ++k)
-        info = SDPConeSetADenseVecMat(cone, b, k + 1, m_, 1.0, dense.data() + (w * p_ + k) * p_, p_);
-      if (info == 0) info = SDPConeSetASparseVecMat(cone, b, nvars, m_, 1.0, 0, diag_idx.data(), ones.data(), m_);
+        info = api->SDPConeSetADenseVecMat(cone, b, k + 1, m_, 1.0, dense.data() + (w * p_ + k) * p_, p_);
+      if (info == 0) info = api->SDPConeSetASparseVecMat(cone, b, nvars, m_, 1.0, 0, diag_idx.data(), ones.data(), m_);
     }
     // Bound blocks: M - c^-1/2 I >= 0 (C = -c^-1/2 I, A_k = -E_k), c^1/2 I - M >= 0 (C = c^1/2 I, A_k = E_k).
     const int blo = nblocks - 2, bhi = nblocks - 1;
-    if (info == 0) info = SDPConeSetASparseVecMat(cone, blo, 0, m_, 1.0, 0, diag_idx.data(), lower.data(), m_);
-    if (info == 0) info = SDPConeSetASparseVecMat(cone, bhi, 0, m_, 1.0, 0, diag_idx.data(), upper.data(), m_);
+    if (info == 0) info = api->SDPConeSetASparseVecMat(cone, blo, 0, m_, 1.0, 0, diag_idx.data(), lower.data(), m_);
+    if (info == 0) info = api->SDPConeSetASparseVecMat(cone, bhi, 0, m_, 1.0, 0, diag_idx.data(), upper.data(), m_);
     for (int k = 0; k < p_ && info == 0; ++k) {
-      info = SDPConeSetASparseVecMat(cone, blo, k + 1, m_, 1.0, 0, e_idx.data() + k, e_neg.data(), 1);
-      if (info == 0) info = SDPConeSetASparseVecMat(cone, bhi, k + 1, m_, 1.0, 0, e_idx.data() + k, e_pos.data(), 1);
+      info = api->SDPConeSetASparseVecMat(cone, blo, k + 1, m_, 1.0, 0, e_idx.data() + k, e_neg.data(), 1);
+      if (info == 0)
+        info = api->SDPConeSetASparseVecMat(cone, bhi, k + 1, m_, 1.0, 0, e_idx.data() + k, e_pos.data(), 1);
     }
     // Objective: maximise t.
-    for (int k = 1; k <= p_ && info == 0; ++k) info = DSDPSetDualObjective(dsdp.get(), k, 0.0);
-    if (info == 0) info = DSDPSetDualObjective(dsdp.get(), nvars, 1.0);
-    if (info == 0) info = DSDPSetGapTolerance(dsdp.get(), 1e-7);
-    if (info == 0) info = DSDPSetMaxIts(dsdp.get(), 200);
+    for (int k = 1; k <= p_ && info == 0; ++k) info = api->DSDPSetDualObjective(dsdp.get(), k, 0.0);
+    if (info == 0) info = api->DSDPSetDualObjective(dsdp.get(), nvars, 1.0);
+    if (info == 0) info = api->DSDPSetGapTolerance(dsdp.get(), 1e-7);
+    if (info == 0) info = api->DSDPSetMaxIts(dsdp.get(), 200);
     if (info == 0) {
       switch (cfg) {
         case Config::kEarlyStop:
-          info = DSDPSetDualBound(dsdp.get(), kEarlyStopT);
+          info = api->DSDPSetDualBound(dsdp.get(), kEarlyStopT);
           break;
         case Config::kPlain:
         case Config::kSmallSdp:  // not a DSDP setting (solve_small)
           break;
         case Config::kPenalty:
-          info = DSDPUsePenalty(dsdp.get(), 1);
+          info = api->DSDPUsePenalty(dsdp.get(), 1);
           break;
         case Config::kTrustRadius:
-          info = DSDPSetMaxTrustRadius(dsdp.get(), 1.0);
+          info = api->DSDPSetMaxTrustRadius(dsdp.get(), 1.0);
           break;
         case Config::kInteriorY0:
           // M = I, t = -10: strictly feasible (lambda_max(A + A') <= 2, |beta| <= 2, c > 1).
-          for (int i = 0; i < m_ && info == 0; ++i) info = DSDPSetY0(dsdp.get(), packed(i, i) + 1, 1.0);
-          if (info == 0) info = DSDPSetY0(dsdp.get(), nvars, -10.0);
+          for (int i = 0; i < m_ && info == 0; ++i) info = api->DSDPSetY0(dsdp.get(), packed(i, i) + 1, 1.0);
+          if (info == 0) info = api->DSDPSetY0(dsdp.get(), nvars, -10.0);
           break;
         case Config::kStepTol:
-          info = DSDPSetStepTolerance(dsdp.get(), 1e-6);
+          info = api->DSDPSetStepTolerance(dsdp.get(), 1e-6);
           break;
       }
     }
     if (info != 0) return fail("DSDP data setup failed", info);
-    if ((info = DSDPSetup(dsdp.get())) != 0) return fail("DSDPSetup failed", info);
+    if ((info = api->DSDPSetup(dsdp.get())) != 0) return fail("DSDPSetup failed", info);
     ++res_.solver_calls;
     ++res_.dsdp_calls;
-    if ((info = DSDPSolve(dsdp.get())) != 0) return fail("DSDPSolve failed", info);
-    DSDPStopReason(dsdp.get(), &out.reason);
-    DSDPGetSolutionType(dsdp.get(), &out.type);
+    if ((info = api->DSDPSolve(dsdp.get())) != 0) return fail("DSDPSolve failed", info);
+    api->DSDPStopReason(dsdp.get(), &out.reason);
+    api->DSDPGetSolutionType(dsdp.get(), &out.type);
     out.converged = out.reason == DSDP_CONVERGED && out.type == DSDP_PDFEASIBLE;
     if (!out.converged)
       out.why = "DSDP stopped with \"" + reason_name(out.reason) + "\", solution type \"" + type_name(out.type) + "\"";
     std::vector<double> y(nvars);
-    if ((info = DSDPGetY(dsdp.get(), y.data(), nvars)) != 0) return fail("DSDPGetY failed", info);
+    if ((info = api->DSDPGetY(dsdp.get(), y.data(), nvars)) != 0) return fail("DSDPGetY failed", info);
     take_point(out, y.data(), "DSDP");
-    DSDPGetPPObjective(dsdp.get(), &out.pobj);
-    DSDPGetDDObjective(dsdp.get(), &out.dobj);
-    DSDPGetPInfeasibility(dsdp.get(), &out.pinfeas);
+    api->DSDPGetPPObjective(dsdp.get(), &out.pobj);
+    api->DSDPGetDDObjective(dsdp.get(), &out.dobj);
+    api->DSDPGetPInfeasibility(dsdp.get(), &out.pinfeas);
     // DSDP's primal matrices of the LMI blocks: a dual certificate, whatever
     // the run's status (dual_rate_bound checks it independently).
-    if (DSDPComputeX(dsdp.get()) == 0) {
+    if (api->DSDPComputeX(dsdp.get()) == 0) {
       std::vector<Mat> X(W_.size(), Mat(m_, m_));
       bool ok = true;
       for (std::size_t w = 0; w < W_.size() && ok; ++w) {
         double* xx = nullptr;
         int nn = 0;
-        ok = SDPConeGetXArray(cone, static_cast<int>(w), &xx, &nn) == 0 && xx != nullptr && nn == p_;
+        ok = api->SDPConeGetXArray(cone, static_cast<int>(w), &xx, &nn) == 0 && xx != nullptr && nn == p_;
         if (ok) X[w] = unpack(xx);
         ok = ok && X[w].allFinite();
       }

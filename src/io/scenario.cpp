@@ -207,8 +207,11 @@ class Loader {
   void check_parameter_value(const YAML::Node& node, const std::string& path, int i, double v, double t,
                              bool timed) const {
     const auto& info = s_.model->parameters()[i];
+    const bool finite = std::isfinite(v);
+    const bool sign_ok = info.positive ? v > 0.0 : (!info.nonnegative || v >= 0.0);
+    if (finite && sign_ok) return;  // the common case: no message to build (sampled 1001 times per expression)
     std::ostringstream os;
-    if (!std::isfinite(v)) {
+    if (!finite) {
       os << "evaluates to " << v;
       if (timed) os << " at t = " << t;
       os << " (expected a finite value)";
@@ -260,12 +263,13 @@ class Loader {
       for (int j = 0; j < kSamples; ++j) {
         const double t = t0 + (t1 - t0) * j / (kSamples - 1);
         const double v = src.fn ? src.fn(t) : src.value;
-        const std::string when = src.fn ? " at t = " + fmt(t) : std::string();
+        // (formatted only for a message: this loop runs 1001 times per parameter)
+        const auto when = [&] { return src.fn ? " at t = " + fmt(t) : std::string(); };
         if (!d) {
           const double nominal = s_.nominal_parameters[static_cast<Eigen::Index>(i)];
           if (std::abs(v - nominal) > 1e-12 * (1.0 + std::abs(nominal)))
             r_.fail(at, path,
-                    "the true plant's " + name + " = " + fmt(v) + when + " differs from the nominal " + fmt(nominal) +
+                    "the true plant's " + name + " = " + fmt(v) + when() + " differs from the nominal " + fmt(nominal) +
                         ", but uncertainty does not declare " + name +
                         " (an undeclared parameter is known exactly; declare its range, or set "
                         "uncertainty.allow_outside: true)");
@@ -275,13 +279,13 @@ class Loader {
         if (d->fn || !(d->lo < d->hi)) {
           if (std::abs(v - want) > 1e-9 * (1.0 + std::abs(want)))
             r_.fail(at, path,
-                    "the true plant's " + name + " = " + fmt(v) + when + " differs from the declared " +
+                    "the true plant's " + name + " = " + fmt(v) + when() + " differs from the declared " +
                         (d->fn ? "uncertainty." + name + " = " + d->expression + " = " + fmt(want)
                                : "uncertainty." + name + " = " + fmt(want)) +
                         hint);
         } else if (v < d->lo || v > d->hi) {
           r_.fail(at, path,
-                  "the true plant's " + name + " = " + fmt(v) + when + " lies outside the declared uncertainty." +
+                  "the true plant's " + name + " = " + fmt(v) + when() + " lies outside the declared uncertainty." +
                       name + " = [" + fmt(d->lo) + ", " + fmt(d->hi) + "]" + hint);
         }
         if (!src.fn && !d->fn) break;  // constants: one comparison

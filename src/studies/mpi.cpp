@@ -1,17 +1,14 @@
 #include "contrail/studies/mpi.hpp"
 
 #include <cstdlib>
-#include <list>
 #include <string>
 #include <vector>
 
 #include "contrail/core/error.hpp"
 
 #ifdef CONTRAIL_WITH_MPI
-// The C API only: not the deprecated MPI-2 C++ bindings (another library).
-#define OMPI_SKIP_MPICXX 1
-#define MPICH_SKIP_MPICXX 1
-#include <mpi.h>
+#include <dlfcn.h>
+#include <unistd.h>
 #endif
 
 namespace contrail {
@@ -38,116 +35,48 @@ int env_int(const char* name) {
 
 #ifdef CONTRAIL_WITH_MPI
 
-void check(int rc, const char* what) {
-  if (rc != MPI_SUCCESS) {
-    char text[MPI_MAX_ERROR_STRING];
-    int len = 0;
-    MPI_Error_string(rc, text, &len);
-    throw Error(ErrorKind::kInternal,
-                std::string("MPI: ") + what + ": " + std::string(text, static_cast<std::size_t>(len)));
+/// Where the MPI transport module may be: CONTRAIL_MPI_TRANSPORT (a path) if
+/// set, and then nowhere else; otherwise next to the running program (the build tree: build/apps/); the
+/// library folder of the program's installation prefix (bin/../lib/contrail/);
+/// the configured installation and build folders (for other programs that
+/// link contrail::mpi).
+std::vector<std::string> transport_candidates() {
+  std::vector<std::string> out;
+  if (const char* env = std::getenv("CONTRAIL_MPI_TRANSPORT"); env && *env) return {env};  // that one only
+  char exe[4096];
+  const ssize_t n = ::readlink("/proc/self/exe", exe, sizeof exe - 1);
+  if (n > 0) {
+    std::string dir(exe, static_cast<std::size_t>(n));
+    dir.erase(dir.find_last_of('/') + 1);
+    out.push_back(dir + CONTRAIL_MPI_TRANSPORT_FILE);
+    out.push_back(dir + "../" CONTRAIL_INSTALL_LIBDIR "/contrail/" CONTRAIL_MPI_TRANSPORT_FILE);
   }
+  out.emplace_back(CONTRAIL_MPI_TRANSPORT_INSTALLED);
+  out.emplace_back(CONTRAIL_MPI_TRANSPORT_BUILT);
+  return out;
 }
 
-class MpiComm final : public StudyComm {
- public:
-  MpiComm(int* argc, char*** argv) {
-    int provided = 0;
-    check(MPI_Init_thread(argc, argv, MPI_THREAD_FUNNELED, &provided), "MPI_Init_thread");
-    // Errors come back as codes (check() turns them into messages), not as aborts.
-    MPI_Comm_set_errhandler(MPI_COMM_WORLD, MPI_ERRORS_RETURN);
-    MPI_Comm_rank(MPI_COMM_WORLD, &rank_);
-    MPI_Comm_size(MPI_COMM_WORLD, &size_);
-    if (provided < MPI_THREAD_FUNNELED) {
-      MPI_Finalize();
-      throw Error(ErrorKind::kInternal, "MPI: the library does not provide MPI_THREAD_FUNNELED");
+/// Loads the MPI transport (studies/mpi_transport.cpp, a module linked to MPI)
+/// and opens the job's session. Loaded only here, when a launcher started the
+/// process, so that a plain `contrail` does not map Open MPI's libraries.
+std::unique_ptr<StudyComm> open_transport(int* argc, char*** argv) {
+  std::string tried;
+  for (const std::string& path : transport_candidates()) {
+    void* handle = ::dlopen(path.c_str(), RTLD_NOW | RTLD_GLOBAL);
+    if (handle == nullptr) {
+      if (const char* err = ::dlerror(); err && tried.empty()) tried = err;
+      continue;
     }
-    MPI_Comm node;
-    if (MPI_Comm_split_type(MPI_COMM_WORLD, MPI_COMM_TYPE_SHARED, rank_, MPI_INFO_NULL, &node) == MPI_SUCCESS) {
-      MPI_Comm_size(node, &local_);
-      MPI_Comm_free(&node);
-    }
+    // Open for the life of the process: the session's code lives in it.
+    using Open = StudyComm* (*)(int*, char***);
+    auto open = reinterpret_cast<Open>(::dlsym(handle, "contrail_mpi_transport_open"));
+    if (open == nullptr) throw Error(ErrorKind::kInternal, "MPI: " + path + " has no contrail_mpi_transport_open");
+    return std::unique_ptr<StudyComm>(open(argc, argv));
   }
-  ~MpiComm() override {
-    if (phase() == Phase::kStudy) abort(static_cast<int>(ErrorKind::kInternal));
-    complete_sends(true);
-    MPI_Finalize();
-  }
-  int rank() const override { return rank_; }
-  int size() const override { return size_; }
-  int ranks_on_this_node() const override { return local_; }
-  std::string describe() const override { return "MPI (" + std::to_string(size_) + " ranks)"; }
-
-  void send(int dest, int tag, std::string bytes) override {
-    complete_sends(false);
-    pending_.push_back({std::move(bytes), MPI_REQUEST_NULL});
-    Pending& p = pending_.back();
-    check(MPI_Isend(p.bytes.data(), static_cast<int>(p.bytes.size()), MPI_BYTE, dest, tag, MPI_COMM_WORLD, &p.request),
-          "MPI_Isend");
-  }
-  bool receive(int* source, int* tag, std::string* bytes) override {
-    complete_sends(false);
-    int flag = 0;
-    MPI_Status st;
-    check(MPI_Iprobe(MPI_ANY_SOURCE, MPI_ANY_TAG, MPI_COMM_WORLD, &flag, &st), "MPI_Iprobe");
-    if (!flag) return false;
-    int count = 0;
-    MPI_Get_count(&st, MPI_BYTE, &count);
-    bytes->assign(static_cast<std::size_t>(count), '\0');
-    check(MPI_Recv(bytes->data(), count, MPI_BYTE, st.MPI_SOURCE, st.MPI_TAG, MPI_COMM_WORLD, MPI_STATUS_IGNORE),
-          "MPI_Recv");
-    *source = st.MPI_SOURCE;
-    *tag = st.MPI_TAG;
-    return true;
-  }
-  std::vector<std::string> gather(const std::string& bytes, int root) override {
-    const int mine = static_cast<int>(bytes.size());
-    std::vector<int> sizes(rank_ == root ? static_cast<std::size_t>(size_) : 0);
-    check(MPI_Gather(&mine, 1, MPI_INT, sizes.data(), 1, MPI_INT, root, MPI_COMM_WORLD), "MPI_Gather");
-    std::vector<int> offsets(sizes.size(), 0);
-    int total = 0;
-    for (std::size_t r = 0; r < sizes.size(); ++r) {
-      offsets[r] = total;
-      total += sizes[r];
-    }
-    std::string all(static_cast<std::size_t>(total), '\0');
-    check(MPI_Gatherv(bytes.data(), mine, MPI_BYTE, all.data(), sizes.data(), offsets.data(), MPI_BYTE, root,
-                      MPI_COMM_WORLD),
-          "MPI_Gatherv");
-    std::vector<std::string> out;
-    for (std::size_t r = 0; r < sizes.size(); ++r)
-      out.push_back(all.substr(static_cast<std::size_t>(offsets[r]), static_cast<std::size_t>(sizes[r])));
-    return out;
-  }
-  void broadcast(std::string* bytes, int root) override {
-    unsigned long long n = bytes->size();
-    check(MPI_Bcast(&n, 1, MPI_UNSIGNED_LONG_LONG, root, MPI_COMM_WORLD), "MPI_Bcast");
-    bytes->resize(static_cast<std::size_t>(n));
-    check(MPI_Bcast(bytes->data(), static_cast<int>(n), MPI_BYTE, root, MPI_COMM_WORLD), "MPI_Bcast");
-  }
-  [[noreturn]] void abort(int code) override {
-    MPI_Abort(MPI_COMM_WORLD, code);
-    std::_Exit(code);
-  }
-
- private:
-  struct Pending {
-    std::string bytes;
-    MPI_Request request;
-  };
-  /// Frees the buffers of the sends that completed (all of them, waiting).
-  void complete_sends(bool wait) {
-    for (auto it = pending_.begin(); it != pending_.end();) {
-      int done = 0;
-      if (wait)
-        MPI_Wait(&it->request, MPI_STATUS_IGNORE), done = 1;
-      else
-        MPI_Test(&it->request, &done, MPI_STATUS_IGNORE);
-      it = done ? pending_.erase(it) : std::next(it);
-    }
-  }
-  int rank_ = 0, size_ = 1, local_ = 1;
-  std::list<Pending> pending_;
-};
+  throw Error(ErrorKind::kInternal,
+              std::string("MPI: the transport module " CONTRAIL_MPI_TRANSPORT_FILE " cannot be loaded (") + tried +
+                  "); set CONTRAIL_MPI_TRANSPORT to its path");
+}
 
 #endif
 
@@ -176,7 +105,7 @@ std::unique_ptr<StudyComm> mpi_session(int* argc, char*** argv) {
   int ranks = 0;
   if (!launched_by_mpi(&ranks)) return nullptr;
 #ifdef CONTRAIL_WITH_MPI
-  return std::make_unique<MpiComm>(argc, argv);
+  return open_transport(argc, argv);
 #else
   (void)argc;
   (void)argv;

@@ -429,6 +429,9 @@ TEST(MetricSynthesis, TheBuiltInSolverAgreesWithDsdp) {
     const auto rd = synthesize_metric(A, dsdp);
     ASSERT_TRUE(ro.status == SynthesisStatus::kOk || ro.status == SynthesisStatus::kNotContracting) << ro.message;
     ASSERT_EQ(rd.status, ro.status) << rd.message;
+    // Every solve of the DSDP-only synthesis went to DSDP (loaded at run time, contraction/dsdp_library.hpp).
+    EXPECT_GT(rd.dsdp_calls, 0);
+    EXPECT_EQ(rd.dsdp_calls, rd.solver_calls);
     expect_certificate(A, ro);
     expect_certificate(A, rd);
     double a_max = 0.0;
