@@ -31,11 +31,11 @@ const Loaded& load() {
       return l;
     }
     // The handle stays open for the life of the process (its static state included).
-#define CONTRAIL_DSDP_FUNCTION(name)                                                             \
-  l.functions.name = reinterpret_cast<decltype(&::name)>(::dlsym(handle, #name));                \
-  if (l.functions.name == nullptr) {                                                             \
+#define CONTRAIL_DSDP_FUNCTION(name)                                                   \
+  l.functions.name = reinterpret_cast<decltype(&::name)>(::dlsym(handle, #name));      \
+  if (l.functions.name == nullptr) {                                                   \
     l.why = std::string("DSDP (") + CONTRAIL_DSDP_SONAME + ") has no function " #name; \
-    return l;                                                                                    \
+    return l;                                                                          \
   }
 #include "contraction/dsdp_functions.inc"
 #undef CONTRAIL_DSDP_FUNCTION

@@ -58,22 +58,25 @@ constexpr std::array<std::uint64_t, 20> kPow10u64 = [] {
 // Writes the two digits of x < 100 at p.
 inline void write_pair(char* p, std::uint32_t x) { std::memcpy(p, kDigitPairs + 2 * x, 2); }
 
-// Writes the four digits of x < 10^4 at p (5243 / 2^19 divides by 100 exactly below 43 699).
-inline void write_four(char* p, std::uint32_t x) {
-  const std::uint32_t hi = (x * 5243) >> 19;
-  write_pair(p, hi);
-  write_pair(p + 2, x - hi * 100);
-}
-
-// Writes the eight digits of x < 10^8 at p.
+// Writes the eight digits of x < 10^8 at p, two at a time without a division:
+// y = x ceil(2^48 / 10^6) is x / 10^6 in 16.48 fixed point, too large by less
+// than 1.1e-7, so its integer part is the first two digits; each step
+// multiplies the fraction by 100 (exact in 64 bits) and the error by 100, which
+// stays below the next pair's resolution (1e-4, 1e-2, 1) every time.
 inline void write_eight(char* p, std::uint32_t x) {
-  const std::uint32_t hi = x / 10000;
-  write_four(p, hi);
-  write_four(p + 4, x - hi * 10000);
+  constexpr std::uint64_t kMask = (std::uint64_t{1} << 48) - 1;
+  std::uint64_t y = std::uint64_t{x} * 281'474'977;
+  write_pair(p, static_cast<std::uint32_t>(y >> 48));
+  y = (y & kMask) * 100;
+  write_pair(p + 2, static_cast<std::uint32_t>(y >> 48));
+  y = (y & kMask) * 100;
+  write_pair(p + 4, static_cast<std::uint32_t>(y >> 48));
+  y = (y & kMask) * 100;
+  write_pair(p + 6, static_cast<std::uint32_t>(y >> 48));
 }
 
 // Writes the n decimal digits of d (d < 10^n, n <= 19) ending just before `end`:
-// eight at a time in 32-bit arithmetic, then what is left.
+// eight at a time, then what is left.
 void write_digits(char* end, std::uint64_t d, int n) {
   while (n >= 8) {
     const std::uint64_t hi = d / 100'000'000;
@@ -169,19 +172,21 @@ char* write_shortest(char* p, std::uint64_t c, int n, int exp10) {
   } else {
     fixed_len = 2 - exp10;
   }
+  // The branches write whole fixed-size blocks (no calls for a few bytes):
+  // the caller's room of kMaxDoubleChars covers what they write past the text.
   if (fixed_len <= sci_len) {
-    if (exp10 >= 0) {  // ddd000
+    if (exp10 >= 0) {  // ddd000: at most 5 zeros (else scientific is shorter)
       write_digits(p + n, c, n);
-      std::memset(p + n, '0', static_cast<std::size_t>(exp10));
-    } else if (-exp10 < n) {  // ddd.ddd: the digits one to the right, then the integer part back
+      std::memcpy(p + n, "00000000", 8);
+    } else if (-exp10 < n) {  // ddd.ddd: at most 16 integer and 17 fraction digits here
       const int int_digits = n + exp10;
-      write_digits(p + 1 + n, c, n);
-      std::memmove(p, p + 1, static_cast<std::size_t>(int_digits));
+      char digits[48];
+      write_digits(digits + n, c, n);
+      std::memcpy(p, digits, 16);
       p[int_digits] = '.';
-    } else {  // 0.000ddd
-      p[0] = '0';
-      p[1] = '.';
-      std::memset(p + 2, '0', static_cast<std::size_t>(-exp10 - n));
+      std::memcpy(p + int_digits + 1, digits + int_digits, 24);
+    } else {  // 0.000ddd: at most 3 zeros (else scientific is shorter)
+      std::memcpy(p, "0.0000", 6);
       write_digits(p + fixed_len, c, n);
     }
     return p + fixed_len;

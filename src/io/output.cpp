@@ -15,6 +15,7 @@
 #include <system_error>
 
 #include "contrail/core/error.hpp"
+#include "contrail/core/format.hpp"
 #include "io/json_values.hpp"
 
 namespace contrail {
@@ -39,12 +40,21 @@ void append_trajectory_rows(std::string& out, const TrajectoryRecorder& trajecto
                             std::size_t last) {
   const auto& data = trajectory.data();
   const std::size_t c = static_cast<std::size_t>(trajectory.columns());
+  if (c == 0) return;
+  // Each row is written in place into room for its longest text (the string
+  // grows once per row, not once per number), then trimmed to what it holds.
+  const std::size_t room = c * (kMaxDoubleChars + 1);
   for (std::size_t r = first; r < last; ++r) {
     const double* row = data.data() + r * c;
+    const std::size_t start = out.size();
+    out.resize(start + room);
+    char* p = out.data() + start;
     for (std::size_t k = 0; k < c; ++k) {
-      append_double(out, row[k]);
-      out += k + 1 == c ? '\n' : ',';
+      p = format_double_to(p, row[k]);
+      *p++ = ',';
     }
+    p[-1] = '\n';
+    out.resize(static_cast<std::size_t>(p - out.data()));
   }
 }
 

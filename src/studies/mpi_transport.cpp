@@ -133,7 +133,6 @@ class MpiComm final : public StudyComm {
   std::list<Pending> pending_;
 };
 
-
 }  // namespace
 
 }  // namespace contrail
@@ -141,6 +140,6 @@ class MpiComm final : public StudyComm {
 /// The module's entry point (studies/mpi.cpp looks it up by name): joins the
 /// job (MPI_Init_thread) and returns its session, owned by the caller.
 extern "C" __attribute__((visibility("default"))) contrail::StudyComm* contrail_mpi_transport_open(int* argc,
-                                                                                                    char*** argv) {
+                                                                                                   char*** argv) {
   return new contrail::MpiComm(argc, argv);
 }

@@ -31,7 +31,7 @@ std::string reference(double v) {
 std::string ours(double v) {
   char buf[kMaxDoubleChars + 8];
   char* end = format_double_to(buf, v);
-  EXPECT_LE(static_cast<std::size_t>(end - buf), kMaxDoubleChars);
+  EXPECT_LE(end - buf, 24);  // the longest text; the rest of the room is scratch
   return std::string(buf, end);
 }
 

@@ -7,9 +7,10 @@
 
 namespace contrail {
 
-/// Room that format_double_to needs: the longest text it writes is 24 characters
-/// ("-2.2250738585072014e-308").
-inline constexpr std::size_t kMaxDoubleChars = 32;
+/// Room that format_double_to needs at `first`. The longest text is 24
+/// characters ("-2.2250738585072014e-308"); the rest is scratch that it may
+/// overwrite past the end of the text (fixed-size block copies, no calls).
+inline constexpr std::size_t kMaxDoubleChars = 48;
 
 /// Shortest decimal text that reads back to exactly `v` ("nan", "inf", "-inf"
 /// for non-finite), so that outputs are deterministic and lossless. Finite
