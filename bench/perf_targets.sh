@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The performance targets of issue 17, timed on the CLI (whole processes),
 # for a contrail binary and optionally a baseline binary in the same run
-# (alternating, so that both see the same machine load):
+# (taking turns run by run, so that both see the same machine load; Monte
+# Carlo runs one binary after the other):
 #   1. `contrail run --no-figures` of the paper scenario (built-in default),
 #      both controllers: as shipped (contraction figures on, metric synthesis),
 #      and with metrics.contraction_stride=0; process wall time, median;
@@ -30,25 +31,38 @@ for b in "${bins[@]}"; do [[ -x "$b" ]] || { echo "perf_targets: no binary at '$
 echo "machine: $(nproc) cores, $(lscpu | sed -n 's/^Model name:\s*//p'), load $(cut -d' ' -f1-3 /proc/loadavg)"
 echo "new: $new${base:+, base: $base}"
 
-# median_ms RUNS CMD...: the median wall time of RUNS runs, in ms.
-median_ms() {
+# medians_ms RUNS ARGS...: for every binary in $bins, the median wall time of
+# RUNS runs of "BINARY ARGS...", in ms, space-separated. The binaries take
+# turns run by run (new, base, new, base, ...), so that a slow spell of the
+# machine falls on both alike; a run that fails stops the script.
+medians_ms() {
   local runs="$1"; shift
-  python3 - "$runs" "$@" <<'EOF'
+  python3 - "$runs" "${#bins[@]}" "${bins[@]}" "$@" <<'EOF'
 import statistics, subprocess, sys, time
-runs, cmd = int(sys.argv[1]), sys.argv[2:]
-ts = []
+runs, nb = int(sys.argv[1]), int(sys.argv[2])
+binaries, args = sys.argv[3:3 + nb], sys.argv[3 + nb:]
+ts = [[] for _ in binaries]
 for _ in range(runs):
-    t0 = time.perf_counter()
-    subprocess.run(cmd, check=False, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    ts.append(time.perf_counter() - t0)
-print(f"{statistics.median(ts) * 1000:.1f}")
+    for i, b in enumerate(binaries):
+        t0 = time.perf_counter()
+        r = subprocess.run([b] + args, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+        ts[i].append(time.perf_counter() - t0)
+        if r.returncode != 0 and args != ["--help"]:
+            sys.exit(f"perf_targets: {b} {' '.join(args)} failed ({r.returncode}): {r.stderr.decode().strip()}")
+print(" ".join(f"{statistics.median(t) * 1000:.1f}" for t in ts))
 EOF
 }
+# median_ms RUNS CMD...: the median wall time of RUNS runs of one command, in ms.
+median_ms() {
+  local runs="$1"; shift
+  local bins=("$1"); shift
+  medians_ms "$runs" "$@"
+}
 
-row() {  # row LABEL RUNS ARGS... : one line per binary
+row() {  # row LABEL RUNS ARGS... : one column per binary
   local label="$1" runs="$2"; shift 2
   local out=""
-  for b in "${bins[@]}"; do out+=" $(median_ms "$runs" "$b" "$@") ms |"; done
+  for m in $(medians_ms "$runs" "$@"); do out+=" $m ms |"; done
   echo "| $label |$out"
 }
 
