@@ -44,6 +44,24 @@ option(CONTRAIL_BUILD_PYTHON "Build the Python package (pybind11; python/)" ${_c
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 
+# contrail_loadable(LIBRARY VAR): for a shared library found by find_library,
+# sets VAR to the list "soname;full path" that contrail's loader (src/core/
+# shared_library.hpp) tries in turn when it loads the library at run time
+# (dlopen: DSDP, MuJoCo, EGL are loaded when first used, not at start). The
+# soname is read with objdump when it is there, else the real file's name.
+function(contrail_loadable library var)
+  file(REAL_PATH ${library} _path)
+  get_filename_component(_name ${_path} NAME)
+  find_program(CONTRAIL_OBJDUMP objdump)
+  if(CONTRAIL_OBJDUMP)
+    execute_process(COMMAND ${CONTRAIL_OBJDUMP} -p ${_path} OUTPUT_VARIABLE _out ERROR_QUIET)
+    if(_out MATCHES "SONAME[ \t]+([^ \t\r\n]+)")
+      set(_name ${CMAKE_MATCH_1})
+    endif()
+  endif()
+  set(${var} "${_name};${_path}" PARENT_SCOPE)
+endfunction()
+
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)

@@ -25,6 +25,10 @@ file(GLOB_RECURSE _contrail_sources RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} CONFIGU
 if(NOT CONTRAIL_MUJOCO_RENDER)
   list(FILTER _contrail_sources EXCLUDE REGEX "^engines/mujoco_render\\.cpp$")
 endif()
+# The loader of MuJoCo (and EGL) at run time, in a build with MuJoCo.
+if(NOT CONTRAIL_WITH_MUJOCO)
+  list(FILTER _contrail_sources EXCLUDE REGEX "^engines/mujoco_library\\.cpp$")
+endif()
 # The MPI transport (studies/mpi.cpp) is a library of its own, contrail::mpi,
 # linked only by what launches studies (the CLI), and MPI itself is in a module
 # (studies/mpi_transport.cpp) that it loads only under an MPI launcher.
@@ -70,26 +74,28 @@ contrail_layer(contrail_core core ${CONTRAIL_CORE_SOURCES})
 target_link_libraries(contrail_core
   PUBLIC Eigen3::Eigen Threads::Threads
   PRIVATE SUNDIALS::cvode_shared SUNDIALS::nvecserial_shared SUNDIALS::sunmatrixdense_shared
-          SUNDIALS::sunlinsoldense_shared)
+          SUNDIALS::sunlinsoldense_shared ${CMAKE_DL_LIBS})
+# Internal headers of src/core/ (core/shared_library.hpp: dlopen of the optional libraries).
+target_include_directories(contrail_core PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 
 # DSDP (semidefinite programming, the synthesis' fallback solver): only its
 # header at build time. contraction/dsdp_library.cpp loads the shared library on
 # the first DSDP solve (dlopen), so that the processes that never need it (nearly
 # all: the built-in solver decides most tests) do not map it and its LAPACK, BLAS
-# and gfortran at start. CONTRAIL_DSDP_SONAME is the file the library's name
-# resolves to (its soname on Debian, libdsdp-5.8gf.so), CONTRAIL_DSDP_PATH its
-# full path, tried second.
+# and gfortran at start. CONTRAIL_DSDP_SONAME is the library's soname
+# (libdsdp-5.8gf.so on Debian), CONTRAIL_DSDP_PATH its full path, tried second.
 find_library(DSDP_LIBRARY NAMES dsdp REQUIRED)
 find_path(DSDP_INCLUDE_DIR dsdp5.h PATH_SUFFIXES dsdp REQUIRED)
 if(DSDP_LIBRARY MATCHES "\\.a$")
   message(FATAL_ERROR "DSDP: ${DSDP_LIBRARY} is a static library; the synthesis loads DSDP's shared library (Debian: libdsdp-dev)")
 endif()
-file(REAL_PATH ${DSDP_LIBRARY} _contrail_dsdp_path)
-get_filename_component(_contrail_dsdp_soname ${_contrail_dsdp_path} NAME)
+contrail_loadable(${DSDP_LIBRARY} _contrail_dsdp)
+list(GET _contrail_dsdp 0 _contrail_dsdp_soname)
+list(GET _contrail_dsdp 1 _contrail_dsdp_path)
 
 # synthesis: the core plus DSDP (loaded at run time).
 contrail_layer(contrail_synthesis synthesis ${CONTRAIL_SYNTHESIS_SOURCES})
-target_link_libraries(contrail_synthesis PUBLIC contrail_core PRIVATE ${CMAKE_DL_LIBS})
+target_link_libraries(contrail_synthesis PUBLIC contrail_core)
 target_include_directories(contrail_synthesis SYSTEM PRIVATE ${DSDP_INCLUDE_DIR})
 set_property(SOURCE ${CMAKE_CURRENT_SOURCE_DIR}/contraction/dsdp_library.cpp APPEND PROPERTY COMPILE_DEFINITIONS
   CONTRAIL_DSDP_SONAME="${_contrail_dsdp_soname}" CONTRAIL_DSDP_PATH="${_contrail_dsdp_path}")
@@ -119,7 +125,7 @@ if(CONTRAIL_WITH_MPI)
   set_target_properties(contrail_mpi_transport PROPERTIES PREFIX "lib" LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/apps)
   contrail_warnings(contrail_mpi_transport)
   install(TARGETS contrail_mpi_transport LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/contrail)
-  target_link_libraries(contrail_mpi PRIVATE ${CMAKE_DL_LIBS})
+  target_include_directories(contrail_mpi PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   add_dependencies(contrail_mpi contrail_mpi_transport)
   target_compile_definitions(contrail_mpi PRIVATE CONTRAIL_WITH_MPI=1
     CONTRAIL_MPI_TRANSPORT_FILE="libcontrail_mpi_transport.so"
@@ -137,15 +143,28 @@ target_link_libraries(contrail_app
   PUBLIC contrail_studies contrail_synthesis contrail_core
   PRIVATE yaml-cpp nlohmann_json::nlohmann_json PkgConfig::MUPARSER PkgConfig::URDFDOM)
 # MuJoCo (optional, engines/mujoco.cpp): without it the engine reports that it is missing.
+# Its headers only at build time: engines/mujoco_library.cpp loads the library
+# (and EGL, for frames) when first used, so that a command that needs neither
+# does not map them at start. lodepng (small, no dependencies) is linked.
+set(_contrail_mujoco_sources ${CMAKE_CURRENT_SOURCE_DIR}/engines/mujoco.cpp
+    ${CMAKE_CURRENT_SOURCE_DIR}/engines/mujoco_library.cpp ${CMAKE_CURRENT_SOURCE_DIR}/engines/mujoco_render.cpp)
 if(CONTRAIL_WITH_MUJOCO)
-  target_link_libraries(contrail_app PRIVATE contrail::mujoco)
-  set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/engines/mujoco.cpp PROPERTIES
-                              COMPILE_DEFINITIONS CONTRAIL_WITH_MUJOCO=1)
+  target_include_directories(contrail_app SYSTEM PRIVATE $<TARGET_PROPERTY:contrail::mujoco,INTERFACE_INCLUDE_DIRECTORIES>)
+  target_link_libraries(contrail_app PRIVATE ${CMAKE_DL_LIBS})
+  contrail_loadable(${MUJOCO_LIBRARY} _contrail_mujoco)
+  list(GET _contrail_mujoco 0 _contrail_mujoco_soname)
+  list(GET _contrail_mujoco 1 _contrail_mujoco_path)
+  set_property(SOURCE ${_contrail_mujoco_sources} APPEND PROPERTY COMPILE_DEFINITIONS CONTRAIL_WITH_MUJOCO=1
+               CONTRAIL_MUJOCO_SONAME="${_contrail_mujoco_soname}" CONTRAIL_MUJOCO_PATH="${_contrail_mujoco_path}")
 endif()
 if(CONTRAIL_MUJOCO_RENDER)
-  target_link_libraries(contrail_app PRIVATE contrail::egl contrail::lodepng)
-  set_property(SOURCE ${CMAKE_CURRENT_SOURCE_DIR}/engines/mujoco.cpp APPEND PROPERTY
-               COMPILE_DEFINITIONS CONTRAIL_MUJOCO_RENDER=1)
+  target_include_directories(contrail_app SYSTEM PRIVATE $<TARGET_PROPERTY:contrail::egl,INTERFACE_INCLUDE_DIRECTORIES>)
+  target_link_libraries(contrail_app PRIVATE contrail::lodepng)
+  contrail_loadable(${EGL_LIBRARY} _contrail_egl)
+  list(GET _contrail_egl 0 _contrail_egl_soname)
+  list(GET _contrail_egl 1 _contrail_egl_path)
+  set_property(SOURCE ${_contrail_mujoco_sources} APPEND PROPERTY COMPILE_DEFINITIONS CONTRAIL_MUJOCO_RENDER=1
+               CONTRAIL_EGL_SONAME="${_contrail_egl_soname}" CONTRAIL_EGL_PATH="${_contrail_egl_path}")
 endif()
 
 # The built-in default scenario (contrail scenario print/run without a file) is

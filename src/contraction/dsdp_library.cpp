@@ -1,8 +1,8 @@
 #include "contraction/dsdp_library.hpp"
 
-#include <dlfcn.h>
-
 #include <string>
+
+#include "core/shared_library.hpp"
 
 namespace contrail::detail {
 
@@ -14,25 +14,19 @@ struct Loaded {
   std::string why;
 };
 
-// The shared library's name (its soname, found by CMake) and its full path:
-// the name first, so that LD_LIBRARY_PATH is honoured, then the path found at
-// configure time.
+// The shared library's name (the file CMake found, its soname on Debian) first,
+// so that LD_LIBRARY_PATH is honoured, then its full path found at configure time.
 const Loaded& load() {
   static const Loaded loaded = [] {
     Loaded l;
-    void* handle = nullptr;
-    for (const char* candidate : {CONTRAIL_DSDP_SONAME, CONTRAIL_DSDP_PATH}) {
-      handle = ::dlopen(candidate, RTLD_NOW | RTLD_LOCAL);
-      if (handle != nullptr) break;
-    }
+    std::string err;
+    void* handle = open_shared_library({CONTRAIL_DSDP_SONAME, CONTRAIL_DSDP_PATH}, false, &err);
     if (handle == nullptr) {
-      const char* err = ::dlerror();
-      l.why = std::string("DSDP (") + CONTRAIL_DSDP_SONAME + ") cannot be loaded: " + (err ? err : "unknown error");
+      l.why = std::string("DSDP (") + CONTRAIL_DSDP_SONAME + ") cannot be loaded: " + err;
       return l;
     }
-    // The handle stays open for the life of the process (its static state included).
 #define CONTRAIL_DSDP_FUNCTION(name)                                                   \
-  l.functions.name = reinterpret_cast<decltype(&::name)>(::dlsym(handle, #name));      \
+  l.functions.name = shared_symbol_as<decltype(&::name)>(handle, #name);               \
   if (l.functions.name == nullptr) {                                                   \
     l.why = std::string("DSDP (") + CONTRAIL_DSDP_SONAME + ") has no function " #name; \
     return l;                                                                          \

@@ -30,6 +30,7 @@
 #include "contrail/controllers/controller.hpp"
 #include "contrail/models/true_plant.hpp"
 #include "contrail/references/reference.hpp"
+#include "engines/mujoco_library.hpp"
 #if CONTRAIL_MUJOCO_RENDER
 #include "engines/mujoco_render.hpp"
 #endif
@@ -38,11 +39,14 @@ namespace contrail {
 
 namespace {
 
+/// MuJoCo's functions (loaded on first use: engines/mujoco_library.hpp).
+inline const detail::MujocoLibrary& mjl() { return detail::mujoco_library(); }
+
 struct ModelDeleter {
-  void operator()(mjModel* m) const { mj_deleteModel(m); }
+  void operator()(mjModel* m) const { mjl().mj_deleteModel(m); }
 };
 struct DataDeleter {
-  void operator()(mjData* d) const { mj_deleteData(d); }
+  void operator()(mjData* d) const { mjl().mj_deleteData(d); }
 };
 using MjModelPtr = std::unique_ptr<mjModel, ModelDeleter>;
 using MjDataPtr = std::unique_ptr<mjData, DataDeleter>;
@@ -51,7 +55,7 @@ using MjDataPtr = std::unique_ptr<mjData, DataDeleter>;
 /// mjData::warning instead, so that the CLI's output stays its own.
 void quiet_warnings() {
   static std::once_flag once;
-  std::call_once(once, [] { mju_user_warning = [](const char*) {}; });
+  std::call_once(once, [] { *mjl().user_warning = [](const char*) {}; });
 }
 
 std::string read_file(const std::string& path) {
@@ -109,16 +113,16 @@ MjModelPtr load(const std::string& path, bool* is_urdf) {
   if (*is_urdf) {
     const std::string input = urdf_for_mujoco(text);
     auto vfs = std::make_unique<mjVFS>();  // ~2 MB of file names: not on the stack
-    mj_defaultVFS(vfs.get());
+    mjl().mj_defaultVFS(vfs.get());
     const char* name = "contrail_plant.urdf";
-    if (mj_makeEmptyFileVFS(vfs.get(), name, static_cast<int>(input.size())) != 0)
+    if (mjl().mj_makeEmptyFileVFS(vfs.get(), name, static_cast<int>(input.size())) != 0)
       throw_usage(path + ": cannot place the file in MuJoCo's virtual file system");
-    const int file = mj_findFileVFS(vfs.get(), name);
+    const int file = mjl().mj_findFileVFS(vfs.get(), name);
     std::memcpy(vfs->filedata[file], input.data(), input.size());
-    m.reset(mj_loadXML(name, vfs.get(), message, sizeof message));
-    mj_deleteVFS(vfs.get());
+    m.reset(mjl().mj_loadXML(name, vfs.get(), message, sizeof message));
+    mjl().mj_deleteVFS(vfs.get());
   } else {
-    m.reset(mj_loadXML(path.c_str(), nullptr, message, sizeof message));
+    m.reset(mjl().mj_loadXML(path.c_str(), nullptr, message, sizeof message));
   }
   if (!m) {
     std::string why = message;
@@ -130,7 +134,7 @@ MjModelPtr load(const std::string& path, bool* is_urdf) {
 }
 
 std::string object_name(const mjModel& m, mjtObj type, int id, const char* what) {
-  const char* name = mj_id2name(&m, type, id);
+  const char* name = mjl().mj_id2name(&m, type, id);
   return name && *name ? std::string(name) : std::string("(unnamed ") + what + " " + std::to_string(id) + ")";
 }
 
@@ -164,7 +168,7 @@ class MujocoEngine final : public PlantEngine {
     // Joints, by name.
     std::vector<bool> matched(static_cast<std::size_t>(m.njnt), false);
     for (const auto& joint : chain.joints) {
-      const int id = mj_name2id(&m, mjOBJ_JOINT, joint.name.c_str());
+      const int id = mjl().mj_name2id(&m, mjOBJ_JOINT, joint.name.c_str());
       if (id < 0) throw_usage(file + ": joint '" + joint.name + "' of the model is not a joint of the MuJoCo model");
       matched[static_cast<std::size_t>(id)] = true;
       const bool prismatic = joint.type == RigidBodyJoint::Type::kPrismatic;
@@ -239,7 +243,7 @@ class MujocoEngine final : public PlantEngine {
   std::string name() const override { return "mujoco"; }
   std::string describe() const override {
     std::ostringstream os;
-    os << "MuJoCo " << mj_versionString() << ": " << options_.file << ", " << options_.integrator;
+    os << "MuJoCo " << mjl().mj_versionString() << ": " << options_.file << ", " << options_.integrator;
     if (options_.timestep > 0.0) os << ", step " << options_.timestep << " s";
     os << (options_.extras ? (has_extras_ ? ", with the file's extras" : "") : ", extras off");
     return os.str();
@@ -288,7 +292,7 @@ class MujocoEngine final : public PlantEngine {
 
   /// A copy of the prototype with the parameters theta applied.
   MjModelPtr instantiate(CVecRef theta) const {
-    MjModelPtr m(mj_copyModel(nullptr, proto_.get()));
+    MjModelPtr m(mjl().mj_copyModel(nullptr, proto_.get()));
     if (!m) throw Error(ErrorKind::kInternal, "MuJoCo: cannot copy the model (out of memory)");
     apply(*m, theta);
     return m;
@@ -345,7 +349,7 @@ class MujocoEngine final : public PlantEngine {
  private:
   void map_bodies(const mjModel& m, const RigidBodyChain& chain, const std::string& file) {
     std::map<int, std::vector<Contribution>> parts;
-    auto body_of = [&](const std::string& link) { return mj_name2id(&m, mjOBJ_BODY, link.c_str()); };
+    auto body_of = [&](const std::string& link) { return mjl().mj_name2id(&m, mjOBJ_BODY, link.c_str()); };
     // The links of the moving bodies: their own MuJoCo body (zeroed first), or merged.
     for (const auto& j : chain.joints) {
       const int b = body_of(j.child_link);
@@ -393,7 +397,7 @@ class MujocoEngine final : public PlantEngine {
   void check_dynamics(CVecRef theta) const {
     const int n = model_->dof();
     MjModelPtr m = instantiate(theta);
-    MjDataPtr d(mj_makeData(m.get()));
+    MjDataPtr d(mjl().mj_makeData(m.get()));
     auto data = model_->make_data();
     Mat N(n, n), Nm(n, n), full(n, n);
     Vec h(n), hm(n), q(n), qd(n);
@@ -409,9 +413,9 @@ class MujocoEngine final : public PlantEngine {
         d->qpos[qpos_[static_cast<std::size_t>(i)]] = q[i];
         d->qvel[dof_[static_cast<std::size_t>(i)]] = qd[i];
       }
-      mj_forward(m.get(), d.get());
+      mjl().mj_forward(m.get(), d.get());
       Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> M(m->nv, m->nv);
-      mj_fullM(m.get(), M.data(), d->qM);
+      mjl().mj_fullM(m.get(), M.data(), d->qM);
       for (int i = 0; i < n; ++i) {
         const int di = dof_[static_cast<std::size_t>(i)];
         hm[i] = d->qfrc_bias[di];
@@ -462,9 +466,9 @@ SimulationResult MujocoEngine::simulate(const TruePlant& plant, const Reference&
   Vec theta = schedule.at(o.t0);
   MjModelPtr m = instantiate(theta);
   m->opt.timestep = h;
-  MjDataPtr d(mj_makeData(m.get()));
+  MjDataPtr d(mjl().mj_makeData(m.get()));
   if (!d) throw Error(ErrorKind::kInternal, "MuJoCo: cannot allocate its data (out of memory)");
-  mj_setConst(m.get(), d.get());
+  mjl().mj_setConst(m.get(), d.get());
 
   SimulationResult res;
   res.engine = "mujoco";
@@ -598,7 +602,7 @@ SimulationResult MujocoEngine::simulate(const TruePlant& plant, const Reference&
       apply(*m, theta);
     }
     d->time = t;
-    mj_step(m.get(), d.get());
+    mjl().mj_step(m.get(), d.get());
     ++st.steps;
     st.rhs_evaluations += m->opt.integrator == mjINT_RK4 ? 4 : 1;
     if (saturated_now) ++es.saturated_steps;
@@ -623,8 +627,11 @@ SimulationResult MujocoEngine::simulate(const TruePlant& plant, const Reference&
 
 }  // namespace
 
-bool mujoco_available() { return true; }
-std::string mujoco_version() { return mj_versionString(); }
+bool mujoco_available() { return detail::try_mujoco_library(nullptr) != nullptr; }
+std::string mujoco_version() {
+  const detail::MujocoLibrary* lib = detail::try_mujoco_library(nullptr);
+  return lib ? lib->mj_versionString() : "";
+}
 
 std::string mujoco_frames_unavailable() {
 #if CONTRAIL_MUJOCO_RENDER
@@ -653,7 +660,7 @@ int write_mujoco_frames(const TruePlant& plant, const std::string& model_file, c
     engine = dynamic_cast<const MujocoEngine*>(own.get());
   }
   MjModelPtr m = engine->instantiate(theta);
-  MjDataPtr d(mj_makeData(m.get()));
+  MjDataPtr d(mjl().mj_makeData(m.get()));
   OffscreenRenderer renderer(m.get(), o.width, o.height);
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
@@ -667,7 +674,7 @@ int write_mujoco_frames(const TruePlant& plant, const std::string& model_file, c
     if (t < next - 1e-9 * period) continue;
     next = (std::isfinite(next) ? next : t) + period;
     for (int i = 0; i < n; ++i) d->qpos[engine->qpos()[static_cast<std::size_t>(i)]] = trajectory.at(row, 1 + i);
-    mj_forward(m.get(), d.get());
+    mjl().mj_forward(m.get(), d.get());
     char name[32];
     std::snprintf(name, sizeof name, "/frame_%05d.png", frames);
     renderer.write_png(d.get(), dir + name);

@@ -16,9 +16,20 @@
 #include <vector>
 
 #include "contrail/core/error.hpp"
+#include "engines/mujoco_library.hpp"
 
 namespace contrail {
 namespace {
+
+// EGL and MuJoCo, loaded when first used (engines/mujoco_library.hpp). GlContext::open()
+// loads EGL before any other EGL call here.
+const detail::EglLibrary& egl() {
+  const char* why = nullptr;
+  const detail::EglLibrary* lib = detail::egl_library(&why);
+  if (lib == nullptr) throw_usage(std::string("offscreen rendering unavailable: ") + why);
+  return *lib;
+}
+const detail::MujocoLibrary& mjl() { return detail::mujoco_library(); }
 
 // The few GL names used here (GLenum values of the OpenGL specification), called through
 // eglGetProcAddress so that no GL library is linked besides libEGL.
@@ -35,7 +46,9 @@ std::string hex(EGLint code) {
   return buf;
 }
 
-std::string egl_failure(const std::string& what) { return what + " failed (EGL error " + hex(eglGetError()) + ")"; }
+std::string egl_failure(const std::string& what) {
+  return what + " failed (EGL error " + hex(egl().eglGetError()) + ")";
+}
 
 // Whether the space-separated list `list` names `name`.
 bool has_token(const char* list, const char* name) {
@@ -52,9 +65,9 @@ bool has_token(const char* list, const char* name) {
 // An initialized display: Mesa's surfaceless platform, else EGL's device platform (each device),
 // else the default display. EGL_NO_DISPLAY, with the attempts in `why`, when none initializes.
 EGLDisplay open_display(std::string& why) {
-  const char* client = eglQueryString(EGL_NO_DISPLAY, EGL_EXTENSIONS);
+  const char* client = egl().eglQueryString(EGL_NO_DISPLAY, EGL_EXTENSIONS);
   const auto get_platform_display =
-      reinterpret_cast<PFNEGLGETPLATFORMDISPLAYEXTPROC>(eglGetProcAddress("eglGetPlatformDisplayEXT"));
+      reinterpret_cast<PFNEGLGETPLATFORMDISPLAYEXTPROC>(egl().eglGetProcAddress("eglGetPlatformDisplayEXT"));
   std::string tried;
   const auto init = [&tried](EGLDisplay dpy, const std::string& name) {
     if (dpy == EGL_NO_DISPLAY) {
@@ -62,15 +75,15 @@ EGLDisplay open_display(std::string& why) {
       return false;
     }
     EGLint major = 0, minor = 0;
-    if (eglInitialize(dpy, &major, &minor) == EGL_TRUE) return true;
-    tried += (tried.empty() ? "" : ", ") + name + " (EGL error " + hex(eglGetError()) + ")";
+    if (egl().eglInitialize(dpy, &major, &minor) == EGL_TRUE) return true;
+    tried += (tried.empty() ? "" : ", ") + name + " (EGL error " + hex(egl().eglGetError()) + ")";
     return false;
   };
   if (get_platform_display != nullptr && has_token(client, "EGL_MESA_platform_surfaceless")) {
     EGLDisplay dpy = get_platform_display(EGL_PLATFORM_SURFACELESS_MESA, EGL_DEFAULT_DISPLAY, nullptr);
     if (init(dpy, "surfaceless platform")) return dpy;
   }
-  const auto query_devices = reinterpret_cast<PFNEGLQUERYDEVICESEXTPROC>(eglGetProcAddress("eglQueryDevicesEXT"));
+  const auto query_devices = reinterpret_cast<PFNEGLQUERYDEVICESEXTPROC>(egl().eglGetProcAddress("eglQueryDevicesEXT"));
   if (get_platform_display != nullptr && query_devices != nullptr && has_token(client, "EGL_EXT_platform_device")) {
     EGLDeviceEXT devices[16];
     EGLint count = 0;
@@ -81,7 +94,7 @@ EGLDisplay open_display(std::string& why) {
       }
     }
   }
-  EGLDisplay dpy = eglGetDisplay(EGL_DEFAULT_DISPLAY);
+  EGLDisplay dpy = egl().eglGetDisplay(EGL_DEFAULT_DISPLAY);
   if (init(dpy, "default display")) return dpy;
   why = "no EGL display could be initialized (tried: " + tried + ")";
   return EGL_NO_DISPLAY;
@@ -105,6 +118,8 @@ class GlContext {
  public:
   // "" on success, else why not (the object then holds nothing).
   std::string open() {
+    const char* egl_why = nullptr;
+    if (detail::egl_library(&egl_why) == nullptr) return egl_why;
     std::string why;
     display_ = shared_display(why);
     if (display_ == EGL_NO_DISPLAY) return why;
@@ -116,8 +131,9 @@ class GlContext {
   void close() {
     if (display_ == EGL_NO_DISPLAY) return;
     if (context_ != EGL_NO_CONTEXT) {
-      if (eglGetCurrentContext() == context_) eglMakeCurrent(display_, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT);
-      eglDestroyContext(display_, context_);
+      if (egl().eglGetCurrentContext() == context_)
+        egl().eglMakeCurrent(display_, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT);
+      egl().eglDestroyContext(display_, context_);
       context_ = EGL_NO_CONTEXT;
     }
     display_ = EGL_NO_DISPLAY;
@@ -125,8 +141,8 @@ class GlContext {
 
   // Makes the context current on this thread (cheap when it already is).
   std::string make_current() const {
-    if (eglGetCurrentContext() == context_) return "";
-    if (eglMakeCurrent(display_, EGL_NO_SURFACE, EGL_NO_SURFACE, context_) == EGL_TRUE) return "";
+    if (egl().eglGetCurrentContext() == context_) return "";
+    if (egl().eglMakeCurrent(display_, EGL_NO_SURFACE, EGL_NO_SURFACE, context_) == EGL_TRUE) return "";
     return egl_failure("eglMakeCurrent");
   }
 
@@ -139,8 +155,8 @@ class GlContext {
   // (OpenGL 1.5, ARB_framebuffer_object, ARB_vertex_buffer_object; it would otherwise end the
   // process through mju_error), else why not. Sets max_size to GL_MAX_RENDERBUFFER_SIZE.
   static std::string check_gl(int& max_size) {
-    const auto get_string = reinterpret_cast<GlGetString>(eglGetProcAddress("glGetString"));
-    const auto get_integer = reinterpret_cast<GlGetIntegerv>(eglGetProcAddress("glGetIntegerv"));
+    const auto get_string = reinterpret_cast<GlGetString>(egl().eglGetProcAddress("glGetString"));
+    const auto get_integer = reinterpret_cast<GlGetIntegerv>(egl().eglGetProcAddress("glGetIntegerv"));
     if (get_string == nullptr || get_integer == nullptr) return "the EGL context has no OpenGL functions";
     const char* version = reinterpret_cast<const char*>(get_string(kGlVersion));
     const char* renderer = reinterpret_cast<const char*>(get_string(kGlRenderer));
@@ -160,7 +176,7 @@ class GlContext {
 
  private:
   std::string create() {
-    if (eglBindAPI(EGL_OPENGL_API) != EGL_TRUE) return egl_failure("eglBindAPI(EGL_OPENGL_API)");
+    if (egl().eglBindAPI(EGL_OPENGL_API) != EGL_TRUE) return egl_failure("egl().eglBindAPI(EGL_OPENGL_API)");
     // clang-format off
     const EGLint attributes[] = {EGL_SURFACE_TYPE, EGL_PBUFFER_BIT, EGL_RENDERABLE_TYPE, EGL_OPENGL_BIT,
                                  EGL_RED_SIZE, 8, EGL_GREEN_SIZE, 8, EGL_BLUE_SIZE, 8, EGL_DEPTH_SIZE, 24,
@@ -168,13 +184,13 @@ class GlContext {
     // clang-format on
     EGLConfig config = nullptr;
     EGLint count = 0;
-    if (eglChooseConfig(display_, attributes, &config, 1, &count) != EGL_TRUE || count < 1) {
+    if (egl().eglChooseConfig(display_, attributes, &config, 1, &count) != EGL_TRUE || count < 1) {
       // Surfaceless Mesa may offer no config: a context without one (MuJoCo draws offscreen).
-      if (!has_token(eglQueryString(display_, EGL_EXTENSIONS), "EGL_KHR_no_config_context"))
+      if (!has_token(egl().eglQueryString(display_, EGL_EXTENSIONS), "EGL_KHR_no_config_context"))
         return "no EGL configuration with desktop OpenGL";
       config = EGL_NO_CONFIG_KHR;
     }
-    context_ = eglCreateContext(display_, config, EGL_NO_CONTEXT, nullptr);
+    context_ = egl().eglCreateContext(display_, config, EGL_NO_CONTEXT, nullptr);
     if (context_ == EGL_NO_CONTEXT) return egl_failure("eglCreateContext (desktop OpenGL)");
     return make_current();
   }
@@ -225,8 +241,8 @@ struct OffscreenRenderer::Impl {
   // Before gl closes (members are destroyed after this body): the render context's GL objects
   // are freed in its own GL context.
   ~Impl() {
-    if (render_made && gl.make_current().empty()) mjr_freeContext(&render);
-    if (scene_made) mjv_freeScene(&scene);
+    if (render_made && gl.make_current().empty()) mjl().mjr_freeContext(&render);
+    if (scene_made) mjl().mjv_freeScene(&scene);
   }
 };
 
@@ -251,22 +267,22 @@ OffscreenRenderer::OffscreenRenderer(const mjModel* m, int width, int height) : 
 
   // mjr_makeContext sizes the offscreen buffer from the model's visual settings: a copy of the
   // model carries the frame's size (MuJoCo 2.2.2 has no mjr_resizeOffscreen), then goes.
-  const std::unique_ptr<mjModel, void (*)(mjModel*)> sized(mj_copyModel(nullptr, m), mj_deleteModel);
+  const std::unique_ptr<mjModel, void (*)(mjModel*)> sized(mjl().mj_copyModel(nullptr, m), mjl().mj_deleteModel);
   if (!sized) throw Error(ErrorKind::kInternal, "offscreen renderer: copying the MuJoCo model failed");
   sized->vis.global.offwidth = width;
   sized->vis.global.offheight = height;
 
-  mjv_defaultOption(&r.option);
+  mjl().mjv_defaultOption(&r.option);
   if (!has_visible_body_geom(m, r.option)) r.option.flags[mjVIS_INERTIA] = 1;
-  mjv_defaultFreeCamera(m, &r.camera);
-  mjv_defaultScene(&r.scene);
-  mjr_defaultContext(&r.render);
+  mjl().mjv_defaultFreeCamera(m, &r.camera);
+  mjl().mjv_defaultScene(&r.scene);
+  mjl().mjr_defaultContext(&r.render);
   // Room for every geom, an inertia box per body, and MuJoCo's decorations.
-  mjv_makeScene(m, &r.scene, 1000 + m->ngeom + 2 * m->nbody);
+  mjl().mjv_makeScene(m, &r.scene, 1000 + m->ngeom + 2 * m->nbody);
   r.scene_made = true;
-  mjr_makeContext(sized.get(), &r.render, mjFONTSCALE_100);
+  mjl().mjr_makeContext(sized.get(), &r.render, mjFONTSCALE_100);
   r.render_made = true;
-  mjr_setBuffer(mjFB_OFFSCREEN, &r.render);
+  mjl().mjr_setBuffer(mjFB_OFFSCREEN, &r.render);
   if (r.render.currentBuffer != mjFB_OFFSCREEN || r.render.offWidth != width || r.render.offHeight != height)
     throw_usage("offscreen rendering unavailable: MuJoCo made no " + size + " offscreen buffer");
 }
@@ -280,12 +296,12 @@ std::vector<unsigned char> OffscreenRenderer::render_rgb(const mjData* d) {
   Impl& r = *impl_;
   const std::string why = r.gl.make_current();
   if (!why.empty()) throw Error(ErrorKind::kInternal, "offscreen renderer: " + why);
-  mjr_setBuffer(mjFB_OFFSCREEN, &r.render);
+  mjl().mjr_setBuffer(mjFB_OFFSCREEN, &r.render);
   // mjv_updateScene takes a non-const mjData for its scratch stack, which it restores.
-  mjv_updateScene(r.model, const_cast<mjData*>(d), &r.option, nullptr, &r.camera, mjCAT_ALL, &r.scene);
+  mjl().mjv_updateScene(r.model, const_cast<mjData*>(d), &r.option, nullptr, &r.camera, mjCAT_ALL, &r.scene);
   const mjrRect viewport = {0, 0, r.width, r.height};
-  mjr_render(viewport, &r.scene, &r.render);
-  mjr_readPixels(r.rgb.data(), nullptr, viewport, &r.render);
+  mjl().mjr_render(viewport, &r.scene, &r.render);
+  mjl().mjr_readPixels(r.rgb.data(), nullptr, viewport, &r.render);
   // GL's rows run bottom-up; an image's top-down.
   const std::size_t row = static_cast<std::size_t>(r.width) * 3;
   std::vector<unsigned char> image(r.rgb.size());

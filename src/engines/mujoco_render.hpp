@@ -6,8 +6,9 @@
 /// The GL context is EGL's, on Mesa's surfaceless platform: no display, no window, no X server;
 /// without a GPU (/dev/dri) Mesa draws with its software rasteriser llvmpipe. Where the
 /// surfaceless platform is missing (a non-Mesa EGL), EGL's device platform is tried, then the
-/// default display. MuJoCo 2.2.2's GL loader finds `eglGetProcAddress` in the process (this
-/// module links libEGL) and renders into its own framebuffer object, sized here to the frame.
+/// default display. EGL is loaded on first use (engines/mujoco_library.hpp) with RTLD_GLOBAL, so
+/// that MuJoCo 2.2.2's GL loader finds `eglGetProcAddress` in the process; MuJoCo renders into its
+/// own framebuffer object, sized here to the frame.
 
 #include <mujoco/mujoco.h>
 

@@ -7,8 +7,9 @@
 #include "contrail/core/error.hpp"
 
 #ifdef CONTRAIL_WITH_MPI
-#include <dlfcn.h>
 #include <unistd.h>
+
+#include "core/shared_library.hpp"
 #endif
 
 namespace contrail {
@@ -60,22 +61,16 @@ std::vector<std::string> transport_candidates() {
 /// and opens the job's session. Loaded only here, when a launcher started the
 /// process, so that a plain `contrail` does not map Open MPI's libraries.
 std::unique_ptr<StudyComm> open_transport(int* argc, char*** argv) {
-  std::string tried;
-  for (const std::string& path : transport_candidates()) {
-    void* handle = ::dlopen(path.c_str(), RTLD_NOW | RTLD_GLOBAL);
-    if (handle == nullptr) {
-      if (const char* err = ::dlerror(); err && tried.empty()) tried = err;
-      continue;
-    }
-    // Open for the life of the process: the session's code lives in it.
-    using Open = StudyComm* (*)(int*, char***);
-    auto open = reinterpret_cast<Open>(::dlsym(handle, "contrail_mpi_transport_open"));
-    if (open == nullptr) throw Error(ErrorKind::kInternal, "MPI: " + path + " has no contrail_mpi_transport_open");
-    return std::unique_ptr<StudyComm>(open(argc, argv));
-  }
-  throw Error(ErrorKind::kInternal,
-              std::string("MPI: the transport module " CONTRAIL_MPI_TRANSPORT_FILE " cannot be loaded (") + tried +
-                  "); set CONTRAIL_MPI_TRANSPORT to its path");
+  std::string why;
+  void* handle = detail::open_shared_library(transport_candidates(), true, &why);
+  if (handle == nullptr)
+    throw Error(ErrorKind::kInternal, "MPI: the transport module " CONTRAIL_MPI_TRANSPORT_FILE " cannot be loaded (" +
+                                          why + "); set CONTRAIL_MPI_TRANSPORT to its path");
+  using Open = StudyComm* (*)(int*, char***);
+  const auto open = detail::shared_symbol_as<Open>(handle, "contrail_mpi_transport_open");
+  if (open == nullptr)
+    throw Error(ErrorKind::kInternal, "MPI: the transport module has no function contrail_mpi_transport_open");
+  return std::unique_ptr<StudyComm>(open(argc, argv));
 }
 
 #endif

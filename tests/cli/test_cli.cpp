@@ -54,6 +54,29 @@ std::vector<std::string> split(const std::string& line) {
   return out;
 }
 
+/// `contrail ARGS` with glibc's loader naming every file it opens (on stderr).
+Result run_listing_libraries(const std::string& args) {
+  ::setenv("LD_DEBUG", "files", 1);
+  Result r = run(args);
+  ::unsetenv("LD_DEBUG");
+  return r;
+}
+
+TEST(Cli, OptionalLibrariesAreLoadedOnlyWhenUsed) {
+  // DSDP (the synthesis' fallback solver), MuJoCo and EGL (an engine and its
+  // frames) and Open MPI (the transport under mpirun) are loaded when first
+  // used (src/core/shared_library.hpp): a command that uses none of them maps
+  // none of them, nor their own dependencies.
+  for (const std::string args : {"--help", "run --quiet --no-figures --out lazy"}) {
+    const Result r = run_listing_libraries(args);
+    ASSERT_EQ(r.code, 0) << args << ": " << r.err.substr(0, 2000);
+    ASSERT_NE(r.err.find("libyaml-cpp"), std::string::npos) << "the loader did not list its files";
+    for (const char* lib : {"libdsdp", "liblapack", "libgfortran", "libmpi", "libmujoco", "libEGL", "libqhull"})
+      EXPECT_EQ(r.err.find(lib), std::string::npos) << args << " mapped " << lib;
+  }
+  // (DSDP loads when a synthesis needs it: MetricSynthesis.TheBuiltInSolverAgreesWithDsdp.)
+}
+
 TEST(Cli, HelpExitsZeroAndDocumentsExitCodes) {
   const Result r = run("--help");
   EXPECT_EQ(r.code, 0);

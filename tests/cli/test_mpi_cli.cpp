@@ -157,21 +157,12 @@ TEST(MpiCli, RefusesWhatItCannotShareWithOneLineAndLeavesNothing) {
   EXPECT_FALSE(fs::exists(scratch() / "b.partial"));
 }
 
-TEST(MpiCli, MpiIsLoadedOnlyUnderALauncherAndAMissingModuleIsOneLine) {
-  // A plain command maps neither Open MPI nor DSDP (both are loaded when used:
-  // studies/mpi_transport.cpp, contraction/dsdp_library.hpp); glibc's loader
-  // names every library it opens.
-  const fs::path libs = scratch() / "libs.txt";
-  const std::string plain =
-      "env LD_DEBUG=files '" + std::string(CONTRAIL_CLI) + "' --help >/dev/null 2>'" + libs.string() + "'";
-  ASSERT_EQ(std::system(plain.c_str()), 0);
-  const std::string opened = slurp(libs);
-  ASSERT_NE(opened.find("libyaml-cpp"), std::string::npos) << opened;  // the loader did report
-  EXPECT_EQ(opened.find("libmpi"), std::string::npos);
-  EXPECT_EQ(opened.find("libdsdp"), std::string::npos);
-  // Under a launcher, a module that cannot be loaded stops each rank with one line.
+TEST(MpiCli, AMissingTransportModuleIsOneLine) {
+  // MPI is in a module loaded only under a launcher (studies/mpi_transport.cpp;
+  // Cli.OptionalLibrariesAreLoadedOnlyWhenUsed: a plain command maps no MPI).
   const auto r = run_mpi(2, "montecarlo --samples 2 --out nomod");
-  ASSERT_EQ(r.code, 0) << r.err;  // the module next to the CLI
+  ASSERT_EQ(r.code, 0) << r.err;  // found next to the CLI
+  // One that cannot be loaded stops each rank with one line, and writes nothing.
   const std::string cmd = "cd '" + scratch().string() + "' && CONTRAIL_MPI_TRANSPORT=/nonexistent/module.so " +
                           mpirun(2) + "'" + CONTRAIL_CLI + "' montecarlo --samples 2 --out nomod2 2>nomod.err";
   EXPECT_NE(std::system(cmd.c_str()), 0);

@@ -51,6 +51,22 @@ TEST(MujocoCli, RunsEveryControllerOnTheMujocoPlant) {
   }
 }
 
+TEST(MujocoCli, MujocoIsLoadedWhenAScenarioAsksForIt) {
+  // Not at start (Cli.OptionalLibrariesAreLoadedOnlyWhenUsed): here, and EGL with the frames.
+  std::string frames;
+#ifdef CONTRAIL_MUJOCO_RENDER
+  frames = " --frames --fps 4 --frame-size 32x24";
+#endif
+  ::setenv("LD_DEBUG", "files", 1);
+  const auto r = run("run " + kExample + " --set simulation.horizon=0.05 --no-figures --quiet --out lazy" + frames);
+  ::unsetenv("LD_DEBUG");
+  ASSERT_EQ(r.code, 0) << r.err.substr(0, 2000);
+  EXPECT_NE(r.err.find("libmujoco"), std::string::npos);
+#ifdef CONTRAIL_MUJOCO_RENDER
+  EXPECT_NE(r.err.find("libEGL"), std::string::npos);
+#endif
+}
+
 TEST(MujocoCli, EveryMujocoExampleRuns) {
   for (const char* name : {"iiwa14_mujoco", "ur5_mujoco", "two_link_arm_mujoco"}) {
     const std::string file = std::string("'") + CONTRAIL_SOURCE_DIR + "/examples/" + name + ".yaml'";

@@ -50,9 +50,10 @@ struct MujocoPlantOptions {
   bool extras = true;
 };
 
-/// Whether this build has MuJoCo.
+/// Whether this build has MuJoCo and its library loads here (it is loaded
+/// when first used, not at start).
 bool mujoco_available();
-/// MuJoCo's version ("2.2.2"), or "" without MuJoCo.
+/// MuJoCo's version ("2.2.2"), or "" without MuJoCo (or where it cannot be loaded).
 std::string mujoco_version();
 /// The integrators `integrator` accepts.
 inline const char* mujoco_integrators() { return "rk4, euler or implicit"; }

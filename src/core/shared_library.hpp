@@ -1,0 +1,31 @@
+#pragma once
+/// @file
+/// Shared libraries loaded when first needed (dlopen), internal. contrail
+/// loads its optional and rarely used dependencies this way (DSDP, the
+/// synthesis' fallback; MuJoCo and EGL, a plant engine and its frames; the MPI
+/// transport), so that a command that does not use them starts without mapping
+/// them and their own dependencies: 34 libraries at start became 18
+/// (bench/RESULTS.md, session 14).
+
+#include <string>
+#include <vector>
+
+namespace contrail::detail {
+
+/// The first of `paths` (file names, searched as dlopen searches, or paths)
+/// that loads, with RTLD_NOW and RTLD_GLOBAL when `global` (its symbols then
+/// serve libraries loaded later, as MuJoCo's GL loader needs of EGL), else
+/// RTLD_LOCAL. It stays loaded for the life of the process. nullptr when none
+/// loads; `why` then holds the first failure's reason.
+void* open_shared_library(const std::vector<std::string>& paths, bool global, std::string* why);
+
+/// The address of `name` in `handle` (a function or a variable), or nullptr.
+void* shared_symbol(void* handle, const char* name);
+
+/// shared_symbol as the pointer type F (decltype(&function) or decltype(&variable)).
+template <class F>
+F shared_symbol_as(void* handle, const char* name) {
+  return reinterpret_cast<F>(shared_symbol(handle, name));
+}
+
+}  // namespace contrail::detail
