@@ -17,29 +17,42 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 /// One block, with its coefficient matrices stacked as columns: column k of
 /// `vA` is vec(A_jk) (column-major, n^2 entries), so that sum_k y_k A_jk =
 /// mat(vA y) and (<A_jk, Z>)_k = vA' vec(Z).
+/// BM is the blocks' matrix type: Eigen::Matrix4d when every block is 4 x 4
+/// (the synthesis' blocks for the built-in two-degree-of-freedom models: no
+/// heap, unrolled products), else the dynamic Mat.
+template <class BM>
 struct Block {
   int n = 0;
-  Mat C, vA;
+  BM C;
+  Mat vA;
   double c_norm = 0.0;
   // Iterates and scratch, sized once.
-  Mat X, S, Sinv, Rd, T, dX, dS, dXa, dSa, R, G, XAS;
+  BM X, S, Sinv, Rd, T, dX, dS, dXa, dSa, R, G, XAS;
   std::vector<char> nonzero;  ///< per variable: A_jk != 0
-  Eigen::LLT<Mat> llt_s, llt_x;
-  Eigen::SelfAdjointEigenSolver<Mat> es;
+  Eigen::LLT<BM> llt_s, llt_x;
+  Eigen::SelfAdjointEigenSolver<BM> es;
 };
 
-Eigen::Map<const Vec> as_vec(const Mat& m) { return {m.data(), m.size()}; }
-Eigen::Map<Vec> as_vec(Mat& m) { return {m.data(), m.size()}; }
+template <class BM>
+Eigen::Map<const Vec> as_vec(const BM& m) {
+  return {m.data(), m.size()};
+}
+template <class BM>
+Eigen::Map<Vec> as_vec(BM& m) {
+  return {m.data(), m.size()};
+}
 
 /// sum_k y_k A_jk into out (n x n).
-void combine(const Block& b, const Vec& y, Mat& out) {
+template <class BM>
+void combine(const Block<BM>& b, const Vec& y, BM& out) {
   out.resize(b.n, b.n);
   as_vec(out).noalias() = b.vA * y;
 }
 
 /// The largest alpha with Z + alpha dZ >= 0, from Z's Cholesky factor;
 /// +infinity when dZ does not reduce any eigenvalue.
-double max_step(const Eigen::LLT<Mat>& llt, const Mat& dZ, Mat& scratch, Eigen::SelfAdjointEigenSolver<Mat>& es) {
+template <class BM>
+double max_step(const Eigen::LLT<BM>& llt, const BM& dZ, BM& scratch, Eigen::SelfAdjointEigenSolver<BM>& es) {
   scratch = llt.matrixL().solve(dZ);
   scratch = llt.matrixL().solve(scratch.transpose()).eval();  // L^-1 dZ L^-T
   scratch = 0.5 * (scratch + scratch.transpose()).eval();
@@ -49,14 +62,14 @@ double max_step(const Eigen::LLT<Mat>& llt, const Mat& dZ, Mat& scratch, Eigen::
   return lmin < 0.0 ? -1.0 / lmin : kInf;
 }
 
-}  // namespace
-
-SmallSdpResult solve_small_sdp(const SmallSdp& P, const SmallSdpOptions& o) {
+template <class BM>
+SmallSdpResult solve_blocks(const SmallSdp& P, const SmallSdpOptions& o) {
   SmallSdpResult res;
   const std::size_t J = P.C.size();
   const Eigen::Index nv = P.b.size();
   res.y = Vec::Zero(nv);
   if (J == 0 || P.A.size() != J || nv == 0) return res;
+  using Block = contrail::detail::Block<BM>;
 
   std::vector<Block> blocks(J);
   double total_n = 0.0;
@@ -80,9 +93,9 @@ SmallSdpResult solve_small_sdp(const SmallSdp& P, const SmallSdpOptions& o) {
     const double sq = std::sqrt(static_cast<double>(n));
     const double xi = std::max({10.0, sq, n * ratio});
     const double eta = std::max({10.0, sq, a_max, B.c_norm});
-    B.X = xi * Mat::Identity(n, n);
-    B.S = eta * Mat::Identity(n, n);
-    for (Mat* m : {&B.Sinv, &B.Rd, &B.T, &B.dX, &B.dS, &B.dXa, &B.dSa, &B.R, &B.G}) m->resize(n, n);
+    B.X = xi * BM::Identity(n, n);
+    B.S = eta * BM::Identity(n, n);
+    for (BM* m : {&B.Sinv, &B.Rd, &B.T, &B.dX, &B.dS, &B.dXa, &B.dSa, &B.R, &B.G}) m->resize(n, n);
     B.XAS.resize(n, n);
     B.nonzero.resize(static_cast<std::size_t>(nv));
     for (Eigen::Index k = 0; k < nv; ++k) B.nonzero[static_cast<std::size_t>(k)] = B.vA.col(k).squaredNorm() > 0.0;
@@ -188,12 +201,12 @@ SmallSdpResult solve_small_sdp(const SmallSdp& P, const SmallSdpOptions& o) {
         ok = false;
         break;
       }
-      B.Sinv = B.llt_s.solve(Mat::Identity(B.n, B.n));
+      B.Sinv = B.llt_s.solve(BM::Identity(B.n, B.n));
       B.Sinv = 0.5 * (B.Sinv + B.Sinv.transpose()).eval();
       const int n = B.n;
       for (Eigen::Index l = 0; l < nv; ++l) {
         if (!B.nonzero[static_cast<std::size_t>(l)]) continue;
-        const Eigen::Map<const Mat> Al(B.vA.col(l).data(), n, n);
+        const Eigen::Map<const BM> Al(B.vA.col(l).data(), n, n);
         B.G.noalias() = B.X * Al;
         B.XAS.noalias() = B.G * B.Sinv;
         H.col(l).tail(nv - l).noalias() += B.vA.rightCols(nv - l).transpose() * as_vec(B.XAS);
@@ -256,6 +269,14 @@ SmallSdpResult solve_small_sdp(const SmallSdp& P, const SmallSdpOptions& o) {
   res.X.reserve(J);
   for (Block& B : blocks) res.X.push_back(B.X);
   return res;
+}
+
+}  // namespace
+
+SmallSdpResult solve_small_sdp(const SmallSdp& P, const SmallSdpOptions& o) {
+  const bool all_4x4 =
+      !P.C.empty() && std::all_of(P.C.begin(), P.C.end(), [](const Mat& C) { return C.rows() == 4 && C.cols() == 4; });
+  return all_4x4 ? solve_blocks<Eigen::Matrix4d>(P, o) : solve_blocks<Mat>(P, o);
 }
 
 }  // namespace contrail::detail

@@ -25,11 +25,11 @@ const Loaded<MujocoLibrary>& load_mujoco() {
       l.why = std::string("MuJoCo (") + CONTRAIL_MUJOCO_SONAME + ") cannot be loaded: " + err;
       return l;
     }
-#define CONTRAIL_MUJOCO_FUNCTION(name)                                                  \
-  l.functions.name = shared_symbol_as<decltype(&::name)>(handle, #name);                \
-  if (l.functions.name == nullptr) {                                                    \
+#define CONTRAIL_MUJOCO_FUNCTION(name)                                                     \
+  l.functions.name = shared_symbol_as<decltype(&::name)>(handle, #name);                   \
+  if (l.functions.name == nullptr) {                                                       \
     l.why = std::string("MuJoCo (") + CONTRAIL_MUJOCO_SONAME + ") has no function " #name; \
-    return l;                                                                           \
+    return l;                                                                              \
   }
 #include "engines/mujoco_functions.inc"
 #undef CONTRAIL_MUJOCO_FUNCTION
@@ -72,11 +72,11 @@ const EglLibrary* egl_library(const char** why) {
       l.why = std::string("EGL (") + CONTRAIL_EGL_SONAME + ") cannot be loaded: " + err;
       return l;
     }
-#define CONTRAIL_EGL_FUNCTION(name)                                                   \
-  l.functions.name = shared_symbol_as<decltype(&::name)>(handle, #name);              \
-  if (l.functions.name == nullptr) {                                                  \
+#define CONTRAIL_EGL_FUNCTION(name)                                                  \
+  l.functions.name = shared_symbol_as<decltype(&::name)>(handle, #name);             \
+  if (l.functions.name == nullptr) {                                                 \
     l.why = std::string("EGL (") + CONTRAIL_EGL_SONAME + ") has no function " #name; \
-    return l;                                                                         \
+    return l;                                                                        \
   }
 #include "engines/egl_functions.inc"
 #undef CONTRAIL_EGL_FUNCTION
