@@ -97,6 +97,11 @@ void TextFileWriter::flush() {
   buf_.clear();
 }
 
+void TextFileWriter::write_direct(std::string_view text) {
+  if (!file_) throw Error(ErrorKind::kIo, "cannot write " + path_ + ": the file is closed");
+  if (std::fwrite(text.data(), 1, text.size(), file_) != text.size()) fail(errno);
+}
+
 void TextFileWriter::close() {
   flush();
   std::FILE* f = file_;

@@ -49,10 +49,19 @@ class TextFileWriter {
   TextFileWriter(const TextFileWriter&) = delete;
   TextFileWriter& operator=(const TextFileWriter&) = delete;
 
+  /// Appends `text`; a block of kDirect bytes or more (a formatted chunk of
+  /// trajectory rows) goes to the file as it is, after what is buffered,
+  /// without a copy into the buffer.
   void put(std::string_view text) {
+    if (text.size() >= kDirect) {
+      flush();
+      write_direct(text);
+      return;
+    }
     buf_ += text;
     if (buf_.size() >= kChunk) flush();
   }
+  static constexpr std::size_t kDirect = 1 << 14;
   void put(char c) { buf_ += c; }
   /// Appends format_double(v).
   void put_double(double v) {
@@ -64,6 +73,7 @@ class TextFileWriter {
 
  private:
   void flush();
+  void write_direct(std::string_view text);
   [[noreturn]] void fail(int err);
   std::string path_;
   std::FILE* file_ = nullptr;
