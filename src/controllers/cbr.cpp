@@ -260,6 +260,8 @@ bool IncrementalController::model_geodesic(Workspace& w, const ReferenceSample& 
   g.rule = geodesic_.rule;
   if constexpr (std::is_same_v<T, double>) {
     return p.model().incremental_geodesic(*w.data, g, u);
+  } else if constexpr (std::is_same_v<T, DualN<4>>) {
+    return p.model().incremental_geodesic_dual4(*w.data, g, u);
   } else {
     return p.model().incremental_geodesic_dual(*w.data, g, u);
   }
@@ -292,6 +294,38 @@ bool IncrementalController::input_jacobian(double t, CVecRef q, CVecRef qd, cons
   w.e = q - ref.qr;
   w.ed = qd - ref.qrd;
   gain_term(w.e, w.ed, w.v);
+  if (n == 2) {
+    // All four directions of x in one pass (vector mode, DualN<4>): the same
+    // numbers as the four passes below, each value computed once.
+    using D4 = DualN<4>;
+    D4 e4[2], ed4[2], v4[2], u4[2];
+    for (int i = 0; i < 2; ++i) {
+      e4[i] = D4(w.e[i]);
+      ed4[i] = D4(w.ed[i]);
+      v4[i] = D4(w.v[i]);
+    }
+    for (int k = 0; k < 4; ++k) {
+      w.de.setZero();
+      w.ded.setZero();
+      (k < 2 ? w.de[k] : w.ded[k - 2]) = 1.0;
+      gain_term(w.de, w.ded, w.dv);
+      for (int i = 0; i < 2; ++i) {
+        e4[i].d.c[k] = w.de[i];
+        ed4[i].d.c[k] = w.ded[i];
+        v4[i].d.c[k] = w.dv[i];
+      }
+    }
+    if (model_geodesic<D4>(w, ref, e4, ed4, v4, u4)) {
+      for (int i = 0; i < 2; ++i) {
+        u[i] = u4[i].v;
+        for (int k = 0; k < 2; ++k) {
+          du_dq(i, k) = u4[i].d.c[k];
+          du_dqd(i, k) = u4[i].d.c[k + 2];
+        }
+      }
+      return true;
+    }
+  }
   bool in_model = true;  // the model's own geodesic (model_geodesic), else the loop over its kernel
   // One forward-mode pass per direction of x = [e; ed]: v is linear in x, so
   // its derivative along a unit direction is v(direction) itself.

@@ -88,5 +88,46 @@ TEST(Dual, NestedDualsGiveTheSecondDerivative) {
   EXPECT_NEAR(f.d.d, f2, 1e-13);
 }
 
+TEST(DualN, EachDirectionIsBitForBitTheDualOfThatDirection) {
+  // A function with every operation and function DualN has, nested in
+  // DualT (as the CBR kernel nests it), over DualN<3> and three Dual passes.
+  const auto f = [](auto x, auto y) {
+    using std::abs, std::cos, std::exp, std::log, std::pow, std::sin, std::sqrt, std::tanh;
+    auto r = x * y - y / x + 2.0 * x - 0.5 / y + (3.0 - x) * (y + 1.0) - x / 4.0;
+    r += sin(x) * cos(y) + exp(0.1 * x) * log(y * y + 1.0) + sqrt(x * x + 2.0) + tanh(y) + abs(-x) + pow(y * y, 1.5);
+    r -= -x;
+    r *= (1.0 + y);
+    r /= (2.0 + x * x);
+    return r;
+  };
+  const double x0 = 0.7, y0 = -1.3;
+  const double dx[3] = {1.0, 0.0, 0.25}, dy[3] = {0.0, 1.0, -2.0};
+  DualN<3> X(x0), Y(y0);
+  for (int k = 0; k < 3; ++k) {
+    X.d.c[k] = dx[k];
+    Y.d.c[k] = dy[k];
+  }
+  const DualN<3> r = f(X, Y);
+  for (int k = 0; k < 3; ++k) {
+    const Dual rk = f(Dual(x0, dx[k]), Dual(y0, dy[k]));
+    EXPECT_EQ(r.v, rk.v);
+    EXPECT_EQ(r.d.c[k], rk.d) << "direction " << k;
+  }
+  // Nested: DualT<DualN<3>> against DualT<Dual>, the inner derivative along (1, 0).
+  using DN = DualT<DualN<3>>;
+  using DD = DualT<Dual>;
+  const DN Xn(X, DualN<3>(1.0)), Yn(Y, DualN<3>(0.0));
+  const DN rn = f(Xn, Yn);
+  for (int k = 0; k < 3; ++k) {
+    const DD rk = f(DD(Dual(x0, dx[k]), Dual(1.0)), DD(Dual(y0, dy[k]), Dual(0.0)));
+    EXPECT_EQ(rn.v.v, rk.v.v);
+    EXPECT_EQ(rn.d.v, rk.d.v);
+    EXPECT_EQ(rn.v.d.c[k], rk.v.d) << "direction " << k;
+    EXPECT_EQ(rn.d.d.c[k], rk.d.d) << "direction " << k << " (mixed second derivative)";
+  }
+  EXPECT_TRUE(DualN<3>(2.0) < DualN<3>(3.0));
+  EXPECT_EQ(value(DualT<DualN<3>>(DualN<3>(4.5))), 4.5);
+}
+
 }  // namespace
 }  // namespace contrail

@@ -165,6 +165,87 @@ TEST(IncrementalGeodesic, MatchesTheLoopOverTheNodeKernel) {
   }
 }
 
+TEST(IncrementalGeodesic, VectorModeEqualsFourDualPassesBitForBit) {
+  // incremental_geodesic_dual4 carries four directions of (e, ed, v) at once
+  // (DualN<4>, core/dual.hpp); each derivative must be exactly the one
+  // incremental_geodesic_dual gives along that direction alone, and the value
+  // exactly the double integral: every rule, N_g 10 and 200, R = I and a full R.
+  const double qr[2] = {0.3, 0.5}, qrd[2] = {1.0, -0.4}, qrdd[2] = {-0.2, 1.0};
+  const double e[2] = {2.0, 1.5}, ed[2] = {0.1, -0.9}, v[2] = {800.0, 600.0};
+  // Four directions, not unit vectors (v's tangent is any linear image of x's).
+  const double de[4][2] = {{1.0, 0.0}, {0.0, 1.0}, {0.3, -0.7}, {-2.0, 0.5}};
+  const double ded[4][2] = {{0.0, 0.2}, {1.0, 0.0}, {0.0, 1.0}, {0.6, 0.6}};
+  const double dv[4][2] = {{400.0, 0.0}, {0.0, -300.0}, {120.0, 80.0}, {-50.0, 700.0}};
+  Mat R(2, 2);
+  R << 2.0, 0.3, 0.1, 1.5;
+  const Mat R_inv = R.inverse();
+  for (const Case& c : cases()) {
+    auto data = c.model->make_data();
+    for (const GeodesicRule rule : {GeodesicRule::kEuler, GeodesicRule::kMidpoint, GeodesicRule::kRk4}) {
+      for (const int steps : {10, 200}) {
+        for (const bool full_R : {false, true}) {
+          const std::string where = c.model->name() + ", rule " + std::to_string(static_cast<int>(rule)) + ", N_g " +
+                                    std::to_string(steps) + (full_R ? ", full R" : ", R = I");
+          DualN<4> e4[2], ed4[2], v4[2], u4[2];
+          for (int i = 0; i < 2; ++i) {
+            e4[i] = DualN<4>(e[i]);
+            ed4[i] = DualN<4>(ed[i]);
+            v4[i] = DualN<4>(v[i]);
+            for (int k = 0; k < 4; ++k) {
+              e4[i].d.c[k] = de[k][i];
+              ed4[i].d.c[k] = ded[k][i];
+              v4[i].d.c[k] = dv[k][i];
+            }
+          }
+          const auto setup = [&](auto& g, const auto* ex, const auto* edx, const auto* vx) {
+            g.theta = c.theta.data();
+            g.qr = qr;
+            g.qrd = qrd;
+            g.qrdd = qrdd;
+            g.e = ex;
+            g.ed = edx;
+            g.v = vx;
+            if (full_R) {
+              g.R = R.data();
+              g.R_inv = R_inv.data();
+            }
+            g.gain = 5.0;
+            g.steps = steps;
+            g.rule = rule;
+          };
+          GeodesicIntegral<DualN<4>> g4;
+          setup(g4, e4, ed4, v4);
+          ASSERT_TRUE(c.model->incremental_geodesic_dual4(*data, g4, u4)) << where;
+          GeodesicIntegral<double> g;
+          setup(g, e, ed, v);
+          double u[2];
+          ASSERT_TRUE(c.model->incremental_geodesic(*data, g, u)) << where;
+          for (int k = 0; k < 4; ++k) {
+            const Dual ex[2] = {Dual(e[0], de[k][0]), Dual(e[1], de[k][1])};
+            const Dual edx[2] = {Dual(ed[0], ded[k][0]), Dual(ed[1], ded[k][1])};
+            const Dual vx[2] = {Dual(v[0], dv[k][0]), Dual(v[1], dv[k][1])};
+            GeodesicIntegral<Dual> gd;
+            setup(gd, ex, edx, vx);
+            Dual ud[2];
+            ASSERT_TRUE(c.model->incremental_geodesic_dual(*data, gd, ud)) << where;
+            for (int i = 0; i < 2; ++i) {
+              EXPECT_EQ(u4[i].d.c[k], ud[i].d) << where << ", direction " << k << ", u_" << i;
+              EXPECT_EQ(u4[i].v, ud[i].v) << where;
+            }
+          }
+          for (int i = 0; i < 2; ++i) EXPECT_EQ(u4[i].v, u[i]) << where << ": the value part is the double integral";
+        }
+      }
+    }
+  }
+  // A model of another size has none (the controller then makes one pass per direction).
+  const auto m3 = std::make_shared<LinearModel>(3);
+  auto d3 = m3->make_data();
+  GeodesicIntegral<DualN<4>> g4;
+  DualN<4> u4[3];
+  EXPECT_FALSE(m3->incremental_geodesic_dual4(*d3, g4, u4));
+}
+
 TEST(IncrementalGeodesic, NotPositiveDefiniteGivesNaN) {
   // A cart-pendulum with a negative cart mass: N(qr) is not positive definite
   // already at the first node (where no solve is needed), so u is NaN.

@@ -214,8 +214,220 @@ DualT<T> pow(const DualT<T>& a, double p) {
   return {pow(a.v, p), p * pow(a.v, p - 1.0) * a.d};
 }
 
+/// The N derivatives of a DualN (one per direction), with the vector
+/// arithmetic the derivative rules need.
+template <int N>
+struct Tangent {
+  double c[N] = {};
+  Tangent& operator+=(const Tangent& o) {
+    for (int i = 0; i < N; ++i) c[i] += o.c[i];
+    return *this;
+  }
+  Tangent& operator-=(const Tangent& o) {
+    for (int i = 0; i < N; ++i) c[i] -= o.c[i];
+    return *this;
+  }
+};
+template <int N>
+Tangent<N> operator+(Tangent<N> a, const Tangent<N>& b) {
+  return a += b;
+}
+template <int N>
+Tangent<N> operator-(Tangent<N> a, const Tangent<N>& b) {
+  return a -= b;
+}
+template <int N>
+Tangent<N> operator-(const Tangent<N>& a) {
+  Tangent<N> r;
+  for (int i = 0; i < N; ++i) r.c[i] = -a.c[i];
+  return r;
+}
+template <int N>
+Tangent<N> operator*(const Tangent<N>& a, double b) {
+  Tangent<N> r;
+  for (int i = 0; i < N; ++i) r.c[i] = a.c[i] * b;
+  return r;
+}
+template <int N>
+Tangent<N> operator*(double a, const Tangent<N>& b) {
+  Tangent<N> r;
+  for (int i = 0; i < N; ++i) r.c[i] = a * b.c[i];
+  return r;
+}
+template <int N>
+Tangent<N> operator/(const Tangent<N>& a, double b) {
+  Tangent<N> r;
+  for (int i = 0; i < N; ++i) r.c[i] = a.c[i] / b;
+  return r;
+}
+template <int N>
+bool operator==(const Tangent<N>& a, const Tangent<N>& b) {
+  for (int i = 0; i < N; ++i)
+    if (a.c[i] != b.c[i]) return false;
+  return true;
+}
+
+/// Vector mode: a value and its derivatives along N directions at once. Each
+/// derivative follows the rule DualT<double> applies along its direction
+/// alone, operation for operation, so one evaluation over DualN<N> gives bit
+/// for bit what N evaluations over Dual give, while computing the value (and
+/// every sine, cosine and division of it) once instead of N times: the
+/// closed-loop Jacobian of a two-degree-of-freedom CBR controller takes one
+/// pass through the geodesic instead of four (bench/RESULTS.md, session 14).
+/// Nests like double: DualT<DualN<N>>.
+template <int N>
+struct DualN {
+  double v = 0.0;  ///< value
+  Tangent<N> d;    ///< derivatives, one per direction
+  constexpr DualN() = default;
+  constexpr DualN(double value) : v(value) {}  // NOLINT(google-explicit-constructor)
+  constexpr DualN(double value, const Tangent<N>& deriv) : v(value), d(deriv) {}
+
+  DualN& operator+=(const DualN& o) {
+    v += o.v;
+    d += o.d;
+    return *this;
+  }
+  DualN& operator-=(const DualN& o) {
+    v -= o.v;
+    d -= o.d;
+    return *this;
+  }
+  DualN& operator*=(const DualN& o) {
+    for (int i = 0; i < N; ++i) d.c[i] = d.c[i] * o.v + v * o.d.c[i];
+    v *= o.v;
+    return *this;
+  }
+  DualN& operator/=(const DualN& o) {
+    const double inv = 1.0 / o.v;
+    for (int i = 0; i < N; ++i) d.c[i] = (d.c[i] - v * o.d.c[i] * inv) * inv;
+    v *= inv;
+    return *this;
+  }
+};
+
+template <int N>
+DualN<N> operator+(DualN<N> a, const DualN<N>& b) {
+  return a += b;
+}
+template <int N>
+DualN<N> operator-(DualN<N> a, const DualN<N>& b) {
+  return a -= b;
+}
+template <int N>
+DualN<N> operator*(DualN<N> a, const DualN<N>& b) {
+  return a *= b;
+}
+template <int N>
+DualN<N> operator/(DualN<N> a, const DualN<N>& b) {
+  return a /= b;
+}
+template <int N>
+DualN<N> operator-(const DualN<N>& a) {
+  return {-a.v, -a.d};
+}
+template <int N>
+DualN<N> operator+(const DualN<N>& a) {
+  return a;
+}
+template <int N>
+DualN<N> operator+(const DualN<N>& a, double b) {
+  return {a.v + b, a.d};
+}
+template <int N>
+DualN<N> operator+(double a, const DualN<N>& b) {
+  return {a + b.v, b.d};
+}
+template <int N>
+DualN<N> operator-(const DualN<N>& a, double b) {
+  return {a.v - b, a.d};
+}
+template <int N>
+DualN<N> operator-(double a, const DualN<N>& b) {
+  return {a - b.v, -b.d};
+}
+template <int N>
+DualN<N> operator*(const DualN<N>& a, double b) {
+  return {a.v * b, a.d * b};
+}
+template <int N>
+DualN<N> operator*(double a, const DualN<N>& b) {
+  return {a * b.v, a * b.d};
+}
+template <int N>
+DualN<N> operator/(const DualN<N>& a, double b) {
+  return {a.v / b, a.d / b};
+}
+template <int N>
+DualN<N> operator/(double a, const DualN<N>& b) {
+  return DualN<N>(a) / b;
+}
+template <int N>
+bool operator<(const DualN<N>& a, const DualN<N>& b) {
+  return a.v < b.v;
+}
+template <int N>
+bool operator>(const DualN<N>& a, const DualN<N>& b) {
+  return a.v > b.v;
+}
+template <int N>
+bool operator<=(const DualN<N>& a, const DualN<N>& b) {
+  return a.v <= b.v;
+}
+template <int N>
+bool operator>=(const DualN<N>& a, const DualN<N>& b) {
+  return a.v >= b.v;
+}
+template <int N>
+bool operator==(const DualN<N>& a, const DualN<N>& b) {
+  return a.v == b.v && a.d == b.d;
+}
+template <int N>
+bool operator!=(const DualN<N>& a, const DualN<N>& b) {
+  return !(a == b);
+}
+template <int N>
+[[gnu::always_inline]] inline DualN<N> sin(const DualN<N>& a) {
+  return {std::sin(a.v), std::cos(a.v) * a.d};
+}
+template <int N>
+[[gnu::always_inline]] inline DualN<N> cos(const DualN<N>& a) {
+  return {std::cos(a.v), -std::sin(a.v) * a.d};
+}
+template <int N>
+DualN<N> exp(const DualN<N>& a) {
+  const double e = std::exp(a.v);
+  return {e, e * a.d};
+}
+template <int N>
+DualN<N> log(const DualN<N>& a) {
+  return {std::log(a.v), a.d / a.v};
+}
+template <int N>
+DualN<N> sqrt(const DualN<N>& a) {
+  const double s = std::sqrt(a.v);
+  return {s, a.d / (2.0 * s)};
+}
+template <int N>
+DualN<N> tanh(const DualN<N>& a) {
+  const double t = std::tanh(a.v);
+  return {t, (1.0 - t * t) * a.d};
+}
+template <int N>
+DualN<N> abs(const DualN<N>& a) {
+  return a.v < 0.0 ? -a : a;
+}
+template <int N>
+DualN<N> pow(const DualN<N>& a, double p) {
+  return {std::pow(a.v, p), p * std::pow(a.v, p - 1.0) * a.d};
+}
+
 /// Value part of a scalar (identity for double).
 inline double value(double x) { return x; }
+template <int N>
+double value(const DualN<N>& x) {
+  return x.v;
+}
 template <class T>
 double value(const DualT<T>& x) {
   return value(x.v);
@@ -224,6 +436,22 @@ double value(const DualT<T>& x) {
 }  // namespace contrail
 
 namespace Eigen {
+template <int N>
+struct NumTraits<contrail::DualN<N>> : NumTraits<double> {
+  using Real = contrail::DualN<N>;
+  using NonInteger = contrail::DualN<N>;
+  using Nested = contrail::DualN<N>;
+  using Literal = contrail::DualN<N>;
+  enum {
+    IsComplex = 0,
+    IsInteger = 0,
+    IsSigned = 1,
+    RequireInitialization = 1,
+    ReadCost = N + 1,
+    AddCost = N + 1,
+    MulCost = 2 * N + 1
+  };
+};
 template <class T>
 struct NumTraits<contrail::DualT<T>> : NumTraits<double> {
   using Real = contrail::DualT<T>;

@@ -265,6 +265,14 @@ class LagrangianModel : public Model {
   bool incremental_geodesic_dual(ModelData& data, const GeodesicIntegral<Dual>& g, Dual* u) const override {
     return model_geodesic<Dual>(data, g, u);
   }
+  bool incremental_geodesic_dual4(ModelData& data, const GeodesicIntegral<DualN<4>>& g, DualN<4>* u) const override {
+    if constexpr (Dof == 2) {
+      return model_geodesic<DualN<4>>(data, g, u);
+    } else {
+      (void)data, (void)g, (void)u;
+      return false;
+    }
+  }
 
   void coriolis(ModelData& data, CVecRef theta, CVecRef q, CVecRef qd, MatRef C) const override {
     with_scratch<&Scratch::plain>(data_of(data), [&](Eval<double>& s) {

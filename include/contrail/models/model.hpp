@@ -179,6 +179,11 @@ class Model {
   /// incremental_geodesic over Dual (the derivative of the control step along
   /// one direction of x, for the closed-loop Jacobian); false by default.
   virtual bool incremental_geodesic_dual(ModelData& data, const GeodesicIntegral<Dual>& g, Dual* u) const;
+  /// incremental_geodesic over DualN<4>: the derivatives along all four
+  /// directions of x of a two-degree-of-freedom model in one pass, bit for bit
+  /// those of four incremental_geodesic_dual calls; false by default (and for
+  /// another number of degrees of freedom).
+  virtual bool incremental_geodesic_dual4(ModelData& data, const GeodesicIntegral<DualN<4>>& g, DualN<4>* u) const;
 
   /// Coriolis/centripetal matrix C(q, qd) with Ndot - 2C skew-symmetric.
   virtual void coriolis(ModelData& data, CVecRef theta, CVecRef q, CVecRef qd, MatRef C) const = 0;
