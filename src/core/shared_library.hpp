@@ -28,4 +28,33 @@ F shared_symbol_as(void* handle, const char* name) {
   return reinterpret_cast<F>(shared_symbol(handle, name));
 }
 
+/// A table of functions (`Functions`, a struct of function pointers) loaded
+/// from one library, or why it could not be.
+template <class Functions>
+struct LoadedLibrary {
+  Functions functions;
+  bool ok = false;
+  std::string why;  ///< one line, when !ok
+};
+
+/// Opens the first of `paths` that loads (open_shared_library) and fills the
+/// table with `resolve(handle, functions)`, which returns the name of the first
+/// symbol it cannot find, or nullptr when it found them all. `label` names the
+/// library in the reason ("MuJoCo (libmujoco.so.2.2.2)").
+template <class Functions, class Resolve>
+LoadedLibrary<Functions> load_library(const std::vector<std::string>& paths, bool global, const std::string& label,
+                                      Resolve resolve) {
+  LoadedLibrary<Functions> l;
+  std::string err;
+  void* handle = open_shared_library(paths, global, &err);
+  if (handle == nullptr) {
+    l.why = label + " cannot be loaded: " + err;
+  } else if (const char* missing = resolve(handle, l.functions)) {
+    l.why = label + " has no symbol " + missing;
+  } else {
+    l.ok = true;
+  }
+  return l;
+}
+
 }  // namespace contrail::detail

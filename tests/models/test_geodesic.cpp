@@ -100,6 +100,48 @@ std::vector<T> reference(const Model& m, ModelData& data, const GeodesicIntegral
 
 double rel(double a, double b) { return std::abs(a - b) / std::max(1.0, std::abs(b)); }
 
+/// The geodesic integral of the tests: the reference sample (qr, qrd, qrdd), x
+/// and v, R (nullptr: the identity), gain 5.
+template <class T>
+GeodesicIntegral<T> integral(const Vec& theta, const double* qr, const double* qrd, const double* qrdd, const T* e,
+                             const T* ed, const T* v, const Mat* R, const Mat* R_inv, int steps, GeodesicRule rule) {
+  GeodesicIntegral<T> g;
+  g.theta = theta.data();
+  g.qr = qr;
+  g.qrd = qrd;
+  g.qrdd = qrdd;
+  g.e = e;
+  g.ed = ed;
+  g.v = v;
+  if (R) {
+    g.R = R->data();
+    g.R_inv = R_inv->data();
+  }
+  g.gain = 5.0;
+  g.steps = steps;
+  g.rule = rule;
+  return g;
+}
+
+/// Calls f(case, data, rule, N_g, R or nullptr, where) for every model, every
+/// rule, N_g 10 and 200 (the rotation reseeds every 64 grid points), and R = I
+/// or the full `R`.
+template <class F>
+void for_each_setting(const Mat& R, F&& f) {
+  for (const Case& c : cases()) {
+    auto data = c.model->make_data();
+    for (const GeodesicRule rule : {GeodesicRule::kEuler, GeodesicRule::kMidpoint, GeodesicRule::kRk4}) {
+      for (const int steps : {10, 200}) {
+        for (const bool full_R : {false, true}) {
+          const std::string where = c.model->name() + ", rule " + std::to_string(static_cast<int>(rule)) + ", N_g " +
+                                    std::to_string(steps) + (full_R ? ", full R" : ", R = I");
+          f(c, *data, rule, steps, full_R ? &R : nullptr, where);
+        }
+      }
+    }
+  }
+}
+
 TEST(IncrementalGeodesic, MatchesTheLoopOverTheNodeKernel) {
   // Every rule, N_g = 10 and 200 (the rotation reseeds every 64 grid points),
   // R = I and a full R, over double and Dual: equal to rounding.
@@ -108,61 +150,27 @@ TEST(IncrementalGeodesic, MatchesTheLoopOverTheNodeKernel) {
   Mat R(2, 2);
   R << 2.0, 0.3, 0.1, 1.5;
   const Mat R_inv = R.inverse();
-  for (const Case& c : cases()) {
-    auto data = c.model->make_data();
-    for (const GeodesicRule rule : {GeodesicRule::kEuler, GeodesicRule::kMidpoint, GeodesicRule::kRk4}) {
-      for (const int steps : {10, 200}) {
-        for (const bool full_R : {false, true}) {
-          const std::string where = c.model->name() + ", rule " + std::to_string(static_cast<int>(rule)) + ", N_g " +
-                                    std::to_string(steps) + (full_R ? ", full R" : ", R = I");
-          GeodesicIntegral<double> g;
-          g.theta = c.theta.data();
-          g.qr = qr;
-          g.qrd = qrd;
-          g.qrdd = qrdd;
-          g.e = e;
-          g.ed = ed;
-          g.v = v;
-          if (full_R) {
-            g.R = R.data();
-            g.R_inv = R_inv.data();
-          }
-          g.gain = 5.0;
-          g.steps = steps;
-          g.rule = rule;
-          double u[2];
-          ASSERT_TRUE(c.model->incremental_geodesic(*data, g, u)) << where;
-          const std::vector<double> ref = reference<double>(*c.model, *data, g);
-          for (int i = 0; i < 2; ++i) EXPECT_LT(rel(u[i], ref[i]), 1e-12) << where << ": " << u[i] << " vs " << ref[i];
+  for_each_setting(
+      R, [&](const Case& c, ModelData& data, GeodesicRule rule, int steps, const Mat* Rp, const std::string& where) {
+        const GeodesicIntegral<double> g = integral(c.theta, qr, qrd, qrdd, e, ed, v, Rp, &R_inv, steps, rule);
+        double u[2];
+        ASSERT_TRUE(c.model->incremental_geodesic(data, g, u)) << where;
+        const std::vector<double> ref = reference<double>(*c.model, data, g);
+        for (int i = 0; i < 2; ++i) EXPECT_LT(rel(u[i], ref[i]), 1e-12) << where << ": " << u[i] << " vs " << ref[i];
 
-          // Dual: a direction through e, ed and v.
-          const Dual ex[2] = {Dual(e[0], 1.0), Dual(e[1], -0.5)}, edx[2] = {Dual(ed[0], 0.3), Dual(ed[1], 2.0)};
-          const Dual vx[2] = {Dual(v[0], 400.0), Dual(v[1], -250.0)};
-          GeodesicIntegral<Dual> gd;
-          gd.theta = g.theta;
-          gd.qr = qr;
-          gd.qrd = qrd;
-          gd.qrdd = qrdd;
-          gd.e = ex;
-          gd.ed = edx;
-          gd.v = vx;
-          gd.R = g.R;
-          gd.R_inv = g.R_inv;
-          gd.gain = g.gain;
-          gd.steps = steps;
-          gd.rule = rule;
-          Dual ud[2];
-          ASSERT_TRUE(c.model->incremental_geodesic_dual(*data, gd, ud)) << where;
-          const std::vector<Dual> refd = reference<Dual>(*c.model, *data, gd);
-          for (int i = 0; i < 2; ++i) {
-            EXPECT_LT(rel(ud[i].v, refd[i].v), 1e-12) << where << " (dual value)";
-            EXPECT_LT(rel(ud[i].d, refd[i].d), 1e-11) << where << " (dual derivative)";
-            EXPECT_EQ(ud[i].v, u[i]) << where << ": the value part is the double integral";
-          }
+        // Dual: a direction through e, ed and v.
+        const Dual ex[2] = {Dual(e[0], 1.0), Dual(e[1], -0.5)}, edx[2] = {Dual(ed[0], 0.3), Dual(ed[1], 2.0)};
+        const Dual vx[2] = {Dual(v[0], 400.0), Dual(v[1], -250.0)};
+        const GeodesicIntegral<Dual> gd = integral(c.theta, qr, qrd, qrdd, ex, edx, vx, Rp, &R_inv, steps, rule);
+        Dual ud[2];
+        ASSERT_TRUE(c.model->incremental_geodesic_dual(data, gd, ud)) << where;
+        const std::vector<Dual> refd = reference<Dual>(*c.model, data, gd);
+        for (int i = 0; i < 2; ++i) {
+          EXPECT_LT(rel(ud[i].v, refd[i].v), 1e-12) << where << " (dual value)";
+          EXPECT_LT(rel(ud[i].d, refd[i].d), 1e-11) << where << " (dual derivative)";
+          EXPECT_EQ(ud[i].v, u[i]) << where << ": the value part is the double integral";
         }
-      }
-    }
-  }
+      });
 }
 
 TEST(IncrementalGeodesic, VectorModeEqualsFourDualPassesBitForBit) {
@@ -179,65 +187,38 @@ TEST(IncrementalGeodesic, VectorModeEqualsFourDualPassesBitForBit) {
   Mat R(2, 2);
   R << 2.0, 0.3, 0.1, 1.5;
   const Mat R_inv = R.inverse();
-  for (const Case& c : cases()) {
-    auto data = c.model->make_data();
-    for (const GeodesicRule rule : {GeodesicRule::kEuler, GeodesicRule::kMidpoint, GeodesicRule::kRk4}) {
-      for (const int steps : {10, 200}) {
-        for (const bool full_R : {false, true}) {
-          const std::string where = c.model->name() + ", rule " + std::to_string(static_cast<int>(rule)) + ", N_g " +
-                                    std::to_string(steps) + (full_R ? ", full R" : ", R = I");
-          DualN<4> e4[2], ed4[2], v4[2], u4[2];
-          for (int i = 0; i < 2; ++i) {
-            e4[i] = DualN<4>(e[i]);
-            ed4[i] = DualN<4>(ed[i]);
-            v4[i] = DualN<4>(v[i]);
-            for (int k = 0; k < 4; ++k) {
-              e4[i].d.c[k] = de[k][i];
-              ed4[i].d.c[k] = ded[k][i];
-              v4[i].d.c[k] = dv[k][i];
-            }
-          }
-          const auto setup = [&](auto& g, const auto* ex, const auto* edx, const auto* vx) {
-            g.theta = c.theta.data();
-            g.qr = qr;
-            g.qrd = qrd;
-            g.qrdd = qrdd;
-            g.e = ex;
-            g.ed = edx;
-            g.v = vx;
-            if (full_R) {
-              g.R = R.data();
-              g.R_inv = R_inv.data();
-            }
-            g.gain = 5.0;
-            g.steps = steps;
-            g.rule = rule;
-          };
-          GeodesicIntegral<DualN<4>> g4;
-          setup(g4, e4, ed4, v4);
-          ASSERT_TRUE(c.model->incremental_geodesic_dual4(*data, g4, u4)) << where;
-          GeodesicIntegral<double> g;
-          setup(g, e, ed, v);
-          double u[2];
-          ASSERT_TRUE(c.model->incremental_geodesic(*data, g, u)) << where;
+  for_each_setting(
+      R, [&](const Case& c, ModelData& data, GeodesicRule rule, int steps, const Mat* Rp, const std::string& where) {
+        DualN<4> e4[2], ed4[2], v4[2], u4[2];
+        for (int i = 0; i < 2; ++i) {
+          e4[i] = DualN<4>(e[i]);
+          ed4[i] = DualN<4>(ed[i]);
+          v4[i] = DualN<4>(v[i]);
           for (int k = 0; k < 4; ++k) {
-            const Dual ex[2] = {Dual(e[0], de[k][0]), Dual(e[1], de[k][1])};
-            const Dual edx[2] = {Dual(ed[0], ded[k][0]), Dual(ed[1], ded[k][1])};
-            const Dual vx[2] = {Dual(v[0], dv[k][0]), Dual(v[1], dv[k][1])};
-            GeodesicIntegral<Dual> gd;
-            setup(gd, ex, edx, vx);
-            Dual ud[2];
-            ASSERT_TRUE(c.model->incremental_geodesic_dual(*data, gd, ud)) << where;
-            for (int i = 0; i < 2; ++i) {
-              EXPECT_EQ(u4[i].d.c[k], ud[i].d) << where << ", direction " << k << ", u_" << i;
-              EXPECT_EQ(u4[i].v, ud[i].v) << where;
-            }
+            e4[i].d.c[k] = de[k][i];
+            ed4[i].d.c[k] = ded[k][i];
+            v4[i].d.c[k] = dv[k][i];
           }
-          for (int i = 0; i < 2; ++i) EXPECT_EQ(u4[i].v, u[i]) << where << ": the value part is the double integral";
         }
-      }
-    }
-  }
+        const GeodesicIntegral<DualN<4>> g4 = integral(c.theta, qr, qrd, qrdd, e4, ed4, v4, Rp, &R_inv, steps, rule);
+        ASSERT_TRUE(c.model->incremental_geodesic_dual4(data, g4, u4)) << where;
+        const GeodesicIntegral<double> g = integral(c.theta, qr, qrd, qrdd, e, ed, v, Rp, &R_inv, steps, rule);
+        double u[2];
+        ASSERT_TRUE(c.model->incremental_geodesic(data, g, u)) << where;
+        for (int k = 0; k < 4; ++k) {
+          const Dual ex[2] = {Dual(e[0], de[k][0]), Dual(e[1], de[k][1])};
+          const Dual edx[2] = {Dual(ed[0], ded[k][0]), Dual(ed[1], ded[k][1])};
+          const Dual vx[2] = {Dual(v[0], dv[k][0]), Dual(v[1], dv[k][1])};
+          const GeodesicIntegral<Dual> gd = integral(c.theta, qr, qrd, qrdd, ex, edx, vx, Rp, &R_inv, steps, rule);
+          Dual ud[2];
+          ASSERT_TRUE(c.model->incremental_geodesic_dual(data, gd, ud)) << where;
+          for (int i = 0; i < 2; ++i) {
+            EXPECT_EQ(u4[i].d.c[k], ud[i].d) << where << ", direction " << k << ", u_" << i;
+            EXPECT_EQ(u4[i].v, ud[i].v) << where;
+          }
+        }
+        for (int i = 0; i < 2; ++i) EXPECT_EQ(u4[i].v, u[i]) << where << ": the value part is the double integral";
+      });
   // A model of another size has none (the controller then makes one pass per direction).
   const auto m3 = std::make_shared<LinearModel>(3);
   auto d3 = m3->make_data();
@@ -255,14 +236,8 @@ TEST(IncrementalGeodesic, NotPositiveDefiniteGivesNaN) {
   auto data = m->make_data();
   const double qr[2] = {0.0, 0.5}, qrd[2] = {1.0, 0.0}, qrdd[2] = {0.0, 1.0}, e[2] = {0.1, 0.1}, ed[2] = {0.0, 0.0},
                v[2] = {1.0, 1.0};
-  GeodesicIntegral<double> g;
-  g.theta = theta.data();
-  g.qr = qr;
-  g.qrd = qrd;
-  g.qrdd = qrdd;
-  g.e = e;
-  g.ed = ed;
-  g.v = v;
+  const GeodesicIntegral<double> g =
+      integral(theta, qr, qrd, qrdd, e, ed, v, nullptr, nullptr, 10, GeodesicRule::kEuler);
   double u[2];
   ASSERT_TRUE(m->incremental_geodesic(*data, g, u));
   EXPECT_TRUE(std::isnan(u[0]) && std::isnan(u[1]));
