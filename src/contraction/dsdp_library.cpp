@@ -18,11 +18,7 @@ const DsdpLibrary* dsdp_library(const char** why) {
 #undef CONTRAIL_DSDP_FUNCTION
                                   return nullptr;
                                 });
-  if (!loaded.ok) {
-    if (why != nullptr) *why = loaded.why.c_str();
-    return nullptr;
-  }
-  return &loaded.functions;
+  return loaded_functions(loaded, why);
 }
 
 }  // namespace contrail::detail

@@ -4,7 +4,7 @@
 /// loads its optional and rarely used dependencies this way (DSDP, the
 /// synthesis' fallback; MuJoCo and EGL, a plant engine and its frames; the MPI
 /// transport), so that a command that does not use them starts without mapping
-/// them and their own dependencies: 34 libraries at start became 18
+/// them and their own dependencies: 34 libraries at start became 15
 /// (bench/RESULTS.md, session 14).
 
 #include <string>
@@ -55,6 +55,14 @@ LoadedLibrary<Functions> load_library(const std::vector<std::string>& paths, boo
     l.ok = true;
   }
   return l;
+}
+
+/// The table when it loaded, else nullptr with the reason in *why (when why is given).
+template <class Functions>
+const Functions* loaded_functions(const LoadedLibrary<Functions>& l, const char** why) {
+  if (l.ok) return &l.functions;
+  if (why) *why = l.why.c_str();
+  return nullptr;
 }
 
 }  // namespace contrail::detail

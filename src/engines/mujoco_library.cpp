@@ -18,11 +18,7 @@ const MujocoLibrary* try_mujoco_library(const char** why) {
         f.user_warning = shared_symbol_as<decltype(&::mju_user_warning)>(handle, "mju_user_warning");
         return f.user_warning ? nullptr : "mju_user_warning";
       });
-  if (!loaded.ok) {
-    if (why) *why = loaded.why.c_str();
-    return nullptr;
-  }
-  return &loaded.functions;
+  return loaded_functions(loaded, why);
 }
 
 const MujocoLibrary& mujoco_library() {
@@ -44,11 +40,7 @@ const EglLibrary* egl_library(const char** why) {
 #undef CONTRAIL_EGL_FUNCTION
                                  return nullptr;
                                });
-  if (!loaded.ok) {
-    if (why) *why = loaded.why.c_str();
-    return nullptr;
-  }
-  return &loaded.functions;
+  return loaded_functions(loaded, why);
 }
 #endif
 

@@ -92,14 +92,13 @@ void TextFileWriter::fail(int err) {
 }
 
 void TextFileWriter::flush() {
-  if (!file_) throw Error(ErrorKind::kIo, "cannot write " + path_ + ": the file is closed");
-  if (!buf_.empty() && std::fwrite(buf_.data(), 1, buf_.size(), file_) != buf_.size()) fail(errno);
+  write_direct(buf_);
   buf_.clear();
 }
 
 void TextFileWriter::write_direct(std::string_view text) {
   if (!file_) throw Error(ErrorKind::kIo, "cannot write " + path_ + ": the file is closed");
-  if (std::fwrite(text.data(), 1, text.size(), file_) != text.size()) fail(errno);
+  if (!text.empty() && std::fwrite(text.data(), 1, text.size(), file_) != text.size()) fail(errno);
 }
 
 void TextFileWriter::close() {
