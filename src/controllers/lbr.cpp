@@ -29,7 +29,15 @@ LbrController::Workspace::Workspace(const Plant& plant, const UncertaintySet& s)
       dN(plant.dof(), plant.dof()),
       plain(plant.dof()),
       dual(plant.dof()),
-      set(s) {}
+      dual4(plant.dof()),
+      set(s) {
+  // Vector mode when the model evaluates over DualN<4> (a probe at q = qd = 0).
+  if (plant.dof() == 2) {
+    const DualN<4> zero[2] = {};
+    DualN<4> N[4], h[2];
+    vector_mode = plant.model().inertia_bias_dual4(*data, plant.theta(), zero, zero, N, h);
+  }
+}
 
 LbrController::LbrController(std::shared_ptr<const Plant> nominal, LbrGains gains, LbrBound bound, UncertaintySet set)
     : plant_(std::move(nominal)), g_(std::move(gains)), bound_(std::move(bound)), set_(std::move(set)) {
@@ -147,6 +155,8 @@ void LbrController::model_eval(CVecRef theta, Workspace& w, Scratch<T>& s, MatT<
   const Model& m = plant_->model();
   if constexpr (std::is_same_v<T, double>) {
     m.inertia_bias(*w.data, theta, s.q, s.qd, N, h);
+  } else if constexpr (std::is_same_v<T, DualN<4>>) {
+    m.inertia_bias_dual4(*w.data, theta, s.q.data(), s.qd.data(), N.data(), h.data());  // w.vector_mode: n = 2
   } else {
     // N, h and their exact derivatives along the direction (w.dq, w.dqd) at (w.qv, w.qdv).
     m.inertia_bias_jvp(*w.data, theta, w.qv, w.qdv, w.dq, w.dqd, w.Nval, w.hval, w.dN, w.dh);
@@ -259,6 +269,27 @@ bool LbrController::input_jacobian(double t, CVecRef q, CVecRef qd, const Refere
                                    ControllerWorkspace& wsb, VecRef u, MatRef du_dq, MatRef du_dqd) const {
   auto& w = workspace_cast<Workspace>(wsb, "lbr");
   const Eigen::Index n = q.size();
+  if (w.vector_mode) {
+    // One pass over DualN<4>: direction k seeds q_k (k < 2) or qd_(k-2).
+    using D4 = DualN<4>;
+    Scratch<D4>& s = w.dual4;
+    for (int i = 0; i < 2; ++i) {
+      Tangent<4> tq, tqd;
+      tq.c[i] = 1.0;
+      tqd.c[2 + i] = 1.0;
+      s.q[i] = D4(q[i], tq);
+      s.qd[i] = D4(qd[i], tqd);
+    }
+    evaluate<D4>(t, ref, w, s, s.u.data());
+    for (int i = 0; i < 2; ++i) {
+      u[i] = s.u[i].v;
+      for (int k = 0; k < 2; ++k) {
+        du_dq(i, k) = s.u[i].d.c[k];
+        du_dqd(i, k) = s.u[i].d.c[2 + k];
+      }
+    }
+    return u.allFinite() && du_dq.allFinite() && du_dqd.allFinite();
+  }
   w.qv = q;
   w.qdv = qd;
   Scratch<Dual>& s = w.dual;

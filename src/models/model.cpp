@@ -53,6 +53,9 @@ void Model::validate_parameters(CVecRef theta, const std::string& where) const {
 bool Model::incremental_geodesic(ModelData&, const GeodesicIntegral<double>&, double*) const { return false; }
 bool Model::incremental_geodesic_dual(ModelData&, const GeodesicIntegral<Dual>&, Dual*) const { return false; }
 bool Model::incremental_geodesic_dual4(ModelData&, const GeodesicIntegral<DualN<4>>&, DualN<4>*) const { return false; }
+bool Model::inertia_bias_dual4(ModelData&, CVecRef, const DualN<4>*, const DualN<4>*, DualN<4>*, DualN<4>*) const {
+  return false;
+}
 
 SineCosine sine_cosine(double x) { return {std::sin(x), std::cos(x)}; }
 

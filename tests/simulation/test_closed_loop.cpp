@@ -160,6 +160,64 @@ TEST(ClosedLoop, LbrJacobianMatchesCentralDifferencesOnThePaperExample) {
   EXPECT_GE(outside, 1);
 }
 
+TEST(ClosedLoop, LbrVectorModeJacobianEqualsFourDualPassesBitForBit) {
+  // A two-degree-of-freedom LagrangianModel gives the LBR its N and h over
+  // DualN<4> (inertia_bias_dual4), so input_jacobian takes all four directions
+  // in one pass; each column must be exactly the one pass per direction over
+  // Dual (inertia_bias_jvp) gives, and u exactly the control step's: fixed and
+  // automatic rho, a full P, a non-identity R, both sides of the boundary layer.
+  testing::PaperExample p;
+  Mat R(2, 2);
+  R << 2.0, 0.3, 0.1, 1.5;
+  const auto plant_R = std::make_shared<Plant>(p.model, p.nominal, R);
+  LbrGains g;
+  g.lambda = 1.0;
+  g.P = (Mat(2, 2) << 2.0, 0.4, 0.4, 1.0).finished();
+  LbrBound fixed;
+  fixed.coefficients = {0.5, 2.0, 0.3};
+  LbrBound automatic;
+  automatic.automatic = true;
+  int cases = 0;
+  for (const auto& plant : {p.plant, plant_R}) {
+    for (const LbrBound& bound : {fixed, automatic}) {
+      const LbrController lbr(plant, g, bound, p.set());
+      auto ws_vector = lbr.make_workspace(), ws_scalar = lbr.make_workspace();
+      auto& scalar = dynamic_cast<LbrController::Workspace&>(*ws_scalar);
+      ASSERT_TRUE(dynamic_cast<LbrController::Workspace&>(*ws_vector).vector_mode);
+      scalar.vector_mode = false;  // the four passes over Dual
+      for (const double t : {0.0, 1.3, 4.4}) {
+        for (const double size : {1.0, 1e-4}) {  // outside and inside the boundary layer
+          Vec qr(2), qrd(2), qrdd(2);
+          p.ref.eval(t, qr, qrd, qrdd);
+          const Vec q = qr + size * testing::vec({0.3, -0.2}), qd = qrd + size * testing::vec({0.5, 0.4});
+          const ReferenceSample ref{qr, qrd, qrdd};
+          Vec u4(2), u1(2), u(2);
+          Mat Jq4(2, 2), Jqd4(2, 2), Jq1(2, 2), Jqd1(2, 2);
+          ASSERT_TRUE(lbr.input_jacobian(t, q, qd, ref, *ws_vector, u4, Jq4, Jqd4));
+          ASSERT_TRUE(lbr.input_jacobian(t, q, qd, ref, *ws_scalar, u1, Jq1, Jqd1));
+          lbr.compute(t, q, qd, ref, *ws_scalar, u);
+          for (int i = 0; i < 2; ++i) {
+            EXPECT_EQ(u4[i], u[i]) << "t = " << t;
+            EXPECT_EQ(u1[i], u[i]) << "t = " << t;
+            for (int k = 0; k < 2; ++k) {
+              EXPECT_EQ(Jq4(i, k), Jq1(i, k)) << "t = " << t << ", size " << size << ", du_" << i << "/dq_" << k;
+              EXPECT_EQ(Jqd4(i, k), Jqd1(i, k)) << "t = " << t << ", size " << size << ", du_" << i << "/dqd_" << k;
+            }
+          }
+          EXPECT_GT(Jq4.cwiseAbs().maxCoeff(), 0.0);
+          ++cases;
+        }
+      }
+    }
+  }
+  EXPECT_EQ(cases, 24);
+  // A model of another size has none: the controller makes one pass per direction.
+  const auto m3 = std::make_shared<LinearModel>(3);
+  auto d3 = m3->make_data();
+  DualN<4> x[3], N[9], h[3];
+  EXPECT_FALSE(m3->inertia_bias_dual4(*d3, linear_theta(3, 1.0), x, x, N, h));
+}
+
 TEST(ClosedLoop, ControllerInputJacobianIsExactForCbr) {
   // The forward-mode derivative of the integrated controller is exact to
   // rounding: compare it with a Richardson-extrapolated central difference.

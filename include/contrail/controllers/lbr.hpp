@@ -58,7 +58,8 @@ struct LbrGains {
 class LbrController final : public Controller {
  public:
   /// The law's intermediate values over the scalar T (double: the control
-  /// step; Dual: its derivative along one direction of (q, qd)), sized once.
+  /// step; Dual: its derivative along one direction of (q, qd); DualN<4>:
+  /// along all four directions of a two-degree-of-freedom plant), sized once.
   template <class T>
   struct Scratch {
     explicit Scratch(int n);
@@ -73,7 +74,9 @@ class LbrController final : public Controller {
     Mat Nval, dN;
     Scratch<double> plain;
     Scratch<Dual> dual;
-    UncertaintySet set;  // a per-thread copy (it may hold expressions)
+    Scratch<DualN<4>> dual4;   ///< input_jacobian in one pass (vector mode)
+    bool vector_mode = false;  ///< two degrees of freedom and the model has inertia_bias_dual4
+    UncertaintySet set;        // a per-thread copy (it may hold expressions)
   };
 
   /// `set` is required when bound.automatic (usage Error otherwise).
@@ -89,7 +92,9 @@ class LbrController final : public Controller {
   /// directional derivatives (inertia_bias_jvp), at the nominal parameters
   /// and at each vertex of the set for rho. Where the law switches (the
   /// vertex of the maximum, ||mu|| = eps_h) it is the derivative of the
-  /// branch taken at (q, qd).
+  /// branch taken at (q, qd). A two-degree-of-freedom model with
+  /// inertia_bias_dual4 takes all four directions in one pass over DualN<4>
+  /// (the same bits as the four passes, at about a third of the cost).
   bool input_jacobian(double t, CVecRef q, CVecRef qd, const ReferenceSample& ref, ControllerWorkspace& ws, VecRef u,
                       MatRef du_dq, MatRef du_dqd) const override;
 

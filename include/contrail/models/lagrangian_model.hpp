@@ -233,6 +233,32 @@ class LagrangianModel : public Model {
     });
   }
 
+  bool inertia_bias_dual4(ModelData& data, CVecRef theta, const DualN<4>* q, const DualN<4>* qd, DualN<4>* N,
+                          DualN<4>* h) const override {
+    if constexpr (Dof == 2) {
+      // inertia_bias_jvp's pass with all four directions at once: the same
+      // operations, so each direction's derivatives are the same bits.
+      using D4 = DualN<4>;
+      data_of(data);
+      Eval<D4> s(Dof);
+      for (int i = 0; i < Dof; ++i) {
+        s.q[i] = q[i];
+        s.qd[i] = qd[i];
+      }
+      derived().eval(theta.data(), s.q, s.qd, s.N, s.C, s.G);
+      for (int i = 0; i < Dof; ++i) {
+        D4 hi = s.G[i];
+        for (int j = 0; j < Dof; ++j) hi += s.C(i, j) * s.qd[j];
+        h[i] = hi;
+        for (int j = 0; j < Dof; ++j) N[i + j * Dof] = s.N(i, j);
+      }
+      return true;
+    } else {
+      (void)data, (void)theta, (void)q, (void)qd, (void)N, (void)h;
+      return false;
+    }
+  }
+
   bool incremental_kernel(ModelData& data, const double* theta, const double* q, const double* qd, const double* dq,
                           const double* dqd, const double* Ru, const double* v, double* w) const override {
     Data& d = data_of(data);

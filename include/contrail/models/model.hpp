@@ -142,6 +142,14 @@ class Model {
   /// differentiation.
   virtual void inertia_bias_jvp(ModelData& data, CVecRef theta, CVecRef q, CVecRef qd, CVecRef dq, CVecRef dqd,
                                 MatRef N, VecRef h, MatRef dN, VecRef dh) const;
+  /// N and h of a two-degree-of-freedom model over DualN<4>: q and qd carry
+  /// their derivatives along four directions, N (2 x 2, column-major) and h
+  /// come out with theirs, bit for bit those of four inertia_bias_jvp calls
+  /// (one per direction). For the exact Jacobian of a controller in one pass
+  /// (LbrController::input_jacobian). Returns false, leaving N and h alone,
+  /// when the model does not provide it (the default; any other dof()).
+  virtual bool inertia_bias_dual4(ModelData& data, CVecRef theta, const DualN<4>* q, const DualN<4>* qd, DualN<4>* N,
+                                  DualN<4>* h) const;
 
   /// The CBR kernel at one geodesic node (docs/method.md §5.2): with
   /// a = N(q)^-1 (Ru - h(q, qd)), sets w = dN[dq] a + dh[dq, dqd] - N(q) v,
