@@ -196,13 +196,24 @@ class LagrangianModel : public Model {
   }
 
   void inertia_bias(ModelData& data, CVecRef theta, CVecRef q, CVecRef qd, MatRef N, VecRef h) const override {
-    with_scratch<&Scratch::plain>(data_of(data), [&](Eval<double>& s) {
-      s.q = q;
-      s.qd = qd;
+    Data& d = data_of(data);
+    const int n = Dof == Eigen::Dynamic ? d.n : Dof;
+    with_scratch<&Scratch::plain>(d, [&](Eval<double>& s) {
+      // Plain loops: with a fixed Dof they unroll (Eigen's assignment to a
+      // Ref was a quarter of the call for two degrees of freedom). h_i sums
+      // C_ij qd_j in j's order, then adds G_i, as the product did.
+      for (int i = 0; i < n; ++i) {
+        s.q[i] = q[i];
+        s.qd[i] = qd[i];
+      }
       derived().eval(theta.data(), s.q, s.qd, s.N, s.C, s.G);
-      N = s.N;
-      h.noalias() = s.C * s.qd;
-      h += s.G;
+      for (int j = 0; j < n; ++j)
+        for (int i = 0; i < n; ++i) N(i, j) = s.N(i, j);
+      for (int i = 0; i < n; ++i) {
+        double hi = 0.0;
+        for (int j = 0; j < n; ++j) hi += s.C(i, j) * s.qd[j];
+        h[i] = hi + s.G[i];
+      }
     });
   }
 
