@@ -7,6 +7,7 @@
 #include "contrail/core/error.hpp"
 #include "contrail/models/plant.hpp"
 #include "contrail/simulation/engine.hpp"
+#include "core/small_spd.hpp"
 
 namespace contrail {
 
@@ -146,34 +147,13 @@ TruePlant& TruePlant::operator=(const TruePlant& o) {
   return *this;
 }
 
-namespace {
-/// Up to this many degrees of freedom the plant's small linear algebra is plain
-/// loops (Eigen's dynamic-size kernels cost more than the 2 x 2 work itself).
-constexpr Eigen::Index kSmallDof = 8;
+using detail::kSmallDof;
 
-/// N = L L' in place (lower triangle) with Eigen's LLT's rule (a pivot <= 0
-/// fails; NaN passes through), then x = N^-1 x.
+namespace {
+/// N = L L' in place (lower triangle), then x = N^-1 x (core/small_spd.hpp).
 bool small_spd_solve(Mat& N, VecRef x) {
-  const Eigen::Index n = x.size();
-  for (Eigen::Index j = 0; j < n; ++j) {
-    double d = N(j, j);
-    for (Eigen::Index k = 0; k < j; ++k) d -= N(j, k) * N(j, k);
-    if (d <= 0.0) return false;
-    N(j, j) = std::sqrt(d);
-    for (Eigen::Index i = j + 1; i < n; ++i) {
-      double sij = N(i, j);
-      for (Eigen::Index k = 0; k < j; ++k) sij -= N(i, k) * N(j, k);
-      N(i, j) = sij / N(j, j);
-    }
-  }
-  for (Eigen::Index i = 0; i < n; ++i) {
-    for (Eigen::Index k = 0; k < i; ++k) x[i] -= N(i, k) * x[k];
-    x[i] /= N(i, i);
-  }
-  for (Eigen::Index i = n - 1; i >= 0; --i) {
-    for (Eigen::Index k = i + 1; k < n; ++k) x[i] -= N(k, i) * x[k];
-    x[i] /= N(i, i);
-  }
+  if (!detail::small_cholesky(N)) return false;
+  detail::small_cholesky_solve(N, x);
   return true;
 }
 }  // namespace

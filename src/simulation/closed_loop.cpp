@@ -7,6 +7,7 @@
 #include <unsupported/Eigen/MatrixFunctions>
 
 #include "contrail/core/error.hpp"
+#include "core/small_spd.hpp"
 
 namespace contrail {
 
@@ -143,6 +144,7 @@ ClosedLoop::ClosedLoop(const TruePlant& plant, const Reference& ref, const Contr
       dFdqd_(n_, n_),
       B_(n_, n_),
       pj_N_(n_, n_),
+      pj_L_(n_, n_),
       pj_dN_(n_, n_),
       pj_h_(n_),
       pj_dh_(n_),
@@ -212,18 +214,36 @@ bool ClosedLoop::sampled_transition(double t, CVecRef x, double h, MatRef Phi) {
 bool ClosedLoop::plant_jacobian(double t, CVecRef q, CVecRef qd, CVecRef u, MatRef dFdq, MatRef dFdqd, MatRef B) {
   // dFD^/dx at fixed u: N^ a = R sat(u) - h^ - F^, so N^ da = -(dN^ a + dh^ + dF^)
   // along each coordinate direction (exact dN^, dh^ by inertia_bias_jvp).
+  // Up to detail::kSmallDof the factor and solves are plain loops
+  // (core/small_spd.hpp), beyond it Eigen's LLT.
   const int n = n_;
+  const bool small = n <= detail::kSmallDof;
   const Model& m = plant_.model();
   plant_.schedule().eval(t, pws_.theta);
   const bool disturbed = !plant_.disturbances().empty();
   m.inertia_bias(*pws_.data, pws_.theta, q, qd, pj_N_, pj_h_);
-  pj_llt_.compute(pj_N_);
-  if (pj_llt_.info() != Eigen::Success) return false;
+  if (small) {
+    pj_L_ = pj_N_;
+    if (!detail::small_cholesky(pj_L_)) return false;
+  } else {
+    pj_llt_.compute(pj_N_);
+    if (pj_llt_.info() != Eigen::Success) return false;
+  }
+  const auto solve = [&](VecRef x) {
+    if (small)
+      detail::small_cholesky_solve(pj_L_, x);
+    else
+      pj_llt_.solveInPlace(x);
+  };
   plant_.saturate(u, pj_ua_);  // the input the plant applies (input limits)
-  pj_a_.noalias() = plant_.R() * pj_ua_;
-  pj_a_ -= pj_h_;
+  const Mat& R = plant_.R();
+  for (int i = 0; i < n; ++i) {
+    double r = 0.0;
+    for (int j = 0; j < n; ++j) r += R(i, j) * pj_ua_[j];
+    pj_a_[i] = r - pj_h_[i];
+  }
   if (disturbed) pj_a_ -= plant_.disturbance(t, q, qd);
-  pj_llt_.solveInPlace(pj_a_);
+  solve(pj_a_);
   // Central difference of the disturbance along coordinate k of q (which = 0) or qd (1).
   auto dist_diff = [&](int which, int k) {
     const Vec& base = which == 0 ? q : qd;
@@ -244,15 +264,22 @@ bool ClosedLoop::plant_jacobian(double t, CVecRef q, CVecRef qd, CVecRef u, MatR
       } else {
         m.inertia_bias_jvp(*pws_.data, pws_.theta, q, qd, pj_zero_, pj_ek_, pj_N_, pj_h_, pj_dN_, pj_dh_);
       }
-      pj_col_.noalias() = pj_dN_ * pj_a_;
-      pj_col_ += pj_dh_;
+      for (int i = 0; i < n; ++i) {
+        double c = 0.0;
+        for (int j = 0; j < n; ++j) c += pj_dN_(i, j) * pj_a_[j];
+        pj_col_[i] = c + pj_dh_[i];
+      }
       if (disturbed) pj_col_ += dist_diff(which, k);
-      pj_llt_.solveInPlace(pj_col_);
+      solve(pj_col_);
       (which == 0 ? dFdq : dFdqd).col(k) = -pj_col_;
     }
   }
-  B = plant_.R();
-  pj_llt_.solveInPlace(B);  // dFD^/du = N^^-1 R
+  B = R;  // dFD^/du = N^^-1 R, column by column
+  for (int j = 0; j < n; ++j) {
+    pj_col_ = B.col(j);
+    solve(pj_col_);
+    B.col(j) = pj_col_;
+  }
   return dFdq.allFinite() && dFdqd.allFinite();
 }
 

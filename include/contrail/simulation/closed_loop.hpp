@@ -99,7 +99,7 @@ class ClosedLoop {
   bool linearise(double t, CVecRef x);
   Mat du_dq_, du_dqd_, dFdq_, dFdqd_, B_;
   // plant_jacobian's scratch (sized once: the linearisation does not allocate without disturbances)
-  Mat pj_N_, pj_dN_;
+  Mat pj_N_, pj_L_, pj_dN_;  // pj_L_: N^'s small_cholesky factor (n <= detail::kSmallDof)
   Vec pj_h_, pj_dh_, pj_ek_, pj_zero_, pj_ua_, pj_a_, pj_col_;
   Eigen::LLT<Mat> pj_llt_;
   long controller_evals_ = 0;
