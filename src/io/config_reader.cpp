@@ -11,6 +11,7 @@
 #include <map>
 #include <optional>
 #include <sstream>
+#include <string_view>
 
 #include "contrail/controllers/cbr.hpp"  // check_spd
 #include "contrail/core/error.hpp"
@@ -381,8 +382,47 @@ std::string key_path(const YAML::Node& root, const std::vector<Step>& steps, std
 
 }  // namespace
 
+namespace {
+
+/// True when some mapping of `node`'s tree holds two keys of the same text
+/// (the finder's rule: scalar text, null keys alike, other keys not
+/// compared). A walk of the loaded tree, much cheaper than parsing the text
+/// again; only for a document without anchors, whose tree is a tree (an alias
+/// would be visited at each use).
+bool tree_has_duplicate_key(const YAML::Node& node, std::vector<std::string_view>& keys) {
+  if (node.IsSequence()) {
+    for (const YAML::Node& child : node)
+      if (tree_has_duplicate_key(child, keys)) return true;
+    return false;
+  }
+  if (!node.IsMap()) return false;
+  const std::size_t first = keys.size();
+  for (auto it = node.begin(); it != node.end(); ++it) {
+    if (it->first.IsScalar())
+      keys.push_back(it->first.Scalar());
+    else if (it->first.IsNull())
+      keys.push_back("\x01~");  // as DuplicateKeyFinder::kNullKey
+  }
+  std::sort(keys.begin() + static_cast<std::ptrdiff_t>(first), keys.end());
+  const bool dup = std::adjacent_find(keys.begin() + static_cast<std::ptrdiff_t>(first), keys.end()) != keys.end();
+  keys.resize(first);
+  if (dup) return true;
+  for (auto it = node.begin(); it != node.end(); ++it)
+    if (tree_has_duplicate_key(it->first, keys) || tree_has_duplicate_key(it->second, keys)) return true;
+  return false;
+}
+
+}  // namespace
+
 std::optional<DuplicateKey> find_duplicate_key(const std::string& text, const YAML::Node& root,
                                                const std::string& prefix) {
+  // yaml-cpp keeps every pair of a mapping, duplicates included, so the tree
+  // answers "none" for a document without anchors; the event parse below
+  // (linear in the text whatever the aliases) finds which key and where.
+  if (text.find('&') == std::string::npos) {
+    std::vector<std::string_view> keys;
+    if (!tree_has_duplicate_key(root, keys)) return std::nullopt;
+  }
   DuplicateKeyFinder finder;
   try {
     std::istringstream in(text);

@@ -329,6 +329,13 @@ TEST(Scenario, DuplicateKeyFinderCornerCases) {
   // Null keys are equal to each other, not to the text "~".
   EXPECT_TRUE(find("a: {~: 1, null: 2}\n"));
   EXPECT_FALSE(find("a: {~: 1, \"~\": 2}\n"));
+  // Without anchors the loaded tree answers first (every pair is kept), at any
+  // depth: in a list in a map, in a map used as a key, after a clean map.
+  EXPECT_FALSE(find("a: {b: [{c: 1, d: 2}, {c: 3}], e: {? {f: 1, g: 2} : 3}}\n"));
+  dup = find("a: {b: 1}\nz: [{c: 1}, {x: [1, {c: 1, c: 2}]}]\n");
+  ASSERT_TRUE(dup);
+  EXPECT_EQ(dup->path, "z[1].x[1].c");
+  EXPECT_TRUE(find("a: {? {f: 1, f: 2} : 3}\n"));
   // Anchored collections are not expanded: a document of 10^9 nodes once
   // aliases are followed is checked in linear time, and a node that contains
   // itself does not loop.
