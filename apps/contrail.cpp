@@ -7,12 +7,15 @@
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <atomic>
 #include <csignal>
 #include <cstdio>
 #include <functional>
 #include <iostream>
 #include <string>
+#include <string_view>
+#include <utility>
 #include <vector>
 
 #include "contrail/core/error.hpp"
@@ -797,23 +800,30 @@ int run_main(int argc, char** argv) {
       "Runs scenarios (YAML: model, true plant, reference, controllers) and writes trajectories and metrics.",
       "contrail"};
   app.require_subcommand(1);
-  app.footer(std::string("Run `contrail COMMAND --help` for a command's options.\n\nRegistered types (their keys: "
-                         "`contrail types`):\n") +
-             contrail::registered_types_summary() + "\n" + kExitCodes);
 
+  // A command line that starts with a command's name builds that command
+  // alone (the parse, its help and its errors only see it); any other (no
+  // command, `--help`, a typo) builds them all, for the list and the
+  // suggestions. Building all twelve was most of `contrail --help`'s own work.
+  using Adder = void (*)(CLI::App&, std::function<int()>&);
+  static constexpr std::pair<std::string_view, Adder> kCommands[] = {
+      {"run", add_run_command},         {"scenario", add_scenario_command},
+      {"plot", add_plot_command},       {"reproduce", add_reproduce_command},
+      {"tune", add_tune_command},       {"sweep", add_sweep_command},
+      {"certify", add_certify_command}, {"montecarlo", add_montecarlo_command},
+      {"merge", add_merge_command},     {"rate", add_rate_command},
+      {"types", add_types_command},     {"model", add_model_command},
+  };
+  const std::string_view first = argc > 1 ? std::string_view(argv[1]) : std::string_view();
+  const bool named =
+      std::any_of(std::begin(kCommands), std::end(kCommands), [&](const auto& c) { return c.first == first; });
+  if (!named)
+    app.footer(std::string("Run `contrail COMMAND --help` for a command's options.\n\nRegistered types (their keys: "
+                           "`contrail types`):\n") +
+               contrail::registered_types_summary() + "\n" + kExitCodes);
   std::function<int()> action;
-  add_run_command(app, action);
-  add_scenario_command(app, action);
-  add_plot_command(app, action);
-  add_reproduce_command(app, action);
-  add_tune_command(app, action);
-  add_sweep_command(app, action);
-  add_certify_command(app, action);
-  add_montecarlo_command(app, action);
-  add_merge_command(app, action);
-  add_rate_command(app, action);
-  add_types_command(app, action);
-  add_model_command(app, action);
+  for (const auto& [name, add] : kCommands)
+    if (!named || name == first) add(app, action);
 
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
