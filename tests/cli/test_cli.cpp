@@ -90,6 +90,14 @@ TEST(Cli, HelpExitsZeroAndDocumentsExitCodes) {
     EXPECT_NE(s.out.find("Exit codes"), std::string::npos) << sub;
   }
   EXPECT_NE(run("run --help").out.find("--set"), std::string::npos);
+  // A command line naming a command builds that one alone; any other builds
+  // them all: the list names every command, and a typo is a usage error.
+  for (const char* cmd : {"run", "scenario", "plot", "reproduce", "tune", "sweep", "certify", "montecarlo", "merge",
+                          "rate", "types", "model"})
+    EXPECT_NE(r.out.find(std::string("\n  ") + cmd + " "), std::string::npos) << cmd;
+  const Result typo = run("runn --quiet");
+  EXPECT_EQ(typo.code, 2);
+  EXPECT_NE(typo.err.find("contrail: error: "), std::string::npos) << typo.err;
 }
 
 // `contrail --help` names the registered types of each registry, read from the
