@@ -73,18 +73,16 @@ pkg_check_modules(URDFDOM REQUIRED IMPORTED_TARGET urdfdom tinyxml console_bridg
 find_package(Threads REQUIRED)
 find_package(SUNDIALS 6 REQUIRED CONFIG)  # CVODE, the stiff (BDF) integrator
 # NLopt's derivative-free optimisers (studies/tune.cpp, `contrail tune`), the
-# C++ build (libnlopt-cxx-dev: nlopt.hpp, libnlopt_cxx). Found directly: its
+# C++ build (libnlopt-cxx-dev: nlopt.h, libnlopt_cxx). Found directly: its
 # CMake package shares the name NLopt with the C build's (libnlopt-dev, which
-# find_package prefers), so that one would link the library nlopt.hpp was not
-# packaged with. An imported target, recreated by contrailConfig.cmake.
+# find_package prefers). Not linked: the tuner loads it when it first runs
+# (src/studies/nlopt_library.hpp), so that no other command maps it at start.
 find_path(NLOPT_CXX_INCLUDE_DIR nlopt.hpp REQUIRED)
 find_library(NLOPT_CXX_LIBRARY nlopt_cxx REQUIRED)
-if(NOT TARGET contrail::nlopt)
-  add_library(contrail::nlopt UNKNOWN IMPORTED GLOBAL)
-  set_target_properties(contrail::nlopt PROPERTIES
-    IMPORTED_LOCATION ${NLOPT_CXX_LIBRARY}
-    INTERFACE_INCLUDE_DIRECTORIES ${NLOPT_CXX_INCLUDE_DIR})
+if(NLOPT_CXX_LIBRARY MATCHES "\\.a$")
+  message(FATAL_ERROR "NLopt: ${NLOPT_CXX_LIBRARY} is a static library; the tuner loads NLopt's shared library (Debian: libnlopt-cxx-dev)")
 endif()
+contrail_loadable(${NLOPT_CXX_LIBRARY} _contrail_nlopt)
 
 # MuJoCo (libmujoco-dev), optional: the true plant integrated by MuJoCo
 # (plant.engine: mujoco, src/engines/mujoco.cpp) and the cross-checks of

@@ -103,9 +103,14 @@ set_property(SOURCE ${CMAKE_CURRENT_SOURCE_DIR}/contraction/dsdp_library.cpp APP
 target_include_directories(contrail_synthesis PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 
 # studies: the studies on a plain C++ problem (no file, no text format), with
-# NLopt for the gain tuning (studies/tune.cpp).
+# NLopt for the gain tuning (studies/tune.cpp), loaded at run time.
 contrail_layer(contrail_studies studies ${CONTRAIL_STUDIES_SOURCES})
-target_link_libraries(contrail_studies PUBLIC contrail_synthesis contrail_core PRIVATE contrail::nlopt)
+target_link_libraries(contrail_studies PUBLIC contrail_synthesis contrail_core)
+target_include_directories(contrail_studies SYSTEM PRIVATE ${NLOPT_CXX_INCLUDE_DIR})
+list(GET _contrail_nlopt 0 _contrail_nlopt_soname)
+list(GET _contrail_nlopt 1 _contrail_nlopt_path)
+set_property(SOURCE ${CMAKE_CURRENT_SOURCE_DIR}/studies/nlopt_library.cpp APPEND PROPERTY COMPILE_DEFINITIONS
+  CONTRAIL_NLOPT_SONAME="${_contrail_nlopt_soname}" CONTRAIL_NLOPT_PATH="${_contrail_nlopt_path}")
 # Internal headers of src/studies/ (studies/workers.hpp).
 target_include_directories(contrail_studies PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 

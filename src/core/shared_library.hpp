@@ -2,10 +2,10 @@
 /// @file
 /// Shared libraries loaded when first needed (dlopen), internal. contrail
 /// loads its optional and rarely used dependencies this way (DSDP, the
-/// synthesis' fallback; MuJoCo and EGL, a plant engine and its frames; the MPI
-/// transport), so that a command that does not use them starts without mapping
-/// them and their own dependencies: 34 libraries at start became 15
-/// (bench/RESULTS.md, session 14).
+/// synthesis' fallback; NLopt, the tuner's; MuJoCo and EGL, a plant engine and
+/// its frames; the MPI transport), so that a command that does not use them
+/// starts without mapping them and their own dependencies: 34 libraries at
+/// start became 14 (bench/RESULTS.md, sessions 14 and 15).
 
 #include <string>
 #include <vector>

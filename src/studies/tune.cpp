@@ -7,11 +7,13 @@
 #include <exception>
 #include <map>
 #include <mutex>
-#include <nlopt.hpp>
+#include <new>
+#include <stdexcept>
 
 #include "contrail/core/error.hpp"
 #include "contrail/studies/montecarlo.hpp"
 #include "contrail/studies/run.hpp"
+#include "studies/nlopt_library.hpp"
 #include "studies/workers.hpp"
 
 namespace contrail {
@@ -184,8 +186,9 @@ class Search {
       return e.input_ratio > 0.0 ? std::log(e.input_ratio) : -1.0;
     });
   }
-  /// Runs f, turning a stop or an error into nlopt::forced_stop (NLopt's C++
-  /// wrapper swallows other exceptions into a generic failure).
+  /// Runs f; a stop or an error stops the search in progress (NLopt's forced
+  /// stop, recorded in stop_ or failure_) and returns what NLopt's C++ wrapper
+  /// returned there, +infinity.
   template <class F>
   double guard(F&& f) {
     try {
@@ -195,23 +198,64 @@ class Search {
     } catch (...) {
       failure_ = std::current_exception();
     }
-    throw nlopt::forced_stop();
+    forced_ = true;
+    nlopt_->nlopt_force_stop(active_);
+    return HUGE_VAL;
   }
+  /// One NLopt search over the unit box (NLopt's C interface, what its C++
+  /// wrapper calls: the same algorithms and settings). `setup` sets the rest.
+  class Optimizer {
+   public:
+    Optimizer(const detail::NloptLibrary& f, nlopt_algorithm a, std::size_t d)
+        : f_(f), o_(f.nlopt_create(a, static_cast<unsigned>(d))) {
+      if (o_ == nullptr) throw std::bad_alloc();
+      const std::vector<double> lo(d, 0.0), hi(d, 1.0);
+      check(f_.nlopt_set_lower_bounds(o_, lo.data()));
+      check(f_.nlopt_set_upper_bounds(o_, hi.data()));
+    }
+    ~Optimizer() { f_.nlopt_destroy(o_); }
+    Optimizer(const Optimizer&) = delete;
+    Optimizer& operator=(const Optimizer&) = delete;
+    nlopt_opt get() const { return o_; }
+    /// A setter's result: an error is the C++ wrapper's exception.
+    void check(nlopt_result r) const {
+      if (r == NLOPT_OUT_OF_MEMORY) throw std::bad_alloc();
+      if (r < 0)
+        throw Error(ErrorKind::kNumerical,
+                    std::string("tune: NLopt refused the search: ") + message("nlopt invalid argument"));
+    }
+    std::string message(const char* fallback) const {
+      const char* m = f_.nlopt_get_errmsg(o_);
+      return m ? m : fallback;
+    }
+
+   private:
+    const detail::NloptLibrary& f_;
+    nlopt_opt o_;
+  };
   /// Runs one NLopt search; false when it was stopped (budget, cancel, error).
-  bool optimize(nlopt::opt& opt, std::vector<double>& z) {
+  bool optimize(Optimizer& opt, std::vector<double>& z) {
     double f = 0.0;
-    try {
-      opt.optimize(z, f);
-    } catch (const nlopt::forced_stop&) {
-      if (failure_) std::rethrow_exception(failure_);
-      if (!stop_.empty()) return false;
-    } catch (const nlopt::roundoff_limited&) {
-      // The local stage reached the resolution of the objective: a normal end.
-    } catch (const std::invalid_argument& e) {
-      throw Error(ErrorKind::kNumerical, std::string("tune: NLopt refused the search: ") + e.what());
-    } catch (const std::runtime_error&) {
-      if (failure_) std::rethrow_exception(failure_);
-      // NLopt's generic failure: the stage ends, the search goes on.
+    active_ = opt.get();
+    forced_ = false;
+    nlopt_result r = nlopt_->nlopt_optimize(opt.get(), z.data(), &f);
+    if (forced_) r = NLOPT_FORCED_STOP;
+    switch (r) {
+      case NLOPT_FORCED_STOP:
+        if (failure_) std::rethrow_exception(failure_);
+        if (!stop_.empty()) return false;
+        break;
+      case NLOPT_ROUNDOFF_LIMITED:  // the local stage reached the resolution of the objective: a normal end
+        break;
+      case NLOPT_INVALID_ARGS:
+        throw Error(ErrorKind::kNumerical, "tune: NLopt refused the search: " + opt.message("nlopt invalid argument"));
+      case NLOPT_OUT_OF_MEMORY:
+        throw std::bad_alloc();
+      case NLOPT_FAILURE:  // NLopt's generic failure: the stage ends, the search goes on
+        if (failure_) std::rethrow_exception(failure_);
+        break;
+      default:
+        break;
     }
     return true;
   }
@@ -227,9 +271,15 @@ class Search {
   TuneEvaluation best_;
   std::string stop_;
   std::exception_ptr failure_;
+  const detail::NloptLibrary* nlopt_ = nullptr;  ///< loaded by run()
+  nlopt_opt active_ = nullptr;                   ///< the search in progress
+  bool forced_ = false;                          ///< guard() stopped it
 };
 
 TuneResult Search::run() {
+  const char* why = nullptr;
+  nlopt_ = detail::nlopt_library(&why);
+  if (nlopt_ == nullptr) throw Error(ErrorKind::kUsage, std::string("tune: ") + why);
   const std::size_t d = params_.size();
   res_.parameters = params_;
   std::vector<double> v0(d);
@@ -244,12 +294,10 @@ TuneResult Search::run() {
   // Global stage: DIRECT-L (deterministic) on the penalised objective.
   const long global = std::max<long>(0, static_cast<long>(std::floor(o_.global_fraction * o_.max_evaluations)) - 1);
   if (go && global > 0) {
-    nlopt::opt opt(nlopt::GN_DIRECT_L, static_cast<unsigned>(d));
-    opt.set_lower_bounds(std::vector<double>(d, 0.0));
-    opt.set_upper_bounds(std::vector<double>(d, 1.0));
+    Optimizer opt(*nlopt_, NLOPT_GN_DIRECT_L, d);
     Callback cb{this, "global"};
-    opt.set_min_objective(global_objective, &cb);
-    opt.set_maxeval(static_cast<int>(global));
+    opt.check(nlopt_->nlopt_set_min_objective(opt.get(), global_objective, &cb));
+    opt.check(nlopt_->nlopt_set_maxeval(opt.get(), static_cast<int>(global)));
     std::vector<double> z(d, 0.5);
     go = optimize(opt, z);
   }
@@ -279,15 +327,13 @@ TuneResult Search::run() {
       const long left = o_.max_evaluations - static_cast<long>(res_.history.size());
       const long share = left / static_cast<long>(starts.size() - k);
       if (share < 2) break;
-      nlopt::opt opt(nlopt::LN_COBYLA, static_cast<unsigned>(d));
-      opt.set_lower_bounds(std::vector<double>(d, 0.0));
-      opt.set_upper_bounds(std::vector<double>(d, 1.0));
+      Optimizer opt(*nlopt_, NLOPT_LN_COBYLA, d);
       Callback cb{this, "local " + std::to_string(k + 1)};
-      opt.set_min_objective(local_objective, &cb);
-      if (limited) opt.add_inequality_constraint(local_constraint, &cb, 0.0);
-      opt.set_maxeval(static_cast<int>(share));
-      opt.set_initial_step(o_.local_step);
-      opt.set_xtol_abs(o_.xtol);
+      opt.check(nlopt_->nlopt_set_min_objective(opt.get(), local_objective, &cb));
+      if (limited) opt.check(nlopt_->nlopt_add_inequality_constraint(opt.get(), local_constraint, &cb, 0.0));
+      opt.check(nlopt_->nlopt_set_maxeval(opt.get(), static_cast<int>(share)));
+      opt.check(nlopt_->nlopt_set_initial_step1(opt.get(), o_.local_step));
+      opt.check(nlopt_->nlopt_set_xtol_abs1(opt.get(), o_.xtol));
       std::vector<double> z = starts[k];
       go = optimize(opt, z);
     }

@@ -63,18 +63,24 @@ Result run_listing_libraries(const std::string& args) {
 }
 
 TEST(Cli, OptionalLibrariesAreLoadedOnlyWhenUsed) {
-  // DSDP (the synthesis' fallback solver), MuJoCo and EGL (an engine and its
-  // frames) and Open MPI (the transport under mpirun) are loaded when first
-  // used (src/core/shared_library.hpp): a command that uses none of them maps
-  // none of them, nor their own dependencies.
+  // DSDP (the synthesis' fallback solver), NLopt (the tuner), MuJoCo and EGL
+  // (an engine and its frames) and Open MPI (the transport under mpirun) are
+  // loaded when first used (src/core/shared_library.hpp): a command that uses
+  // none of them maps none of them, nor their own dependencies.
   for (const std::string args : {"--help", "run --quiet --no-figures --out lazy"}) {
     const Result r = run_listing_libraries(args);
     ASSERT_EQ(r.code, 0) << args << ": " << r.err.substr(0, 2000);
     ASSERT_NE(r.err.find("libyaml-cpp"), std::string::npos) << "the loader did not list its files";
-    for (const char* lib : {"libdsdp", "liblapack", "libgfortran", "libmpi", "libmujoco", "libEGL", "libqhull"})
+    for (const char* lib :
+         {"libdsdp", "liblapack", "libgfortran", "libmpi", "libmujoco", "libEGL", "libqhull", "libnlopt"})
       EXPECT_EQ(r.err.find(lib), std::string::npos) << args << " mapped " << lib;
   }
   // (DSDP loads when a synthesis needs it: MetricSynthesis.TheBuiltInSolverAgreesWithDsdp.)
+  // The tuner loads NLopt when it starts its search.
+  const Result tune =
+      run_listing_libraries("tune -c lbr -n 1 -e 4 --no-figures --quiet --set simulation.horizon=0.5 --out lazy_tune");
+  ASSERT_EQ(tune.code, 0) << tune.err.substr(0, 2000);
+  EXPECT_NE(tune.err.find("libnlopt"), std::string::npos) << "tune did not load NLopt";
 }
 
 TEST(Cli, HelpExitsZeroAndDocumentsExitCodes) {

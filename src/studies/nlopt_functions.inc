@@ -1,0 +1,14 @@
+// The NLopt functions the tuner calls (studies/nlopt_library.hpp): one
+// CONTRAIL_NLOPT_FUNCTION(name) line each.
+CONTRAIL_NLOPT_FUNCTION(nlopt_create)
+CONTRAIL_NLOPT_FUNCTION(nlopt_destroy)
+CONTRAIL_NLOPT_FUNCTION(nlopt_set_lower_bounds)
+CONTRAIL_NLOPT_FUNCTION(nlopt_set_upper_bounds)
+CONTRAIL_NLOPT_FUNCTION(nlopt_set_min_objective)
+CONTRAIL_NLOPT_FUNCTION(nlopt_add_inequality_constraint)
+CONTRAIL_NLOPT_FUNCTION(nlopt_set_maxeval)
+CONTRAIL_NLOPT_FUNCTION(nlopt_set_initial_step1)
+CONTRAIL_NLOPT_FUNCTION(nlopt_set_xtol_abs1)
+CONTRAIL_NLOPT_FUNCTION(nlopt_optimize)
+CONTRAIL_NLOPT_FUNCTION(nlopt_force_stop)
+CONTRAIL_NLOPT_FUNCTION(nlopt_get_errmsg)
