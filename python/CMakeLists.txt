@@ -14,6 +14,11 @@ set_target_properties(contrail_python PROPERTIES
   OUTPUT_NAME _contrail
   LIBRARY_OUTPUT_DIRECTORY ${CONTRAIL_PYTHON_PACKAGE_DIR})
 contrail_warnings(contrail_python)
+# The URDF parser module (src/io/urdf_parser.hpp) travels in the package, next
+# to the extension, where the library looks for it first.
+add_dependencies(contrail_python contrail_urdf_parser)
+add_custom_command(TARGET contrail_python POST_BUILD
+  COMMAND ${CMAKE_COMMAND} -E copy_if_different $<TARGET_FILE:contrail_urdf_parser> ${CONTRAIL_PYTHON_PACKAGE_DIR}/)
 
 # The pure-Python files, copied next to the extension (configure_file reruns
 # CMake when one changes).
@@ -27,6 +32,7 @@ if(NOT CONTRAIL_PYTHON_INSTALL_DIR)
       ${CMAKE_INSTALL_LIBDIR}/python${Python3_VERSION_MAJOR}.${Python3_VERSION_MINOR}/site-packages)
 endif()
 install(TARGETS contrail_python LIBRARY DESTINATION ${CONTRAIL_PYTHON_INSTALL_DIR}/contrail COMPONENT python)
+install(TARGETS contrail_urdf_parser LIBRARY DESTINATION ${CONTRAIL_PYTHON_INSTALL_DIR}/contrail COMPONENT python)
 foreach(f IN LISTS CONTRAIL_PYTHON_FILES)
   install(FILES contrail/${f} DESTINATION ${CONTRAIL_PYTHON_INSTALL_DIR}/contrail COMPONENT python)
 endforeach()

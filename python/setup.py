@@ -69,6 +69,11 @@ class CMakeBuild(build_ext):
         target = self.get_ext_fullpath(ext.name)
         os.makedirs(os.path.dirname(target), exist_ok=True)
         shutil.copyfile(built[0], target)
+        # The URDF parser module, loaded by the extension from its own folder.
+        module = os.path.join(os.path.dirname(built[0]), "libcontrail_urdf_parser.so")
+        if not os.path.exists(module):
+            raise RuntimeError(f"contrail: no {module} (build the target contrail_python there)")
+        shutil.copyfile(module, os.path.join(os.path.dirname(target), "libcontrail_urdf_parser.so"))
 
 
 setup(

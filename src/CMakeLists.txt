@@ -33,6 +33,9 @@ endif()
 # linked only by what launches studies (the CLI), and MPI itself is in a module
 # (studies/mpi_transport.cpp) that it loads only under an MPI launcher.
 list(FILTER _contrail_sources EXCLUDE REGEX "^studies/mpi(_transport)?\\.cpp$")
+# The URDF parser (io/urdf_parser.cpp) is a module linked to urdfdom, loaded by
+# io/urdf.cpp on the first URDF it reads.
+list(FILTER _contrail_sources EXCLUDE REGEX "^io/urdf_parser\\.cpp$")
 set(CONTRAIL_CORE_SOURCES "")
 set(CONTRAIL_SYNTHESIS_SOURCES "")
 set(CONTRAIL_STUDIES_SOURCES "")
@@ -146,7 +149,27 @@ contrail_layer(contrail_app app ${CONTRAIL_APP_SOURCES})
 target_include_directories(contrail_app PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(contrail_app
   PUBLIC contrail_studies contrail_synthesis contrail_core
-  PRIVATE yaml-cpp nlohmann_json::nlohmann_json PkgConfig::MUPARSER PkgConfig::URDFDOM)
+  PRIVATE yaml-cpp nlohmann_json::nlohmann_json PkgConfig::MUPARSER ${CMAKE_DL_LIBS})
+# URDF robots: urdfdom's headers here (io/urdf.cpp reads its model), the
+# library in the module io/urdf.cpp loads (dlopen) on the first URDF, so that a
+# command without a robot does not map urdfdom, TinyXML and console_bridge at
+# start. The module sits next to the CLI in the build tree and in
+# <libdir>/contrail/ when installed (core/shared_library.hpp, module_candidates).
+target_include_directories(contrail_app SYSTEM PRIVATE $<TARGET_PROPERTY:PkgConfig::URDFDOM,INTERFACE_INCLUDE_DIRECTORIES>)
+add_library(contrail_urdf_parser MODULE ${CMAKE_CURRENT_SOURCE_DIR}/io/urdf_parser.cpp)
+target_include_directories(contrail_urdf_parser PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_features(contrail_urdf_parser PRIVATE cxx_std_20)
+target_link_libraries(contrail_urdf_parser PRIVATE PkgConfig::URDFDOM)
+set_target_properties(contrail_urdf_parser PROPERTIES PREFIX "lib" LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/apps
+                                                      CXX_VISIBILITY_PRESET hidden)
+contrail_warnings(contrail_urdf_parser)
+install(TARGETS contrail_urdf_parser LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/contrail)
+add_dependencies(contrail_app contrail_urdf_parser)
+target_compile_definitions(contrail_app PRIVATE
+  CONTRAIL_URDF_PARSER_FILE="libcontrail_urdf_parser.so"
+  CONTRAIL_INSTALL_LIBDIR="${CMAKE_INSTALL_LIBDIR}"
+  CONTRAIL_URDF_PARSER_INSTALLED="${CMAKE_INSTALL_FULL_LIBDIR}/contrail/libcontrail_urdf_parser.so"
+  CONTRAIL_URDF_PARSER_BUILT="$<TARGET_FILE:contrail_urdf_parser>")
 # MuJoCo (optional, engines/mujoco.cpp): without it the engine reports that it is missing.
 # Its headers only at build time: engines/mujoco_library.cpp loads the library
 # (and EGL, for frames) when first used, so that a command that needs neither

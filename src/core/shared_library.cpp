@@ -1,6 +1,9 @@
 #include "core/shared_library.hpp"
 
 #include <dlfcn.h>
+#include <unistd.h>
+
+#include <cstdlib>
 
 namespace contrail::detail {
 
@@ -14,6 +17,31 @@ void* open_shared_library(const std::vector<std::string>& paths, bool global, st
   }
   if (why) *why = first_failure.empty() ? "no library to load" : first_failure;
   return nullptr;
+}
+
+std::vector<std::string> module_candidates(const char* env, const char* file, const char* libdir, const char* installed,
+                                           const char* built) {
+  if (const char* path = std::getenv(env); path && *path) return {path};  // that one only
+  std::vector<std::string> out;
+  // Next to the shared object holding this code, when it is one (the Python
+  // extension, which carries the modules in its package folder).
+  Dl_info self{};
+  if (::dladdr(reinterpret_cast<void*>(&module_candidates), &self) != 0 && self.dli_fname != nullptr) {
+    const std::string so(self.dli_fname);
+    if (so.find(".so") != std::string::npos && so.find('/') != std::string::npos)
+      out.push_back(so.substr(0, so.find_last_of('/') + 1) + file);
+  }
+  char exe[4096];
+  const ssize_t n = ::readlink("/proc/self/exe", exe, sizeof exe - 1);
+  if (n > 0) {
+    std::string dir(exe, static_cast<std::size_t>(n));
+    dir.erase(dir.find_last_of('/') + 1);
+    out.push_back(dir + file);
+    out.push_back(dir + "../" + libdir + "/contrail/" + file);
+  }
+  out.emplace_back(installed);
+  out.emplace_back(built);
+  return out;
 }
 
 void* shared_symbol(void* handle, const char* name) { return handle ? ::dlsym(handle, name) : nullptr; }

@@ -2,10 +2,11 @@
 /// @file
 /// Shared libraries loaded when first needed (dlopen), internal. contrail
 /// loads its optional and rarely used dependencies this way (DSDP, the
-/// synthesis' fallback; NLopt, the tuner's; MuJoCo and EGL, a plant engine and
-/// its frames; the MPI transport), so that a command that does not use them
-/// starts without mapping them and their own dependencies: 34 libraries at
-/// start became 14 (bench/RESULTS.md, sessions 14 and 15).
+/// synthesis' fallback; NLopt, the tuner's; the URDF parser module with
+/// urdfdom; MuJoCo and EGL, a plant engine and its frames; the MPI transport),
+/// so that a command that does not use them starts without mapping them and
+/// their own dependencies: 34 libraries at start became 11 (bench/RESULTS.md,
+/// sessions 14 and 15).
 
 #include <string>
 #include <vector>
@@ -18,6 +19,19 @@ namespace contrail::detail {
 /// RTLD_LOCAL. It stays loaded for the life of the process. nullptr when none
 /// loads; `why` then holds the first failure's reason.
 void* open_shared_library(const std::vector<std::string>& paths, bool global, std::string* why);
+
+/// Where one of contrail's own modules (a shared library built with it and
+/// loaded at run time: the MPI transport, the URDF parser) may be, in the
+/// order open_shared_library tries them: the path in the environment variable
+/// `env` when it is set, and then nowhere else; otherwise `file` next to the
+/// shared object this code is linked into, when it is one (the Python
+/// extension: its package folder), next to the running program (the build
+/// tree's apps/), in <prefix>/`libdir`/contrail/ of
+/// the program's installation prefix, then the configured installation path
+/// `installed` and the build tree's `built` (for other programs that link
+/// contrail).
+std::vector<std::string> module_candidates(const char* env, const char* file, const char* libdir, const char* installed,
+                                           const char* built);
 
 /// The address of `name` in `handle` (a function or a variable), or nullptr.
 void* shared_symbol(void* handle, const char* name);

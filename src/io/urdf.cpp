@@ -1,9 +1,5 @@
 #include "contrail/io/urdf.hpp"
 
-#include <console_bridge/console.h>
-#include <tinyxml.h>
-#include <urdf_parser/urdf_parser.h>
-
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 #include <algorithm>
@@ -11,29 +7,37 @@
 #include <fstream>
 #include <iterator>
 #include <map>
-#include <mutex>
 #include <set>
 #include <sstream>
+#include <utility>
 
 #include "contrail/core/error.hpp"
+#include "core/shared_library.hpp"
+#include "io/urdf_parser.hpp"
 
 namespace contrail {
 
 namespace {
 
-/// Collects urdfdom's messages (it reports through console_bridge) so that a
-/// failure can quote them, instead of printing them to stderr.
-class Collector : public console_bridge::OutputHandler {
- public:
-  void log(const std::string& text, console_bridge::LogLevel level, const char*, int) override {
-    if (level >= console_bridge::CONSOLE_BRIDGE_LOG_WARN && first.empty()) first = text;
-  }
-  std::string first;
-};
-
-std::mutex& parse_mutex() {
-  static std::mutex m;
-  return m;
+/// The URDF parser module's entry point, loaded on the first call (thread-safe).
+detail::UrdfParseFunction urdf_parser() {
+  static const auto loaded = [] {
+    std::pair<detail::UrdfParseFunction, std::string> r{nullptr, {}};
+    std::string why;
+    void* handle = detail::open_shared_library(
+        detail::module_candidates("CONTRAIL_URDF_PARSER", CONTRAIL_URDF_PARSER_FILE, CONTRAIL_INSTALL_LIBDIR,
+                                  CONTRAIL_URDF_PARSER_INSTALLED, CONTRAIL_URDF_PARSER_BUILT),
+        false, &why);
+    if (handle == nullptr) {
+      r.second = "the URDF parser module " CONTRAIL_URDF_PARSER_FILE " cannot be loaded (" + why +
+                 "); set CONTRAIL_URDF_PARSER to its path";
+    } else if (!(r.first = detail::shared_symbol_as<detail::UrdfParseFunction>(handle, "contrail_urdf_parse"))) {
+      r.second = "the URDF parser module has no function contrail_urdf_parse";
+    }
+    return r;
+  }();
+  if (loaded.first == nullptr) throw Error(ErrorKind::kInternal, loaded.second);
+  return loaded.first;
 }
 
 /// The line of each <joint> and <link> element (for located messages), and
@@ -61,22 +65,11 @@ class Reader {
   Reader(std::string source, const UrdfOptions& options) : source_(std::move(source)), options_(options) {}
 
   RigidBodyChain read(const std::string& xml) {
-    prescan(xml);
-    urdf::ModelInterfaceSharedPtr model;
-    std::string message;
-    {
-      std::lock_guard<std::mutex> lock(parse_mutex());
-      Collector collector;
-      console_bridge::useOutputHandler(&collector);
-      try {
-        model = urdf::parseURDF(xml);
-      } catch (const std::exception& e) {
-        collector.first = e.what();
-        model.reset();
-      }
-      console_bridge::restorePreviousOutputHandler();
-      message = collector.first;
-    }
+    detail::UrdfParse parsed;
+    urdf_parser()(xml, parsed);
+    prescan(parsed);
+    const urdf::ModelInterfaceSharedPtr& model = parsed.model;
+    const std::string& message = parsed.message;
     if (!model) fail(0, "not a valid URDF" + (message.empty() ? std::string() : ": " + message));
     chain_.robot = model->getName();
     chain_.source = source_;
@@ -105,7 +98,9 @@ class Reader {
 
  private:
   [[noreturn]] void fail(int line, const std::string& what) const {
-    throw_usage(source_ + (line > 0 ? ":" + std::to_string(line) : std::string()) + ": " + what);
+    std::string m = source_;  // appended, not a + chain (GCC 12 -Wrestrict)
+    if (line > 0) m.append(":").append(std::to_string(line));
+    throw_usage(m.append(": ").append(what));
   }
   int line_of_joint(const std::string& name) const {
     const auto it = lines_.joint.find(name);
@@ -121,29 +116,24 @@ class Reader {
 
   /// Line numbers, and the closed-loop check (urdfdom reports it without
   /// naming the joint's place).
-  void prescan(const std::string& xml) {
-    TiXmlDocument doc;
-    doc.Parse(xml.c_str());
-    if (doc.Error()) fail(doc.ErrorRow(), std::string("XML error: ") + doc.ErrorDesc());
-    const TiXmlElement* robot = doc.FirstChildElement("robot");
-    if (!robot) fail(0, "not a URDF (expected a <robot> element)");
+  void prescan(const detail::UrdfParse& p) {
+    if (!p.xml_error.empty()) fail(p.xml_error_line, "XML error: " + p.xml_error);
+    if (!p.robot) fail(0, "not a URDF (expected a <robot> element)");
     std::map<std::string, std::string> parent_of;  // child link -> joint
-    for (const TiXmlElement* e = robot->FirstChildElement(); e; e = e->NextSiblingElement()) {
-      const std::string tag = e->Value();
-      const char* name = e->Attribute("name");
-      if (tag == "link" && name) lines_.link.emplace(name, e->Row());
-      if (tag != "joint" || !name) continue;
-      lines_.joint.emplace(name, e->Row());
-      const TiXmlElement* child = e->FirstChildElement("child");
-      const char* link = child ? child->Attribute("link") : nullptr;
-      if (!link) continue;
-      const auto [it, inserted] = parent_of.emplace(link, name);
+    for (const detail::UrdfElement& e : p.elements) {
+      if (!e.joint) {
+        lines_.link.emplace(e.name, e.line);
+        continue;
+      }
+      lines_.joint.emplace(e.name, e.line);
+      if (!e.has_child) continue;
+      const auto [it, inserted] = parent_of.emplace(e.child, e.name);
       if (!inserted)
-        fail(e->Row(), "joint '" + std::string(name) + "': link '" + link + "' already has the parent joint '" +
-                           it->second + "' (a closed loop; contrail models serial chains)");
-      if (e->FirstChildElement("mimic"))
-        fail(e->Row(), "joint '" + std::string(name) +
-                           "': mimic joints are not supported (every moving joint is an independent coordinate)");
+        fail(e.line, "joint '" + e.name + "': link '" + e.child + "' already has the parent joint '" + it->second +
+                         "' (a closed loop; contrail models serial chains)");
+      if (e.mimic)
+        fail(e.line, "joint '" + e.name +
+                         "': mimic joints are not supported (every moving joint is an independent coordinate)");
     }
   }
 

@@ -7,8 +7,6 @@
 #include "contrail/core/error.hpp"
 
 #ifdef CONTRAIL_WITH_MPI
-#include <unistd.h>
-
 #include "core/shared_library.hpp"
 #endif
 
@@ -36,25 +34,11 @@ int env_int(const char* name) {
 
 #ifdef CONTRAIL_WITH_MPI
 
-/// Where the MPI transport module may be: CONTRAIL_MPI_TRANSPORT (a path) if
-/// set, and then nowhere else; otherwise next to the running program (the build tree: build/apps/); the
-/// library folder of the program's installation prefix (bin/../lib/contrail/);
-/// the configured installation and build folders (for other programs that
-/// link contrail::mpi).
+/// Where the MPI transport module may be (detail::module_candidates; the
+/// environment variable CONTRAIL_MPI_TRANSPORT names it).
 std::vector<std::string> transport_candidates() {
-  std::vector<std::string> out;
-  if (const char* env = std::getenv("CONTRAIL_MPI_TRANSPORT"); env && *env) return {env};  // that one only
-  char exe[4096];
-  const ssize_t n = ::readlink("/proc/self/exe", exe, sizeof exe - 1);
-  if (n > 0) {
-    std::string dir(exe, static_cast<std::size_t>(n));
-    dir.erase(dir.find_last_of('/') + 1);
-    out.push_back(dir + CONTRAIL_MPI_TRANSPORT_FILE);
-    out.push_back(dir + "../" CONTRAIL_INSTALL_LIBDIR "/contrail/" CONTRAIL_MPI_TRANSPORT_FILE);
-  }
-  out.emplace_back(CONTRAIL_MPI_TRANSPORT_INSTALLED);
-  out.emplace_back(CONTRAIL_MPI_TRANSPORT_BUILT);
-  return out;
+  return detail::module_candidates("CONTRAIL_MPI_TRANSPORT", CONTRAIL_MPI_TRANSPORT_FILE, CONTRAIL_INSTALL_LIBDIR,
+                                   CONTRAIL_MPI_TRANSPORT_INSTALLED, CONTRAIL_MPI_TRANSPORT_BUILT);
 }
 
 /// Loads the MPI transport (studies/mpi_transport.cpp, a module linked to MPI)

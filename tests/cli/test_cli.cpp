@@ -63,16 +63,17 @@ Result run_listing_libraries(const std::string& args) {
 }
 
 TEST(Cli, OptionalLibrariesAreLoadedOnlyWhenUsed) {
-  // DSDP (the synthesis' fallback solver), NLopt (the tuner), MuJoCo and EGL
-  // (an engine and its frames) and Open MPI (the transport under mpirun) are
-  // loaded when first used (src/core/shared_library.hpp): a command that uses
-  // none of them maps none of them, nor their own dependencies.
+  // DSDP (the synthesis' fallback solver), NLopt (the tuner), urdfdom (in the
+  // URDF parser module), MuJoCo and EGL (an engine and its frames) and Open
+  // MPI (the transport under mpirun) are loaded when first used
+  // (src/core/shared_library.hpp): a command that uses none of them maps none
+  // of them, nor their own dependencies.
   for (const std::string args : {"--help", "run --quiet --no-figures --out lazy"}) {
     const Result r = run_listing_libraries(args);
     ASSERT_EQ(r.code, 0) << args << ": " << r.err.substr(0, 2000);
     ASSERT_NE(r.err.find("libyaml-cpp"), std::string::npos) << "the loader did not list its files";
-    for (const char* lib :
-         {"libdsdp", "liblapack", "libgfortran", "libmpi", "libmujoco", "libEGL", "libqhull", "libnlopt"})
+    for (const char* lib : {"libdsdp", "liblapack", "libgfortran", "libmpi", "libmujoco", "libEGL", "libqhull",
+                            "libnlopt", "liburdfdom", "libtinyxml", "libconsole_bridge", "libcontrail_urdf_parser"})
       EXPECT_EQ(r.err.find(lib), std::string::npos) << args << " mapped " << lib;
   }
   // (DSDP loads when a synthesis needs it: MetricSynthesis.TheBuiltInSolverAgreesWithDsdp.)
@@ -81,6 +82,19 @@ TEST(Cli, OptionalLibrariesAreLoadedOnlyWhenUsed) {
       run_listing_libraries("tune -c lbr -n 1 -e 4 --no-figures --quiet --set simulation.horizon=0.5 --out lazy_tune");
   ASSERT_EQ(tune.code, 0) << tune.err.substr(0, 2000);
   EXPECT_NE(tune.err.find("libnlopt"), std::string::npos) << "tune did not load NLopt";
+  // The first URDF loads the parser module, and urdfdom with it.
+  const Result urdf = run_listing_libraries("model info " + kSrc + "/robots/ur5.urdf");
+  ASSERT_EQ(urdf.code, 0) << urdf.err.substr(0, 2000);
+  for (const char* lib : {"libcontrail_urdf_parser", "liburdfdom_model"})
+    EXPECT_NE(urdf.err.find(lib), std::string::npos) << "model info did not load " << lib;
+  // A module that cannot be loaded is a one-line error naming it.
+  ::setenv("CONTRAIL_URDF_PARSER", "/nonexistent/libcontrail_urdf_parser.so", 1);
+  const Result missing = run("model info " + kSrc + "/robots/ur5.urdf");
+  ::unsetenv("CONTRAIL_URDF_PARSER");
+  EXPECT_EQ(missing.code, 1);
+  EXPECT_EQ(lines(missing.err), 1) << missing.err;
+  EXPECT_NE(missing.err.find("the URDF parser module libcontrail_urdf_parser.so cannot be loaded"), std::string::npos)
+      << missing.err;
 }
 
 TEST(Cli, HelpExitsZeroAndDocumentsExitCodes) {
