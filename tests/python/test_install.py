@@ -31,3 +31,14 @@ def test_pip_install_from_the_source_tree(tmp_path):
     assert path.startswith(str(target)) and status == "ok"
     for f in ("py.typed", "_contrail.pyi"):
         assert (target / "contrail" / f).exists()
+    # The URDF parser module travels in the package, and a URDF robot loads it
+    # from there (not from the build tree).
+    assert (target / "contrail" / "libcontrail_urdf_parser.so").exists()
+    code = ("import contrail; s = contrail.load_scenario(%r); print(s.model.dof)"
+            % os.path.join(REPO, "examples", "iiwa14_payload.yaml"))
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                       env=dict(env, LD_DEBUG="files"), cwd=tmp_path)
+    assert r.returncode == 0, r.stderr[-2000:]
+    assert r.stdout.split()[-1] == "7"
+    loaded = [line for line in r.stderr.splitlines() if "libcontrail_urdf_parser.so" in line and "dynamically loaded" in line]
+    assert loaded and str(target / "contrail" / "libcontrail_urdf_parser.so") in loaded[0], loaded
