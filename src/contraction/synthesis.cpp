@@ -15,6 +15,7 @@
 #include <mutex>
 #include <numeric>
 #include <sstream>
+#include <utility>
 
 #include "contraction/dsdp_library.hpp"
 #include "contraction/small_sdp.hpp"
@@ -89,9 +90,28 @@ std::string type_name(DSDPSolutionType t) {
 /// matrix entry (and of its mirror), not a doubled coefficient.
 inline int packed(int i, int j) { return i * (i + 1) / 2 + j; }
 
+/// f(the eigenvalues of the symmetric S, ascending): a fixed-size solver for
+/// 4 x 4, the closed loops of two degrees of freedom (Eigen's dynamic-size
+/// one spends more on its set-up than on the 4 x 4 work), else the dynamic one.
+template <class F>
+auto on_sym_eigenvalues(const Mat& S, F&& f) {
+  if (S.rows() == 4 && S.cols() == 4) {
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d> es(Eigen::Matrix4d(S), Eigen::EigenvaluesOnly);
+    return f(es.eigenvalues());
+  }
+  const Eigen::SelfAdjointEigenSolver<Mat> es(S, Eigen::EigenvaluesOnly);
+  return f(es.eigenvalues());
+}
+
 double lambda_max_sym(const Mat& S) {
-  Eigen::SelfAdjointEigenSolver<Mat> es(S, Eigen::EigenvaluesOnly);
-  return es.eigenvalues().maxCoeff();
+  return on_sym_eigenvalues(S, [](const auto& ev) { return ev.maxCoeff(); });
+}
+double lambda_min_sym(const Mat& S) {
+  return on_sym_eigenvalues(S, [](const auto& ev) { return ev.minCoeff(); });
+}
+/// lambda_min(S) and max |lambda(S)|.
+std::pair<double, double> min_and_abs_max_sym(const Mat& S) {
+  return on_sym_eigenvalues(S, [](const auto& ev) { return std::make_pair(ev.minCoeff(), ev.cwiseAbs().maxCoeff()); });
 }
 
 /// Outcome of one feasibility test at a fixed (scaled) beta.
@@ -213,7 +233,6 @@ class Synthesizer {
     if (llt.info() != Eigen::Success) return none;
     double b = std::numeric_limits<double>::infinity();
     Mat S(m_, m_);
-    Eigen::SelfAdjointEigenSolver<Mat> es(m_);
     for (const Mat& a : A_) {
       S.noalias() = a.transpose() * M;
       S += S.transpose().eval();
@@ -221,8 +240,7 @@ class Synthesizer {
       Mat B = llt.matrixL().solve(S);
       B = llt.matrixL().solve(B.transpose()).eval();
       B = -0.5 * (B + B.transpose());
-      es.compute(B, Eigen::EigenvaluesOnly);
-      b = std::min(b, es.eigenvalues()(0));
+      b = std::min(b, lambda_min_sym(B));
     }
     b = std::min(b, beta_max + slack) - slack;
     if (!std::isfinite(b)) return none;
@@ -233,9 +251,9 @@ class Synthesizer {
   /// The Eigen check of the file comment: M > 0 and max_i lambda_max(A_i'M +
   /// M A_i + beta M) <= margin * lambda_max(M) * (2 + |beta|) (scaled units).
   bool verified(const Mat& M, double beta) const {
-    Eigen::SelfAdjointEigenSolver<Mat> esM(M, Eigen::EigenvaluesOnly);
-    if (!(esM.eigenvalues().minCoeff() > 0.0)) return false;
-    const double tol = margin_ * esM.eigenvalues().cwiseAbs().maxCoeff() * (2.0 + std::abs(beta));
+    const auto [min_M, abs_max_M] = min_and_abs_max_sym(M);
+    if (!(min_M > 0.0)) return false;
+    const double tol = margin_ * abs_max_M * (2.0 + std::abs(beta));
     const std::vector<double> r = residuals(M, beta);
     return *std::max_element(r.begin(), r.end()) <= tol;
   }
@@ -278,15 +296,15 @@ class Synthesizer {
     const double a = 1.0 / std::sqrt(c_), b = std::sqrt(c_);
     // Round-off in G and its eigenvalues: O(1e-16 * b * |G|); demand a margin.
     const double guard = 1e-12 * b * (G0.norm() + S.norm() * (std::abs(beta) + 1.0));
-    Eigen::SelfAdjointEigenSolver<Mat> es(m_);
     auto phi = [&](double x) {
-      es.compute(G0 + x * S, Eigen::EigenvaluesOnly);
-      double v = 0.0;
-      for (int i = 0; i < m_; ++i) {
-        const double e = es.eigenvalues()(i);
-        v += e > 0.0 ? -a * e : -b * e;
-      }
-      return v;
+      return on_sym_eigenvalues(G0 + x * S, [&](const auto& ev) {
+        double v = 0.0;
+        for (int i = 0; i < m_; ++i) {
+          const double e = ev(i);
+          v += e > 0.0 ? -a * e : -b * e;
+        }
+        return v;
+      });
     };
     // The slope of phi is in [-b, -a] (tr S = 1), so phi(x) < 0 for
     // x > beta + (phi(beta) + guard) / a; bisect [beta_neg_lo, x_hi] on the sign.
@@ -314,13 +332,11 @@ class Synthesizer {
   std::vector<double> residuals(const Mat& M, double beta) const {
     std::vector<double> r(A_.size());
     Mat S(m_, m_);
-    Eigen::SelfAdjointEigenSolver<Mat> es(m_);
     for (std::size_t i = 0; i < A_.size(); ++i) {
       S.noalias() = A_[i].transpose() * M;
       S += S.transpose().eval();
       S += beta * M;
-      es.compute(S, Eigen::EigenvaluesOnly);
-      r[i] = es.eigenvalues()(m_ - 1);
+      r[i] = lambda_max_sym(S);
     }
     return r;
   }
@@ -329,10 +345,10 @@ class Synthesizer {
   /// kUndecided: try the next configuration).
   Test judge(double beta, const Solve& s) {
     if (s.error) return {s.hard ? Test::kFailed : Test::kUndecided, {}, s.why};
-    Eigen::SelfAdjointEigenSolver<Mat> esM(s.M, Eigen::EigenvaluesOnly);
-    const bool spd = esM.eigenvalues().minCoeff() > 0.0;
+    const auto [min_M, abs_max_M] = min_and_abs_max_sym(s.M);
+    const bool spd = min_M > 0.0;
     const std::vector<double> r = residuals(s.M, beta);
-    const double tol = margin_ * esM.eigenvalues().cwiseAbs().maxCoeff() * (2.0 + std::abs(beta));
+    const double tol = margin_ * abs_max_M * (2.0 + std::abs(beta));
     const double rmax = *std::max_element(r.begin(), r.end());
     // The certificate is the Eigen check, whatever DSDP's status.
     if (spd && rmax <= tol) return {Test::kFeasible, s.M, {}};
@@ -678,8 +694,7 @@ MetricSynthesisResult synthesize_metric(const std::vector<Mat>& A_in, const Metr
   std::size_t arg_spec = 0, arg_log = 0;
   for (std::size_t i = 0; i < K; ++i) {
     const double b_log = -lambda_max_sym(A[i] + A[i].transpose());
-    Eigen::EigenSolver<Mat> es(A[i], false);
-    const double b_spec = -2.0 * es.eigenvalues().real().maxCoeff();
+    const double b_spec = -2.0 * spectral_abscissa(A[i]);
     if (b_log < lo) lo = b_log, arg_log = i;
     if (b_spec < hi) hi = b_spec, arg_spec = i;
   }
