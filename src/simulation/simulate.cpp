@@ -335,7 +335,10 @@ class Runner {
       res.message = os.str();
       return false;
     }
-    if (!y.allFinite() || y.cwiseAbs().maxCoeff() > o_.state_bound) {
+    bool inside = true;  // finite and within the bound (a plain loop: called twice per output sample)
+    for (Eigen::Index i = 0; i < y.size(); ++i)
+      inside = inside && std::isfinite(y[i]) && std::abs(y[i]) <= o_.state_bound;
+    if (!inside) {
       res.status = RunStatus::kDiverged;
       t_fail_ = t_;
       std::ostringstream os;
@@ -583,12 +586,24 @@ class Runner {
           yout_ = y;
         } else {
           const double dt = tk - tret;
-          // Horner in dt: y = sum_k D_k dt^k / k!, y' = sum_k D_k+1 dt^k / k!.
-          yout_ = c.D.col(q);
-          for (int k = q - 1; k >= 0; --k) yout_ = c.D.col(k) + (dt / (k + 1)) * yout_;
+          // Horner in dt: y = sum_k D_k dt^k / k!, y' = sum_k D_k+1 dt^k / k!,
+          // entry by entry (plain loops: the vectors are 2n long).
+          const Eigen::Index m = yout_.size();
+          const double* D = c.D.data();  // column k at D + k m
+          double cy[6], cyd[6];
+          for (int k = q - 1; k >= 0; --k) cy[k] = dt / (k + 1);
+          for (int k = q - 1; k >= 1; --k) cyd[k] = dt / k;
+          for (Eigen::Index i = 0; i < m; ++i) {
+            double a = D[i + q * m];
+            for (int k = q - 1; k >= 0; --k) a = D[i + k * m] + cy[k] * a;
+            yout_[i] = a;
+          }
           if (want_yd && yd_ok) {
-            ydout_ = c.D.col(q);
-            for (int k = q - 1; k >= 1; --k) ydout_ = c.D.col(k) + (dt / k) * ydout_;
+            for (Eigen::Index i = 0; i < m; ++i) {
+              double a = D[i + q * m];
+              for (int k = q - 1; k >= 1; --k) a = D[i + k * m] + cyd[k] * a;
+              ydout_[i] = a;
+            }
           }
         }
         t_ = tk;

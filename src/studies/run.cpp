@@ -61,17 +61,21 @@ void synthesize_run_metric(const std::vector<Mat>& kept, const std::vector<doubl
 TrajectoryRecorder::TrajectoryRecorder(int n, bool applied) : n_(n), applied_(applied) {}
 
 void TrajectoryRecorder::on_sample(const Sample& s) {
-  // push_back into the reserved room: no zero-fill before the values.
-  data_.push_back(s.t);
-  for (int i = 0; i < n_; ++i) data_.push_back(s.q[i]);
-  for (int i = 0; i < n_; ++i) data_.push_back(s.qd[i]);
-  for (int i = 0; i < n_; ++i) data_.push_back(s.qr[i]);
-  for (int i = 0; i < n_; ++i) data_.push_back(s.qrd[i]);
-  for (int i = 0; i < n_; ++i) data_.push_back(s.q[i] - s.qr[i]);
-  for (int i = 0; i < n_; ++i) data_.push_back(s.qd[i] - s.qrd[i]);
-  for (int i = 0; i < n_; ++i) data_.push_back(s.u[i]);
+  // One resize per row (into the reserved room), then plain stores: a
+  // push_back per value checked the capacity fifteen times.
+  const std::size_t at = data_.size();
+  data_.resize(at + static_cast<std::size_t>(columns()));
+  double* p = data_.data() + at;
+  *p++ = s.t;
+  for (int i = 0; i < n_; ++i) *p++ = s.q[i];
+  for (int i = 0; i < n_; ++i) *p++ = s.qd[i];
+  for (int i = 0; i < n_; ++i) *p++ = s.qr[i];
+  for (int i = 0; i < n_; ++i) *p++ = s.qrd[i];
+  for (int i = 0; i < n_; ++i) *p++ = s.q[i] - s.qr[i];
+  for (int i = 0; i < n_; ++i) *p++ = s.qd[i] - s.qrd[i];
+  for (int i = 0; i < n_; ++i) *p++ = s.u[i];
   if (applied_)
-    for (int i = 0; i < n_; ++i) data_.push_back(s.u_applied ? s.u_applied[i] : s.u[i]);
+    for (int i = 0; i < n_; ++i) *p++ = s.u_applied ? s.u_applied[i] : s.u[i];
 }
 
 std::string TrajectoryRecorder::csv_header(int n, bool applied) {
