@@ -34,7 +34,7 @@ struct DualT {
     d -= o.d;
     return *this;
   }
-  DualT& operator*=(const DualT& o) {
+  [[gnu::always_inline]] DualT& operator*=(const DualT& o) {
     d = d * o.v + v * o.d;
     v *= o.v;
     return *this;
