@@ -13,6 +13,7 @@
 #include "contrail/simulation/closed_loop.hpp"
 #include "contrail/simulation/interval_closed_loop.hpp"
 #include "contrail/studies/certify.hpp"
+#include "core/small_spd.hpp"
 
 namespace contrail {
 
@@ -26,18 +27,7 @@ bool certainly_negative_definite(const Mat& S) {
   const double delta = 1e-12 * S.norm() + 1e-300;
   Mat L = -S;
   for (Eigen::Index j = 0; j < m; ++j) L(j, j) -= delta;
-  for (Eigen::Index j = 0; j < m; ++j) {
-    double d = L(j, j);
-    for (Eigen::Index k = 0; k < j; ++k) d -= L(j, k) * L(j, k);
-    if (!(d > 0.0)) return false;
-    L(j, j) = std::sqrt(d);
-    for (Eigen::Index i = j + 1; i < m; ++i) {
-      double v = L(i, j);
-      for (Eigen::Index k = 0; k < j; ++k) v -= L(i, k) * L(j, k);
-      L(i, j) = v / L(j, j);
-    }
-  }
-  return true;
+  return detail::small_cholesky(L, /*nan_fails=*/true);
 }
 
 }  // namespace
