@@ -217,7 +217,7 @@ class Search {
     Optimizer(const Optimizer&) = delete;
     Optimizer& operator=(const Optimizer&) = delete;
     nlopt_opt get() const { return o_; }
-    /// A setter's result: an error is the C++ wrapper's exception.
+    /// A setter's result: an error stops the tune with NLopt's message (one line).
     void check(nlopt_result r) const {
       if (r == NLOPT_OUT_OF_MEMORY) throw std::bad_alloc();
       if (r < 0)
