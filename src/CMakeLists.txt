@@ -154,7 +154,7 @@ target_link_libraries(contrail_app
 # library in the module io/urdf.cpp loads (dlopen) on the first URDF, so that a
 # command without a robot does not map urdfdom, TinyXML and console_bridge at
 # start. The module sits next to the CLI in the build tree and in
-# <libdir>/contrail/ when installed (core/shared_library.hpp, module_candidates).
+# <libdir>/contrail/ when installed (core/shared_library.hpp, module_entry_point).
 target_include_directories(contrail_app SYSTEM PRIVATE $<TARGET_PROPERTY:PkgConfig::URDFDOM,INTERFACE_INCLUDE_DIRECTORIES>)
 add_library(contrail_urdf_parser MODULE ${CMAKE_CURRENT_SOURCE_DIR}/io/urdf_parser.cpp)
 target_include_directories(contrail_urdf_parser PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

@@ -20,18 +20,31 @@ namespace contrail::detail {
 /// loads; `why` then holds the first failure's reason.
 void* open_shared_library(const std::vector<std::string>& paths, bool global, std::string* why);
 
-/// Where one of contrail's own modules (a shared library built with it and
-/// loaded at run time: the MPI transport, the URDF parser) may be, in the
-/// order open_shared_library tries them: the path in the environment variable
-/// `env` when it is set, and then nowhere else; otherwise `file` next to the
-/// shared object this code is linked into, when it is one (the Python
+/// One of contrail's own modules: a shared library built with it and loaded
+/// at run time (the MPI transport, the URDF parser), with one entry point.
+struct ModuleSpec {
+  const char* what;       ///< its name in messages, e.g. "URDF parser"
+  const char* env;        ///< the environment variable that names its path
+  const char* file;       ///< its file name, e.g. "libcontrail_urdf_parser.so"
+  const char* libdir;     ///< the installation's library folder, relative to the prefix
+  const char* installed;  ///< the configured installation path
+  const char* built;      ///< the build tree's path
+  const char* symbol;     ///< the entry point (C linkage)
+};
+
+/// Where the module may be, in the order open_shared_library tries them: the
+/// path in `env` when it is set, and then nowhere else; otherwise `file` next
+/// to the shared object this code is linked into, when it is one (the Python
 /// extension: its package folder), next to the running program (the build
-/// tree's apps/), in <prefix>/`libdir`/contrail/ of
-/// the program's installation prefix, then the configured installation path
-/// `installed` and the build tree's `built` (for other programs that link
+/// tree's apps/), in <prefix>/`libdir`/contrail/ of the program's installation
+/// prefix, then `installed` and `built` (for other programs that link
 /// contrail).
-std::vector<std::string> module_candidates(const char* env, const char* file, const char* libdir, const char* installed,
-                                           const char* built);
+std::vector<std::string> module_candidates(const ModuleSpec& m);
+
+/// The module's entry point, loaded (RTLD_GLOBAL when `global`); nullptr when
+/// the module or its entry point cannot be found, with the one-line reason in
+/// *why ("the WHAT module FILE cannot be loaded (...); set ENV to its path").
+void* module_entry_point(const ModuleSpec& m, bool global, std::string* why);
 
 /// The address of `name` in `handle` (a function or a variable), or nullptr.
 void* shared_symbol(void* handle, const char* name);

@@ -21,19 +21,13 @@ namespace {
 
 /// The URDF parser module's entry point, loaded on the first call (thread-safe).
 detail::UrdfParseFunction urdf_parser() {
+  static constexpr detail::ModuleSpec kParser{
+      "URDF parser",           "CONTRAIL_URDF_PARSER",         CONTRAIL_URDF_PARSER_FILE,
+      CONTRAIL_INSTALL_LIBDIR, CONTRAIL_URDF_PARSER_INSTALLED, CONTRAIL_URDF_PARSER_BUILT,
+      "contrail_urdf_parse"};
   static const auto loaded = [] {
     std::pair<detail::UrdfParseFunction, std::string> r{nullptr, {}};
-    std::string why;
-    void* handle = detail::open_shared_library(
-        detail::module_candidates("CONTRAIL_URDF_PARSER", CONTRAIL_URDF_PARSER_FILE, CONTRAIL_INSTALL_LIBDIR,
-                                  CONTRAIL_URDF_PARSER_INSTALLED, CONTRAIL_URDF_PARSER_BUILT),
-        false, &why);
-    if (handle == nullptr) {
-      r.second = "the URDF parser module " CONTRAIL_URDF_PARSER_FILE " cannot be loaded (" + why +
-                 "); set CONTRAIL_URDF_PARSER to its path";
-    } else if (!(r.first = detail::shared_symbol_as<detail::UrdfParseFunction>(handle, "contrail_urdf_parse"))) {
-      r.second = "the URDF parser module has no function contrail_urdf_parse";
-    }
+    r.first = reinterpret_cast<detail::UrdfParseFunction>(detail::module_entry_point(kParser, false, &r.second));
     return r;
   }();
   if (loaded.first == nullptr) throw Error(ErrorKind::kInternal, loaded.second);

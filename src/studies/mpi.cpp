@@ -34,26 +34,21 @@ int env_int(const char* name) {
 
 #ifdef CONTRAIL_WITH_MPI
 
-/// Where the MPI transport module may be (detail::module_candidates; the
-/// environment variable CONTRAIL_MPI_TRANSPORT names it).
-std::vector<std::string> transport_candidates() {
-  return detail::module_candidates("CONTRAIL_MPI_TRANSPORT", CONTRAIL_MPI_TRANSPORT_FILE, CONTRAIL_INSTALL_LIBDIR,
-                                   CONTRAIL_MPI_TRANSPORT_INSTALLED, CONTRAIL_MPI_TRANSPORT_BUILT);
-}
-
 /// Loads the MPI transport (studies/mpi_transport.cpp, a module linked to MPI)
 /// and opens the job's session. Loaded only here, when a launcher started the
 /// process, so that a plain `contrail` does not map Open MPI's libraries.
 std::unique_ptr<StudyComm> open_transport(int* argc, char*** argv) {
+  static constexpr detail::ModuleSpec kTransport{"transport",
+                                                 "CONTRAIL_MPI_TRANSPORT",
+                                                 CONTRAIL_MPI_TRANSPORT_FILE,
+                                                 CONTRAIL_INSTALL_LIBDIR,
+                                                 CONTRAIL_MPI_TRANSPORT_INSTALLED,
+                                                 CONTRAIL_MPI_TRANSPORT_BUILT,
+                                                 "contrail_mpi_transport_open"};
   std::string why;
-  void* handle = detail::open_shared_library(transport_candidates(), true, &why);
-  if (handle == nullptr)
-    throw Error(ErrorKind::kInternal, "MPI: the transport module " CONTRAIL_MPI_TRANSPORT_FILE " cannot be loaded (" +
-                                          why + "); set CONTRAIL_MPI_TRANSPORT to its path");
   using Open = StudyComm* (*)(int*, char***);
-  const auto open = detail::shared_symbol_as<Open>(handle, "contrail_mpi_transport_open");
-  if (open == nullptr)
-    throw Error(ErrorKind::kInternal, "MPI: the transport module has no function contrail_mpi_transport_open");
+  const auto open = reinterpret_cast<Open>(detail::module_entry_point(kTransport, true, &why));
+  if (open == nullptr) throw Error(ErrorKind::kInternal, "MPI: " + why);
   return std::unique_ptr<StudyComm>(open(argc, argv));
 }
 
