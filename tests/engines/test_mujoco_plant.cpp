@@ -15,6 +15,7 @@
 // frame: 1e-3 relative or more in N) exceeds by orders of magnitude.
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <cstdio>
@@ -175,7 +176,7 @@ TEST(MujocoPlant, DampingIsTheViscousFrictionOfContrailsPlant) {
   // MuJoCo's joint damping enters qfrc_passive at every RK4 stage, as
   // contrail's friction disturbance F = b qd enters each right-hand side: the
   // same equations, so the runs agree to rounding.
-  const fs::path dir = fs::temp_directory_path() / "contrail_mujoco_damping";
+  const fs::path dir = fs::temp_directory_path() / ("contrail_mujoco_damping_" + std::to_string(::getpid()));
   fs::create_directories(dir);
   std::ifstream in(source("robots/two_link_arm.urdf"));
   std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
@@ -227,7 +228,9 @@ struct PendulumFiles {
   fs::path dir;
   std::string urdf, mjcf;
   PendulumFiles(double limit, const std::string& range = "") {
-    dir = fs::temp_directory_path() / ("contrail_pendulum_" + std::to_string(static_cast<int>(limit * 10)) + range);
+    // The process id keeps tests that ctest runs side by side out of each other's files.
+    dir = fs::temp_directory_path() / ("contrail_pendulum_" + std::to_string(static_cast<int>(limit * 10)) + range +
+                                       "_" + std::to_string(::getpid()));
     fs::create_directories(dir);
     urdf = (dir / "pendulum.urdf").string();
     mjcf = (dir / "pendulum.xml").string();

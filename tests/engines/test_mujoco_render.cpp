@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 #include <lodepng.h>
 #include <mujoco/mujoco.h>
+#include <unistd.h>
 
 #include <cstddef>
 #include <filesystem>
@@ -63,7 +64,8 @@ class MujocoRender : public ::testing::Test {
  protected:
   void SetUp() override {
     const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = std::filesystem::temp_directory_path() / ("contrail_render_" + std::string(info->name()));
+    dir_ = std::filesystem::temp_directory_path() /
+           ("contrail_render_" + std::string(info->name()) + "_" + std::to_string(::getpid()));
     std::filesystem::remove_all(dir_);
     std::filesystem::create_directories(dir_);
   }
