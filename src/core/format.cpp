@@ -12,7 +12,7 @@ namespace contrail {
 namespace {
 
 // The shortest decimal of a double, computed exactly with 128-bit integers for
-// the doubles that the trajectory files are made of (|v| in about [1e-6, 4.5e15],
+// the doubles that the trajectory files are made of (|v| in about [4.8e-7, 4.5e15],
 // not a power of two); every other value goes to std::to_chars. The text is the
 // same as std::to_chars(first, last, v) gives, character for character (the test
 // tests/core/test_format.cpp compares the two on millions of doubles), at about
@@ -20,18 +20,23 @@ namespace {
 // of `contrail run` (bench/RESULTS.md, session 14).
 //
 // The method, for v = m * 2^e2 (m the 53-bit significand, e2 < 0):
-//  1. Scale by 10^k, k = 16 - floor(log10 v) estimated from e2, so that v 10^k
-//     lies in [1e16, 2^64). The double's rounding interval, the reals that read
-//     back as v, is (2m -/+ 1) 2^(e2-1), which scaled is (2m -/+ 1) 10^k / 2^s with
-//     s = 1 - e2: both numerators fit in 128 bits for k <= 22, and the division by
-//     2^s is a shift whose remainder says exactly whether a bound is an integer.
-//     The interval is closed when m is even (round-half-even reading), open when
-//     odd; its width, v 10^k 2^-52 > 1.1, holds at least one integer.
-//  2. [lo, hi] are the integers in it. While a multiple of ten is in [lo, hi],
-//     drop a digit (lo rounds up, hi down): what is left is the shortest length.
-//  3. Of the integers of that length in [lo, hi], the nearest to the exact scaled
-//     value (its floor, its remainder digits and the shift's remainder decide, a
-//     tie to the even one), clamped into [lo, hi].
+//  1. Scale by 10^k, k = -floor(e2 log10 2), so that the double's spacing
+//     scaled, w = 10^k 2^e2, lies in [1, 10) (the scale Schubfach's method
+//     works at). The rounding interval, the reals that read back as v, is
+//     (2m -/+ 1) 2^(e2-1), which scaled is (2m -/+ 1) 10^k / 2^s with s = 1 - e2:
+//     both numerators fit in 128 bits for k <= 22, and the division by 2^s is a
+//     shift whose remainder says exactly whether a bound is an integer. The
+//     interval is closed when m is even (round-half-even reading), open when
+//     odd; its width w > 1 holds at least one integer, and v 10^k = m w has 16
+//     or 17 digits.
+//  2. [lo, hi] are the integers in it. As w < 10, it holds at most one multiple
+//     of ten. If it holds one, that is the only candidate with fewer digits, and
+//     with its trailing zeros dropped it is the shortest (a shorter one still
+//     would be a multiple of ten in [lo, hi] too, the same one).
+//  3. Otherwise every candidate has the length of v 10^k, and the shortest
+//     digits are the integer nearest to the exact scaled value (its floor and
+//     the shift's remainder decide, a tie to the even one), clamped into
+//     [lo, hi].
 //  4. Fixed or scientific notation, whichever is shorter, fixed on a tie, as
 //     std::to_chars does without a format.
 __extension__ using u128 = unsigned __int128;
@@ -96,6 +101,26 @@ void write_digits(char* end, std::uint64_t d, int n) {
   if (n == 1) *--end = static_cast<char>('0' + x);
 }
 
+// k = -floor(e2 log10 2), the decimal scale of step 1, by 78913 / 2^18 (log10 2
+// to 6 digits; the shift of a negative number floors).
+constexpr int decimal_scale(int e2) { return -((e2 * 78913) >> 18); }
+
+// The lowest binary exponent whose scale has 10^k in kPow10 (k <= 22).
+constexpr int kMinExponent = -73;
+
+// The estimate is exact over the whole exact path: 10^k 2^e2 in [1, 10), that
+// is 2^-e2 <= 10^k < 10 2^-e2, for every e2 in [kMinExponent, -1].
+constexpr bool scale_is_exact() {
+  for (int e2 = kMinExponent; e2 <= -1; ++e2) {
+    const int k = decimal_scale(e2);
+    if (k < 0 || k >= static_cast<int>(kPow10.size())) return false;
+    const u128 unit = u128{1} << -e2;
+    if (kPow10[static_cast<std::size_t>(k)] < unit || kPow10[static_cast<std::size_t>(k)] >= 10 * unit) return false;
+  }
+  return decimal_scale(kMinExponent - 1) >= static_cast<int>(kPow10.size());  // and kMinExponent is the lowest
+}
+static_assert(scale_is_exact());
+
 // Steps 1-3: the shortest digits c (n of them) and the exponent so that the text
 // reads c * 10^exp10. False when v (positive, finite) is outside the exact range.
 bool shortest_decimal(double v, std::uint64_t& c, int& n, int& exp10) {
@@ -105,56 +130,41 @@ bool shortest_decimal(double v, std::uint64_t& c, int& n, int& exp10) {
   if (biased == 0 || fraction == 0) return false;  // subnormal, or a power of two (asymmetric interval)
   const std::uint64_t m = fraction | (std::uint64_t{1} << 52);
   const int e2 = biased - 1075;  // v = m 2^e2
-  if (e2 >= 0) return false;
-  // floor((e2 + 52) log10 2) <= log10 v; 78913 / 2^18 is log10 2 to 6 digits,
-  // and a wrong estimate is caught by the range check below.
-  const int e10 = ((e2 + 52) * 78913) >> 18;
-  const int k = 16 - e10;
+  if (e2 >= 0 || e2 < kMinExponent) return false;
+  const int k = decimal_scale(e2);
   const int s = 1 - e2;
-  if (k < 0 || k > 22 || s > 127) return false;
   const u128 p10 = kPow10[static_cast<std::size_t>(k)];
   const u128 mask = (u128{1} << s) - 1;
   const u128 exact = u128{2 * m} * p10;  // v 10^k = exact / 2^s
   const u128 upper = exact + p10;
   const u128 lower = exact - p10;
-  std::uint64_t vr = static_cast<std::uint64_t>(exact >> s);  // floor(v 10^k), 17 or 18 digits
-  if (vr < kPow10u64[16]) return false;                       // the estimate of e10 was one too high
-  n = vr < kPow10u64[17] ? 17 : 18;
   const bool closed = (m & 1) == 0;
   std::uint64_t hi = static_cast<std::uint64_t>(upper >> s);
   if ((upper & mask) == 0 && !closed) --hi;
   std::uint64_t lo = static_cast<std::uint64_t>(lower >> s);
   if ((lower & mask) != 0 || !closed) ++lo;
-  // Drop digits while a multiple of ten is in [lo, hi]; vr keeps the floor of
-  // the exact value at the current length, `last` the last digit dropped and
-  // `zeros` whether the ones before it were all zero.
-  int j = 0;
-  unsigned last = 0;
-  bool zeros = true;
-  while (hi / 10 >= (lo + 9) / 10) {
-    hi /= 10;
-    lo = (lo + 9) / 10;
-    zeros = zeros && last == 0;
-    last = static_cast<unsigned>(vr % 10);
-    vr /= 10;
-    ++j;
-  }
-  // Round the exact value at this length to the nearest integer, a tie to the even one.
-  bool up = false;
-  if (j == 0) {
+  exp10 = -k;
+  const std::uint64_t tens = (lo + 9) / 10;  // the multiple of ten at or above lo, over ten
+  // v 10^k is in [m, 10 m), so [lo, hi] lies in [10^15, 10^17): 16 or 17 digits.
+  if (tens * 10 <= hi) {
+    c = tens;
+    n = tens * 10 >= kPow10u64[16] ? 16 : 15;
+    ++exp10;
+    while (c % 10 == 0) {  // c > 0: lo > 10^15
+      c /= 10;
+      --n;
+      ++exp10;
+    }
+  } else {
+    const std::uint64_t vr = static_cast<std::uint64_t>(exact >> s);  // floor(v 10^k)
     const u128 rem = exact & mask;
     const u128 half = u128{1} << (s - 1);
-    up = rem > half || (rem == half && (vr & 1) != 0);
-  } else {
-    const bool beyond = !zeros || (exact & mask) != 0;  // anything after the last dropped digit
-    up = last > 5 || (last == 5 && (beyond || (vr & 1) != 0));
+    const bool up = rem > half || (rem == half && (vr & 1) != 0);
+    c = vr + (up ? 1 : 0);
+    if (c < lo) c = lo;
+    if (c > hi) c = hi;
+    n = c >= kPow10u64[16] ? 17 : 16;
   }
-  c = vr + (up ? 1 : 0);
-  if (c < lo) c = lo;
-  if (c > hi) c = hi;
-  n -= j;
-  if (c == kPow10u64[static_cast<std::size_t>(n)]) ++n;  // rounding carried into a new digit
-  exp10 = j - k;
   return true;
 }
 

@@ -136,6 +136,21 @@ TEST(FormatDouble, MatchesToCharsAtDecadeAndBinadeBoundaries) {
   }
 }
 
+TEST(FormatDouble, MatchesToCharsOnEveryBinaryExponentOfTheExactPath) {
+  // The decimal scale depends on the binary exponent alone (the spacing
+  // 10^k 2^e must land in [1, 10)): every exponent around the exact path's
+  // range, with the extreme significands (the narrowest and widest rounding
+  // intervals of the binade) and random ones.
+  std::mt19937_64 rng(5);
+  Comparer cmp;
+  constexpr std::uint64_t kLow = std::uint64_t{1} << 52;
+  for (int e = -140; e <= 10; ++e) {
+    for (std::uint64_t m : {kLow + 1, kLow + 2, kLow + 3, 2 * kLow - 1, 2 * kLow - 2, 2 * kLow - 3})
+      cmp.check(std::ldexp(static_cast<double>(m), e));
+    for (int i = 0; i < 2000; ++i) cmp.check(std::ldexp(static_cast<double>(kLow | (rng() >> 12)), e));
+  }
+}
+
 TEST(FormatDouble, ReadsBackExactly) {
   std::mt19937_64 rng(3);
   std::uniform_real_distribution<double> log_mag(-300.0, 300.0);
