@@ -15,7 +15,6 @@
 // frame: 1e-3 relative or more in N) exceeds by orders of magnitude.
 
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <cmath>
 #include <cstdio>
@@ -32,6 +31,7 @@
 #include "contrail/io/urdf.hpp"
 #include "contrail/simulation/engine.hpp"
 #include "contrail/studies/montecarlo.hpp"
+#include "support/cli.hpp"
 #include "support/robots.hpp"
 
 namespace contrail {
@@ -176,8 +176,7 @@ TEST(MujocoPlant, DampingIsTheViscousFrictionOfContrailsPlant) {
   // MuJoCo's joint damping enters qfrc_passive at every RK4 stage, as
   // contrail's friction disturbance F = b qd enters each right-hand side: the
   // same equations, so the runs agree to rounding.
-  const fs::path dir = fs::temp_directory_path() / ("contrail_mujoco_damping_" + std::to_string(::getpid()));
-  fs::create_directories(dir);
+  const fs::path dir = contrail::testing::make_scratch("contrail_mujoco_damping_");
   std::ifstream in(source("robots/two_link_arm.urdf"));
   std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   // <dynamics damping> is read by MuJoCo's URDF importer; contrail's loader ignores it.
@@ -228,10 +227,9 @@ struct PendulumFiles {
   fs::path dir;
   std::string urdf, mjcf;
   PendulumFiles(double limit, const std::string& range = "") {
-    // The process id keeps tests that ctest runs side by side out of each other's files.
-    dir = fs::temp_directory_path() / ("contrail_pendulum_" + std::to_string(static_cast<int>(limit * 10)) + range +
-                                       "_" + std::to_string(::getpid()));
-    fs::create_directories(dir);
+    // Per process (make_scratch): tests that ctest runs side by side build the same pendulums.
+    dir = contrail::testing::make_scratch("contrail_pendulum_" + std::to_string(static_cast<int>(limit * 10)) + range +
+                                          "_");
     urdf = (dir / "pendulum.urdf").string();
     mjcf = (dir / "pendulum.xml").string();
     std::ofstream(urdf) << pendulum_urdf();

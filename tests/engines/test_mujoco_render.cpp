@@ -9,7 +9,6 @@
 #include <gtest/gtest.h>
 #include <lodepng.h>
 #include <mujoco/mujoco.h>
-#include <unistd.h>
 
 #include <cstddef>
 #include <filesystem>
@@ -24,6 +23,7 @@
 
 #include "contrail/core/error.hpp"
 #include "engines/mujoco_render.hpp"
+#include "support/cli.hpp"
 
 namespace contrail {
 namespace {
@@ -64,10 +64,7 @@ class MujocoRender : public ::testing::Test {
  protected:
   void SetUp() override {
     const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = std::filesystem::temp_directory_path() /
-           ("contrail_render_" + std::string(info->name()) + "_" + std::to_string(::getpid()));
-    std::filesystem::remove_all(dir_);
-    std::filesystem::create_directories(dir_);
+    dir_ = contrail::testing::make_scratch("contrail_render_" + std::string(info->name()) + "_");
   }
   void TearDown() override {
     std::error_code ec;
