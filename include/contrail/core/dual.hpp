@@ -51,92 +51,92 @@ struct DualT {
 using Dual = DualT<double>;
 
 template <class T>
-DualT<T> operator+(DualT<T> a, const DualT<T>& b) {
+[[gnu::always_inline]] inline DualT<T> operator+(DualT<T> a, const DualT<T>& b) {
   return a += b;
 }
 template <class T>
-DualT<T> operator-(DualT<T> a, const DualT<T>& b) {
+[[gnu::always_inline]] inline DualT<T> operator-(DualT<T> a, const DualT<T>& b) {
   return a -= b;
 }
 template <class T>
-DualT<T> operator*(DualT<T> a, const DualT<T>& b) {
+[[gnu::always_inline]] inline DualT<T> operator*(DualT<T> a, const DualT<T>& b) {
   return a *= b;
 }
 template <class T>
-DualT<T> operator/(DualT<T> a, const DualT<T>& b) {
+[[gnu::always_inline]] inline DualT<T> operator/(DualT<T> a, const DualT<T>& b) {
   return a /= b;
 }
 template <class T>
-DualT<T> operator-(const DualT<T>& a) {
+[[gnu::always_inline]] inline DualT<T> operator-(const DualT<T>& a) {
   return {-a.v, -a.d};
 }
 template <class T>
-DualT<T> operator+(const DualT<T>& a) {
+[[gnu::always_inline]] inline DualT<T> operator+(const DualT<T>& a) {
   return a;
 }
 
 // Mixed arithmetic with plain doubles (model code writes `m * l * sin(q)`).
 template <class T>
-DualT<T> operator+(const DualT<T>& a, double b) {
+[[gnu::always_inline]] inline DualT<T> operator+(const DualT<T>& a, double b) {
   return {a.v + b, a.d};
 }
 template <class T>
-DualT<T> operator+(double a, const DualT<T>& b) {
+[[gnu::always_inline]] inline DualT<T> operator+(double a, const DualT<T>& b) {
   return {a + b.v, b.d};
 }
 template <class T>
-DualT<T> operator-(const DualT<T>& a, double b) {
+[[gnu::always_inline]] inline DualT<T> operator-(const DualT<T>& a, double b) {
   return {a.v - b, a.d};
 }
 template <class T>
-DualT<T> operator-(double a, const DualT<T>& b) {
+[[gnu::always_inline]] inline DualT<T> operator-(double a, const DualT<T>& b) {
   return {a - b.v, -b.d};
 }
 template <class T>
-DualT<T> operator*(const DualT<T>& a, double b) {
+[[gnu::always_inline]] inline DualT<T> operator*(const DualT<T>& a, double b) {
   return {a.v * b, a.d * b};
 }
 template <class T>
-DualT<T> operator*(double a, const DualT<T>& b) {
+[[gnu::always_inline]] inline DualT<T> operator*(double a, const DualT<T>& b) {
   return {a * b.v, a * b.d};
 }
 template <class T>
-DualT<T> operator/(const DualT<T>& a, double b) {
+[[gnu::always_inline]] inline DualT<T> operator/(const DualT<T>& a, double b) {
   return {a.v / b, a.d / b};
 }
 template <class T>
-DualT<T> operator/(double a, const DualT<T>& b) {
+[[gnu::always_inline]] inline DualT<T> operator/(double a, const DualT<T>& b) {
   return DualT<T>(a) / b;
 }
 
 // Mixed arithmetic with the inner scalar T when it is not double (an
 // Interval parameter times a DualT<Interval> coordinate, core/interval.hpp).
 template <class T, class = std::enable_if_t<!std::is_same_v<T, double>>>
-DualT<T> operator+(const DualT<T>& a, const T& b) {
+[[gnu::always_inline]] inline DualT<T> operator+(const DualT<T>& a, const T& b) {
   return {a.v + b, a.d};
 }
 template <class T, class = std::enable_if_t<!std::is_same_v<T, double>>>
-DualT<T> operator+(const T& a, const DualT<T>& b) {
+[[gnu::always_inline]] inline DualT<T> operator+(const T& a, const DualT<T>& b) {
   return {a + b.v, b.d};
 }
 template <class T, class = std::enable_if_t<!std::is_same_v<T, double>>>
-DualT<T> operator-(const DualT<T>& a, const T& b) {
+[[gnu::always_inline]] inline DualT<T> operator-(const DualT<T>& a, const T& b) {
   return {a.v - b, a.d};
 }
 template <class T, class = std::enable_if_t<!std::is_same_v<T, double>>>
-DualT<T> operator-(const T& a, const DualT<T>& b) {
+[[gnu::always_inline]] inline DualT<T> operator-(const T& a, const DualT<T>& b) {
   return {a - b.v, -b.d};
 }
 template <class T, class = std::enable_if_t<!std::is_same_v<T, double>>>
-DualT<T> operator*(const DualT<T>& a, const T& b) {
+[[gnu::always_inline]] inline DualT<T> operator*(const DualT<T>& a, const T& b) {
   return {a.v * b, a.d * b};
 }
 template <class T, class = std::enable_if_t<!std::is_same_v<T, double>>>
-DualT<T> operator*(const T& a, const DualT<T>& b) {
+[[gnu::always_inline]] inline DualT<T> operator*(const T& a, const DualT<T>& b) {
   return {a * b.v, a * b.d};
 }
 template <class T, class = std::enable_if_t<!std::is_same_v<T, double>>>
-DualT<T> operator/(const DualT<T>& a, const T& b) {
+[[gnu::always_inline]] inline DualT<T> operator/(const DualT<T>& a, const T& b) {
   return {a.v / b, a.d / b};
 }
 
