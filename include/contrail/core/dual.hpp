@@ -50,6 +50,10 @@ struct DualT {
 /// The first-order dual number used throughout.
 using Dual = DualT<double>;
 
+// The operators below are always inlined: over DualT<DualN<4>> (the nested
+// dual of the CBR closed-loop Jacobian) a value is 80 bytes, and an
+// out-of-line call passed and returned it through memory; inlined, the CBR
+// input Jacobian takes 2.95 us instead of 4.00 (bench/RESULTS.md, session 17).
 template <class T>
 [[gnu::always_inline]] inline DualT<T> operator+(DualT<T> a, const DualT<T>& b) {
   return a += b;
