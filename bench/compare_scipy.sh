@@ -26,6 +26,8 @@
 #                       times faster than SciPy LSODA's solve_ivp
 #   SCIPY_REF=FILE      reuse a reference (output of scipy_baseline.py --method Radau
 #                       --rtol 1e-12 --atol 1e-14) instead of computing it (~15 s)
+#   BENCH_SCENARIO=PATH  bench_scenario for the state-only row (default: bench/bench_scenario
+#                       beside the binary's apps/ folder; the row is left out when there is none)
 #   PYTHON=<python3 that has numpy and scipy>  (default /usr/bin/python3 when it has them;
 #                       Debian: apt-get install python3-scipy, not in scripts/packages.txt)
 #
@@ -35,6 +37,12 @@
 #   default  : the scenario's own integrator (cvode_bdf), what a user gets.
 # Ratios: contrail's whole process against each SciPy process, and contrail's
 # simulation alone (wall_time_s in summary.json) against solve_ivp alone.
+# wall_time_s covers more than solve_ivp does: at each of the 10 001 output
+# samples contrail also evaluates the reference and reconstructs the input, and
+# the run's observers update the metrics and record the row. The like-for-like
+# row, "state only", times the same CVODE loop delivering the state alone on the
+# grid into one array (bench_scenario's PaperScenario/0/2/8/0/2,
+# SimulationOptions::state_only), which is what solve_ivp returns for t_eval.
 #
 # Accuracy reached: |e - e_ref| at t = 1, 2, 3, 5 s, e_ref from the script itself
 # with Radau at rtol 1e-12, atol 1e-14 (the same right-hand side, so the
@@ -142,6 +150,18 @@ fi
 
 methods=(LSODA BDF)
 time_scipy LSODA "$scipy_runs"
+# The state-only simulation, right after LSODA (the same spell of a noisy machine).
+bench_scenario="${BENCH_SCENARIO:-$(dirname "$bin")/../bench/bench_scenario}"
+: > "$work/state_only.json"
+if [[ -x "$bench_scenario" ]]; then
+  echo "compare_scipy: command (state only): $bench_scenario --benchmark_filter='PaperScenario/0/2/8/0/2\$'" \
+    "--benchmark_repetitions=$contrail_runs" >&2
+  "$bench_scenario" --benchmark_filter='PaperScenario/0/2/8/0/2$' --benchmark_repetitions="$contrail_runs" \
+    --benchmark_report_aggregates_only=true --benchmark_format=json > "$work/state_only.json" 2> /dev/null ||
+    { echo "compare_scipy: $bench_scenario failed" >&2; exit 2; }
+else
+  echo "compare_scipy: no bench_scenario at '$bench_scenario' (build with -DCONTRAIL_BUILD_BENCHMARKS=ON): no state-only row" >&2
+fi
 time_scipy BDF "$scipy_runs"
 if ((rk45_runs > 0)); then
   time_scipy RK45 "$rk45_runs"
@@ -197,6 +217,16 @@ for label in ("dopri5", "default", "dopri5_tight"):
                            acc={t: dmax(e[t], e_ref[t]) for t in REPORT_TIMES})
 timed = ("dopri5", "default")
 
+# The state alone on the grid (bench_scenario), when it ran: its median time.
+state_only = None
+text = open(f"{work}/state_only.json").read()
+if text.strip():
+    for b in json.loads(text)["benchmarks"]:
+        if b.get("aggregate_name") == "median":
+            scale = {"ns": 1e-9, "us": 1e-6, "ms": 1e-3, "s": 1.0}[b["time_unit"]]
+            state_only = dict(sim=b["real_time"] * scale, n=b.get("repetitions", 0), steps=b.get("steps"),
+                              rhs=b.get("rhs_evals"), err=b.get("err"))
+
 ok = True
 agreement = {}
 for m in methods:
@@ -222,6 +252,10 @@ for label in timed:
     print(f"contrail {label} ({r['method']}, median of {len(open(f'{work}/{label}.times').readlines())}): "
           f"process {r['proc']:.4f} s, simulation (summary wall_time_s) {r['sim']:.4f} s, "
           f"rhs evaluations {r['stats']['rhs_evaluations']}; max |e - e_ref| {max(r['acc'].values()):.1e}")
+if state_only:
+    print(f"contrail cvode_bdf, state only (bench_scenario, median of {state_only['n']}): simulation "
+          f"{state_only['sim']:.4f} s, rhs evaluations {state_only['rhs']:.0f}; max |e - e_ref(dopri5 rtol 1e-12)| "
+          f"{state_only['err']:.1e}")
 print(f"reference: scipy_baseline.py {ref_label} ({ref['rhs_calls']} rhs calls, solve_ivp "
       f"{ref['wall_solve_s']:.1f} s); cross-check, contrail dopri5 at rtol 1e-12, atol 1e-14: "
       f"max |e - e_ref| {ref_check:.1e} (tolerance {ref_tol:g}: {'ok' if ref_ok else 'FAILED'})")
@@ -245,6 +279,11 @@ for m, s in scipy.items():
             goal = "-"
         print(f"| {m} (median of {s['n']}) | {s['proc']:.2f} | {s['solve']:.3f} | {r['method']} "
               f"| {r['proc']:.4f} | {r['sim']:.4f} | {rp:.0f}x | {rs:.0f}x | {goal} |")
+    if state_only:
+        rs = s["solve"] / state_only["sim"]
+        goal = f">= {target:g}x (the state alone): {verdict(rs, target)}" if m == "LSODA" else "-"
+        print(f"| {m} (median of {s['n']}) | {s['proc']:.2f} | {s['solve']:.3f} | cvode_bdf, state only "
+              f"| | {state_only['sim']:.4f} | | {rs:.0f}x | {goal} |")
 
 print()
 print("Work per solve: SciPy nfev / njev / nlu / every rhs call (FD Jacobian included); contrail rhs evaluations.")
@@ -295,6 +334,10 @@ if "LSODA" in scipy:
         rs = scipy["LSODA"]["solve"] / contrail[c]["sim"]
         print(f"target: contrail {contrail[c]['method']} simulation {rs:.0f}x faster than SciPy LSODA's "
               f"solve_ivp, >= {target:g}x: {verdict(rs, target)}")
+    if state_only:
+        rs = scipy["LSODA"]["solve"] / state_only["sim"]
+        print(f"target, like for like: contrail cvode_bdf, the state alone on the grid, {rs:.0f}x faster than "
+              f"SciPy LSODA's solve_ivp, >= {target:g}x: {verdict(rs, target)}")
 print("agreement: " + ("ok" if ok else "FAILED") + " (" +
       ", ".join(f"{m}/{contrail[c]['method']}: {'ok' if g else 'FAILED'}" for (m, c), (_, g) in agreement.items())
       + f", reference cross-check: {'ok' if ref_ok else 'FAILED'})")

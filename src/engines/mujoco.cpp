@@ -586,7 +586,8 @@ SimulationResult MujocoEngine::simulate(const TruePlant& plant, const Reference&
       saturated_now = saturated;
     }
     if (k % every_output == 0 || k == steps) {
-      obs.on_sample(Sample{t, q, qd, qr, qrd, qrdd, u, limited ? applied.data() : nullptr});
+      obs.on_sample(
+          Sample{t, view(q), view(qd), view(qr), view(qrd), view(qrdd), view(u), limited ? applied.data() : nullptr});
       ++st.output_samples;
     }
     if (k == steps) {

@@ -193,7 +193,7 @@ class Runner {
     // commanded one at an output sample comes from the controller.
     rated_ = plant.has_rate_limits() && o.control_rate > 0.0;
     limited_ = plant.has_input_limits() || rated_;
-    dynamics_input_ = o.output_input == OutputInput::kDynamics && !limited_;
+    dynamics_input_ = o.output_input == OutputInput::kDynamics && !limited_ && !o.state_only;
   }
 
   SimulationResult run(CVecRef q0, CVecRef qd0) {
@@ -286,6 +286,12 @@ class Runner {
   /// one under which the true plant has that acceleration; otherwise the
   /// controller is called at (t, y).
   void emit(double t, const Vec& y, const Vec* yd) {
+    if (o_.state_only) {
+      const CVecMap none(nullptr, 0);
+      obs_.on_sample(Sample{t, CVecMap(y.data(), n_), CVecMap(y.data() + n_, n_), none, none, none, none, nullptr});
+      ++stats_.output_samples;
+      return;
+    }
     ref_.eval(t, qr_, qrd_, qrdd_);
     if (!hold_) {
       if (yd && dynamics_input_) {
@@ -296,7 +302,8 @@ class Runner {
       }
     }
     if (limited_ && !hold_) plant_.saturate(u_, ua_);
-    obs_.on_sample(Sample{t, y.head(n_), y.tail(n_), qr_, qrd_, qrdd_, u_, limited_ ? ua_.data() : nullptr});
+    obs_.on_sample(Sample{t, CVecMap(y.data(), n_), CVecMap(y.data() + n_, n_), view(qr_), view(qrd_), view(qrdd_),
+                          view(u_), limited_ ? ua_.data() : nullptr});
     ++stats_.output_samples;
   }
 
@@ -326,6 +333,16 @@ class Runner {
     emit_range(t, t, y, nullptr, [](double, Vec&, Vec*) {});
   }
 
+  /// Finite and within the state bound (a plain loop: called at every output sample).
+  bool within_bound(const Vec& y) const {
+    bool inside = true;
+    for (Eigen::Index i = 0; i < y.size(); ++i)
+      inside = inside && std::isfinite(y[i]) && std::abs(y[i]) <= o_.state_bound;
+    return inside;
+  }
+
+  /// After a step, or at a sample that left the bound: the plant's inertia,
+  /// the state's bound, the cancel callback, the step limit and the progress.
   bool check_state(const Vec& y, SimulationResult& res) {
     if (plant_fail_) {
       res.status = RunStatus::kInertiaNotSpd;
@@ -335,10 +352,7 @@ class Runner {
       res.message = os.str();
       return false;
     }
-    bool inside = true;  // finite and within the bound (a plain loop: called twice per output sample)
-    for (Eigen::Index i = 0; i < y.size(); ++i)
-      inside = inside && std::isfinite(y[i]) && std::abs(y[i]) <= o_.state_bound;
-    if (!inside) {
+    if (!within_bound(y)) {
       res.status = RunStatus::kDiverged;
       t_fail_ = t_;
       std::ostringstream os;
@@ -570,7 +584,7 @@ class Runner {
       y = Eigen::Map<Vec>(N_VGetArrayPointer(c.y), y.size());
       plant_fail_ = false;
       t_fail_plant_ = std::numeric_limits<double>::quiet_NaN();
-      // The grid points of this step, each checked like a step end.
+      // The grid points of this step, each checked against the state bound.
       const bool want_yd = dynamics_input_ && !hold_;
       int q = -1;  // the interpolant's degree, once its derivatives are loaded
       bool yd_ok = false;
@@ -579,7 +593,7 @@ class Runner {
         if (tk > t_end + 1e-12 * std::max(1.0, std::abs(t_end))) break;
         if (tk >= seg_end_ - 1e-12 * std::max(1.0, std::abs(seg_end_))) break;
         if (q < 0) {
-          q = c.load_derivatives(tret);
+          q = c.load_derivatives(tret, y);
           yd_ok = q >= 1;
         }
         if (q < 0) {  // no interpolant (cannot happen after a successful step): the step end
@@ -592,7 +606,8 @@ class Runner {
           const double* D = c.D.data();  // column k at D + k m
           double cy[6], cyd[6];
           for (int k = q - 1; k >= 0; --k) cy[k] = dt / (k + 1);
-          for (int k = q - 1; k >= 1; --k) cyd[k] = dt / k;
+          if (want_yd && yd_ok)
+            for (int k = q - 1; k >= 1; --k) cyd[k] = dt / k;
           for (Eigen::Index i = 0; i < m; ++i) {
             double a = D[i + q * m];
             for (int k = q - 1; k >= 0; --k) a = D[i + k * m] + cy[k] * a;
@@ -607,7 +622,9 @@ class Runner {
           }
         }
         t_ = tk;
-        if (!check_state(yout_, res)) return false;
+        // The interpolant may leave the bound between two step ends; the
+        // step's other checks (cancel, step limit, progress) follow its end.
+        if (!within_bound(yout_)) return check_state(yout_, res);
         emit(tk, yout_, want_yd && yd_ok ? &ydout_ : nullptr);
         ++next_out_;
       }
@@ -632,6 +649,7 @@ class Runner {
     Cvode(int m, Runner* self, const SimulationOptions& o) {
       SUNContext_Create(nullptr, &ctx);
       y = N_VNew_Serial(m, ctx);
+      N_VEnableFusedOps_Serial(y, SUNTRUE);
       N_VConst(0.0, y);
       dky = N_VNew_Serial(m, ctx);
       D.resize(m, 6);
@@ -659,11 +677,15 @@ class Runner {
     Cvode& operator=(const Cvode&) = delete;
     /// D.col(k) = the k-th derivative of CVODE's interpolant at t (the last
     /// step's end), k = 0..q; returns q, or -1 when it could not be read.
-    int load_derivatives(double t) {
+    /// D.col(0) is `y_t`, the state CVode returned at t: the interpolant's
+    /// value there (CVODE computes it by the same CVodeGetDky(t, 0) where a
+    /// stop time cuts the step short), so one library call fewer per step.
+    int load_derivatives(double t, const Vec& y_t) {
       int q = 0;
       if (CVodeGetLastOrder(mem, &q) != CV_SUCCESS) return -1;
       q = std::clamp(q, 0, static_cast<int>(D.cols()) - 1);
-      for (int k = 0; k <= q; ++k) {
+      D.col(0) = y_t;
+      for (int k = 1; k <= q; ++k) {
         if (CVodeGetDky(mem, t, k, dky) != CV_SUCCESS) return k - 1;
         D.col(k) = Eigen::Map<const Vec>(N_VGetArrayPointer(dky), D.rows());
       }

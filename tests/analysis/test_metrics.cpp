@@ -21,7 +21,7 @@ void feed(MetricsAccumulator& acc, int n, double T, double dt, const std::functi
     const double t = static_cast<double>(k) * dt;
     q = err(t);
     u = inp(t);
-    acc.on_sample(Sample{t, q, zero, zero, zero, zero, u});
+    acc.on_sample(Sample{t, view(q), view(zero), view(zero), view(zero), view(zero), view(u)});
   }
 }
 

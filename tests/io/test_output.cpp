@@ -63,7 +63,7 @@ TEST(Output, RecorderWritesErrorColumns) {
   qrd << 0.0, 1.0;
   qrdd.setZero();
   u << 3.0, 1.0 / 3.0;
-  rec.on_sample(Sample{0.5, q, qd, qr, qrd, qrdd, u});
+  rec.on_sample(Sample{0.5, view(q), view(qd), view(qr), view(qrd), view(qrdd), view(u)});
   ASSERT_EQ(rec.rows(), 1u);
   EXPECT_EQ(rec.at(0, 9), 1.0 - 0.1);    // e_1
   EXPECT_EQ(rec.at(0, 12), 0.25 - 1.0);  // de_2
@@ -286,7 +286,7 @@ TEST(Output, LargeCsvIsWrittenInChunksAndReadsBack) {
     qrd << 1e300 / (k + 1);
     qrdd.setZero();
     u << (k % 7 == 0 ? std::numeric_limits<double>::quiet_NaN() : 1.0 / (k + 3));
-    rec.on_sample(Sample{0.001 * k, q, qd, qr, qrd, qrdd, u});
+    rec.on_sample(Sample{0.001 * k, view(q), view(qd), view(qr), view(qrd), view(qrdd), view(u)});
   }
   const fs::path dir = scratch("bigcsv");
   write_trajectory_csv((dir / "t.csv").string(), rec);

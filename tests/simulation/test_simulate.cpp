@@ -629,7 +629,7 @@ TEST(OutputInput, TruePlantInputInvertsItsAcceleration) {
 
 /// The paper's CBR run on one integrator with either source of u.
 struct OutputInputRun {
-  OutputInputRun(IntegratorKind kind, double rtol, OutputInput source) {
+  OutputInputRun(IntegratorKind kind, double rtol, OutputInput source, bool state_only = false) {
     const testing::PaperExample ex;
     const CbrDirect c(ex.plant, 400.0 * Mat::Identity(2, 2), 400.0 * Mat::Identity(2, 2), 4.0,
                       GeodesicOptions{10, GeodesicRule::kEuler});
@@ -639,6 +639,7 @@ struct OutputInputRun {
     o.rtol = rtol;
     o.atol = rtol * 1e-2;
     o.output_input = source;
+    o.state_only = state_only;
     result = simulate(ex.true_plant(), ex.ref, c, ex.q0, ex.dq0, o, rec);
   }
   Recorder rec;
@@ -687,6 +688,52 @@ TEST(OutputInput, TheDifferenceShrinksWithTheTolerance) {
                            OutputInputRun(IntegratorKind::kCvodeBdf, 1e-10, OutputInput::kDynamics).rec);
   EXPECT_GT(loose, 0.0);
   EXPECT_LT(tight, 0.1 * loose) << "rtol 1e-7: " << loose << ", rtol 1e-10: " << tight;
+}
+
+TEST(StateOnly, SameStatesWithoutTheReferenceOrTheInput) {
+  for (IntegratorKind kind : {IntegratorKind::kCvodeBdf, IntegratorKind::kDopri5, IntegratorKind::kRk4}) {
+    SCOPED_TRACE(to_string(kind));
+    const OutputInputRun full(kind, 1e-8, OutputInput::kDynamics), bare(kind, 1e-8, OutputInput::kDynamics, true);
+    ASSERT_TRUE(full.result.ok() && bare.result.ok());
+    // The integration is the same: the same grid and bitwise the same states.
+    ASSERT_EQ(full.rec.t.size(), bare.rec.t.size());
+    EXPECT_EQ(bare.result.stats.output_samples, full.result.stats.output_samples);
+    EXPECT_EQ(bare.result.stats.steps, full.result.stats.steps);
+    EXPECT_EQ(bare.result.stats.rhs_evaluations, full.result.stats.rhs_evaluations);
+    for (std::size_t k = 0; k < full.rec.t.size(); ++k) {
+      ASSERT_EQ(full.rec.t[k], bare.rec.t[k]);
+      ASSERT_EQ(full.rec.q[k], bare.rec.q[k]);
+      ASSERT_EQ(full.rec.qd[k], bare.rec.qd[k]);
+      // Neither the reference nor the input is evaluated at a sample.
+      ASSERT_EQ(bare.rec.qr[k].size(), 0);
+      ASSERT_EQ(bare.rec.qrd[k].size(), 0);
+      ASSERT_EQ(bare.rec.u[k].size(), 0);
+    }
+    // The controller runs inside the right-hand sides only (not even at t0).
+    EXPECT_EQ(bare.result.stats.controller_evaluations, bare.result.stats.rhs_evaluations);
+  }
+}
+
+TEST(StateOnly, AnInterpolatedStateBeyondTheBoundStillEndsTheRun) {
+  // Free particle, qd0 = 50, bound 100: q = 50 t leaves the bound at t = 2.
+  // CVODE's steps grow long on this exact polynomial, so the grid points
+  // between two step ends are what detects it.
+  const auto model = std::make_shared<LinearModel>(1);
+  const TruePlant tp(model, Mat::Identity(1, 1), ParameterSchedule::constant(vec({1.0, 0.0, 0.0})));
+  const ZeroController c(1);
+  const SinusoidReference ref(vec({0.0}), vec({0.0}), vec({0.0}), vec({1.0}));
+  SimulationOptions o;
+  o.horizon = 10.0;
+  o.output_dt = 0.01;
+  o.state_bound = 100.0;
+  o.state_only = true;
+  Recorder r;
+  const auto res = simulate(tp, ref, c, vec({0.0}), vec({50.0}), o, r);
+  EXPECT_EQ(res.status, RunStatus::kDiverged);
+  EXPECT_NEAR(res.t_end, 2.0, 0.0101);  // the first grid point past t = 2
+  ASSERT_FALSE(r.q.empty());
+  for (const Vec& q : r.q) EXPECT_LE(std::abs(q[0]), 100.0);
+  EXPECT_GT(r.q.back()[0], 99.0);  // recorded up to the last grid point inside
 }
 
 TEST(OutputInput, ParsesItsNames) {

@@ -67,6 +67,16 @@ struct SimulationOptions {
   /// The input at output samples of a continuous loop (a sampled loop records
   /// the held input). The initial sample always calls the controller.
   OutputInput output_input = OutputInput::kDynamics;
+  /// Deliver the state alone at the output samples: Sample::t, q and qd, with
+  /// qr, qrd, qrdd and u empty (size 0), so that neither the reference nor the
+  /// input is evaluated there. That is the work of an ODE solver's dense output
+  /// on a grid (SciPy's solve_ivp with t_eval): the like-for-like measure of
+  /// the simulation alone (bench/bench_scenario.cpp, bench/compare_scipy.sh),
+  /// and the cheapest way to get a trajectory for an observer of the state.
+  /// The integration is the same, so the states are bitwise those of a run
+  /// without it. Not a scenario key (a run, a study and the CLI record the
+  /// input and the error); an engine plant (simulation/engine.hpp) ignores it.
+  bool state_only = false;
   double state_bound = 1e6;  ///< |q_i|, |qd_i| beyond this: diverged
   long max_steps = 100'000'000;
   /// Called now and then with the fraction of the horizon done (may be empty).
@@ -102,11 +112,13 @@ double output_rows(const SimulationOptions& o);
 /// ratio) from its default.
 std::string output_grid_key(const SimulationOptions& o);
 
-/// One output sample on the uniform grid.
+/// One output sample on the uniform grid: views of the simulation's vectors,
+/// valid during Observer::on_sample only. With SimulationOptions::state_only
+/// only t, q and qd are set (the other vectors are empty).
 struct Sample {
   double t;
-  CVecRef q, qd, qr, qrd, qrdd;
-  CVecRef u;  ///< the commanded input (the controller's)
+  CVecMap q, qd, qr, qrd, qrdd;
+  CVecMap u;  ///< the commanded input (the controller's)
   /// The input the plant applied (n values) where it may differ from u
   /// (TruePlant::input_may_saturate: input limits, actuator ranges); nullptr: u itself.
   const double* u_applied = nullptr;
