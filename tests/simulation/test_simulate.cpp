@@ -494,20 +494,25 @@ TEST(Failures, SignErrorControllerDiverges) {
   }
 }
 
-TEST(Failures, LargeVelocityLeavesSmallStateBound) {
-  // Free particle, qd0 = 50, bound 100: q = 50 t leaves the bound at t = 2.
+/// A free particle from q = 0 with qd0 = 50 under no input, bound 100: q = 50 t
+/// leaves the bound at t = 2. Output every 10 ms over 10 s.
+SimulationResult free_particle(SimulationOptions o, Recorder& r) {
   const auto model = std::make_shared<LinearModel>(1);
   const TruePlant tp(model, Mat::Identity(1, 1), ParameterSchedule::constant(vec({1.0, 0.0, 0.0})));
   const ZeroController c(1);
   const SinusoidReference ref(vec({0.0}), vec({0.0}), vec({0.0}), vec({1.0}));
-  SimulationOptions o;
-  o.integrator = IntegratorKind::kRk4;
-  o.dt = 1e-3;
   o.horizon = 10.0;
   o.output_dt = 0.01;
   o.state_bound = 100.0;
+  return simulate(tp, ref, c, vec({0.0}), vec({50.0}), o, r);
+}
+
+TEST(Failures, LargeVelocityLeavesSmallStateBound) {
+  SimulationOptions o;
+  o.integrator = IntegratorKind::kRk4;
+  o.dt = 1e-3;
   Recorder r;
-  const auto res = simulate(tp, ref, c, vec({0.0}), vec({50.0}), o, r);
+  const auto res = free_particle(o, r);
   EXPECT_EQ(res.status, RunStatus::kDiverged);
   EXPECT_NEAR(res.t_end, 2.0, 2e-3);  // within two steps
   EXPECT_TRUE(r.all_finite);
@@ -715,20 +720,12 @@ TEST(StateOnly, SameStatesWithoutTheReferenceOrTheInput) {
 }
 
 TEST(StateOnly, AnInterpolatedStateBeyondTheBoundStillEndsTheRun) {
-  // Free particle, qd0 = 50, bound 100: q = 50 t leaves the bound at t = 2.
   // CVODE's steps grow long on this exact polynomial, so the grid points
   // between two step ends are what detects it.
-  const auto model = std::make_shared<LinearModel>(1);
-  const TruePlant tp(model, Mat::Identity(1, 1), ParameterSchedule::constant(vec({1.0, 0.0, 0.0})));
-  const ZeroController c(1);
-  const SinusoidReference ref(vec({0.0}), vec({0.0}), vec({0.0}), vec({1.0}));
   SimulationOptions o;
-  o.horizon = 10.0;
-  o.output_dt = 0.01;
-  o.state_bound = 100.0;
   o.state_only = true;
   Recorder r;
-  const auto res = simulate(tp, ref, c, vec({0.0}), vec({50.0}), o, r);
+  const auto res = free_particle(o, r);
   EXPECT_EQ(res.status, RunStatus::kDiverged);
   EXPECT_NEAR(res.t_end, 2.0, 0.0101);  // the first grid point past t = 2
   ASSERT_FALSE(r.q.empty());
