@@ -600,26 +600,7 @@ class Runner {
           yout_ = y;
         } else {
           const double dt = tk - tret;
-          // Horner in dt: y = sum_k D_k dt^k / k!, y' = sum_k D_k+1 dt^k / k!,
-          // entry by entry (plain loops: the vectors are 2n long).
-          const Eigen::Index m = yout_.size();
-          const double* D = c.D.data();  // column k at D + k m
-          double cy[6], cyd[6];
-          for (int k = q - 1; k >= 0; --k) cy[k] = dt / (k + 1);
-          if (want_yd && yd_ok)
-            for (int k = q - 1; k >= 1; --k) cyd[k] = dt / k;
-          for (Eigen::Index i = 0; i < m; ++i) {
-            double a = D[i + q * m];
-            for (int k = q - 1; k >= 0; --k) a = D[i + k * m] + cy[k] * a;
-            yout_[i] = a;
-          }
-          if (want_yd && yd_ok) {
-            for (Eigen::Index i = 0; i < m; ++i) {
-              double a = D[i + q * m];
-              for (int k = q - 1; k >= 1; --k) a = D[i + k * m] + cyd[k] * a;
-              ydout_[i] = a;
-            }
-          }
+          interpolate(q, c.D.data(), yout_.size(), dt, yout_.data(), want_yd && yd_ok ? ydout_.data() : nullptr);
         }
         t_ = tk;
         // The interpolant may leave the bound between two step ends; the
@@ -632,6 +613,45 @@ class Runner {
       if (!check_state(y, res)) return false;
     }
     return true;
+  }
+
+  /// CVODE's interpolant at dt from the step end, from its derivatives there
+  /// (D: m x (q + 1), column k the k-th): Horner in dt, y = sum_k D_k dt^k / k!
+  /// and, when `yd` is given, y' = sum_k D_k+1 dt^k / k!, entry by entry. The
+  /// degree is a template argument (BDF orders 1 to 5), so that the loops over
+  /// it unroll; the arithmetic is the same for every degree.
+  template <int Q>
+  static void interpolate_degree(const double* D, Eigen::Index m, double dt, double* y, double* yd) {
+    double cy[Q + 1], cyd[Q + 1];
+    for (int k = Q - 1; k >= 0; --k) cy[k] = dt / (k + 1);
+    for (Eigen::Index i = 0; i < m; ++i) {
+      double a = D[i + Q * m];
+      for (int k = Q - 1; k >= 0; --k) a = D[i + k * m] + cy[k] * a;
+      y[i] = a;
+    }
+    if (yd == nullptr) return;
+    for (int k = Q - 1; k >= 1; --k) cyd[k] = dt / k;
+    for (Eigen::Index i = 0; i < m; ++i) {
+      double a = D[i + Q * m];
+      for (int k = Q - 1; k >= 1; --k) a = D[i + k * m] + cyd[k] * a;
+      yd[i] = a;
+    }
+  }
+  static void interpolate(int q, const double* D, Eigen::Index m, double dt, double* y, double* yd) {
+    switch (q) {
+      case 0:
+        return interpolate_degree<0>(D, m, dt, y, nullptr);  // no derivative (yd_ok needs q >= 1)
+      case 1:
+        return interpolate_degree<1>(D, m, dt, y, yd);
+      case 2:
+        return interpolate_degree<2>(D, m, dt, y, yd);
+      case 3:
+        return interpolate_degree<3>(D, m, dt, y, yd);
+      case 4:
+        return interpolate_degree<4>(D, m, dt, y, yd);
+      default:
+        return interpolate_degree<5>(D, m, dt, y, yd);  // q <= 5: D has 6 columns (load_derivatives)
+    }
   }
 
   static int cvode_rhs(sunrealtype t, N_Vector yv, N_Vector ydv, void* user) {
