@@ -79,8 +79,9 @@ class NullObserver final : public Observer {
   void on_sample(const Sample& s) override { benchmark::DoNotOptimize(s.t); }
 };
 
-/// The state on the output grid, written into one preallocated array (row k:
-/// t, q, qd): what SciPy's solve_ivp returns for t_eval, for the like-for-like case.
+/// The state on the output grid, written into one array allocated for the run
+/// (row k: t, q, qd): what SciPy's solve_ivp returns for t_eval, for the
+/// like-for-like case.
 class StateGrid final : public Observer {
  public:
   StateGrid(long rows, int n) : n_(n), data_(static_cast<std::size_t>(rows * (1 + 2 * n))) {}
@@ -90,7 +91,6 @@ class StateGrid final : public Observer {
     for (int i = 0; i < n_; ++i) *p++ = s.q[i];
     for (int i = 0; i < n_; ++i) *p++ = s.qd[i];
   }
-  void rewind() { row_ = 0; }
   long rows() const { return row_; }
   const double* data() const { return data_.data(); }
 
@@ -113,7 +113,6 @@ void BM_PaperScenario(benchmark::State& state) {
   const Scenario& sc = paper();
   const Controller& ctrl = *sc.controllers[static_cast<std::size_t>(controller)].controller;
   SimulationResult res;
-  StateGrid grid(static_cast<long>(output_rows(o)), static_cast<int>(sc.q0.size()));
   for (auto _ : state) {
     const TruePlant plant = sc.make_true_plant();
     const auto ref = sc.make_reference();
@@ -123,7 +122,8 @@ void BM_PaperScenario(benchmark::State& state) {
       res = simulate(plant, *ref, ctrl, sc.q0, sc.dq0, o, acc);
       benchmark::DoNotOptimize(acc.result().rms_error.data());
     } else if (o.state_only) {
-      grid.rewind();
+      // A new array each time, as solve_ivp allocates its own.
+      StateGrid grid(static_cast<long>(output_rows(o)), static_cast<int>(sc.q0.size()));
       res = simulate(plant, *ref, ctrl, sc.q0, sc.dq0, o, grid);
       benchmark::DoNotOptimize(grid.data());
     } else {
