@@ -65,7 +65,8 @@ struct SimulationOptions {
   double output_dt = 1e-3;    ///< output grid spacing [s]
   double control_rate = 0.0;  ///< sampled-data rate [Hz] (zero-order hold); 0: continuous
   /// The input at output samples of a continuous loop (a sampled loop records
-  /// the held input). The initial sample always calls the controller.
+  /// the held input). The initial sample always calls the controller (unless
+  /// state_only).
   OutputInput output_input = OutputInput::kDynamics;
   /// Deliver the state alone at the output samples: Sample::t, q and qd, with
   /// qr, qrd, qrdd and u empty (size 0), so that neither the reference nor the
