@@ -91,7 +91,6 @@ class StateGrid final : public Observer {
     for (int i = 0; i < n_; ++i) *p++ = s.q[i];
     for (int i = 0; i < n_; ++i) *p++ = s.qd[i];
   }
-  long rows() const { return row_; }
   const double* data() const { return data_.data(); }
 
  private:

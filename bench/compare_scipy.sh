@@ -29,7 +29,7 @@
 #   BENCH_SCENARIO=PATH  bench_scenario for the state-only row (default: bench/bench_scenario
 #                       beside the binary's apps/ folder; the row is left out when there is none)
 #   PYTHON=<python3 that has numpy and scipy>  (default /usr/bin/python3 when it has them;
-#                       Debian: apt-get install python3-scipy, not in scripts/packages.txt)
+#                       Debian's python3-numpy and python3-scipy, both in scripts/packages.txt)
 #
 # Two contrail configurations are timed:
 #   dopri5   : --set simulation.integrator=dopri5, the same method family and
@@ -224,8 +224,7 @@ if text.strip():
     for b in json.loads(text)["benchmarks"]:
         if b.get("aggregate_name") == "median":
             scale = {"ns": 1e-9, "us": 1e-6, "ms": 1e-3, "s": 1.0}[b["time_unit"]]
-            state_only = dict(sim=b["real_time"] * scale, n=b.get("repetitions", 0), steps=b.get("steps"),
-                              rhs=b.get("rhs_evals"), err=b.get("err"))
+            state_only = dict(sim=b["real_time"] * scale, n=b.get("repetitions", 0), rhs=b.get("rhs_evals"), err=b.get("err"))
 
 ok = True
 agreement = {}

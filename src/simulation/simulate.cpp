@@ -286,9 +286,10 @@ class Runner {
   /// one under which the true plant has that acceleration; otherwise the
   /// controller is called at (t, y).
   void emit(double t, const Vec& y, const Vec* yd) {
+    const CVecMap q(y.data(), n_), qd(y.data() + n_, n_);
     if (o_.state_only) {
       const CVecMap none(nullptr, 0);
-      obs_.on_sample(Sample{t, CVecMap(y.data(), n_), CVecMap(y.data() + n_, n_), none, none, none, none, nullptr});
+      obs_.on_sample(Sample{t, q, qd, none, none, none, none, nullptr});
       ++stats_.output_samples;
       return;
     }
@@ -302,8 +303,7 @@ class Runner {
       }
     }
     if (limited_ && !hold_) plant_.saturate(u_, ua_);
-    obs_.on_sample(Sample{t, CVecMap(y.data(), n_), CVecMap(y.data() + n_, n_), view(qr_), view(qrd_), view(qrdd_),
-                          view(u_), limited_ ? ua_.data() : nullptr});
+    obs_.on_sample(Sample{t, q, qd, view(qr_), view(qrd_), view(qrdd_), view(u_), limited_ ? ua_.data() : nullptr});
     ++stats_.output_samples;
   }
 
