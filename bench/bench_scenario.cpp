@@ -111,10 +111,12 @@ void BM_PaperScenario(benchmark::State& state) {
   o.state_only = state.range(4) == 2;
   const Scenario& sc = paper();
   const Controller& ctrl = *sc.controllers[static_cast<std::size_t>(controller)].controller;
+  // The plant and the reference are built once, as bench/scipy_baseline.py
+  // defines its functions before it times solve_ivp (both are immutable).
+  const TruePlant plant = sc.make_true_plant();
+  const auto ref = sc.make_reference();
   SimulationResult res;
   for (auto _ : state) {
-    const TruePlant plant = sc.make_true_plant();
-    const auto ref = sc.make_reference();
     if (with_metrics) {
       ClosedLoop loop(plant, *ref, ctrl);
       MetricsAccumulator acc(2, o.t0, o.horizon, sc.metrics, &loop);

@@ -39,7 +39,7 @@ def main():
     for n in names:
         bm, nm = statistics.median(res["base"][n]), statistics.median(res["new"][n])
         bn, nn = min(res["base"][n]), min(res["new"][n])
-        print(f"{n:28s} {bm:9.1f} {nm:9.1f} {nm / bm:6.3f} {bn:9.1f} {nn:9.1f} {nn / bn:6.3f}")
+        print(f"{n:28s} {bm:9.4g} {nm:9.4g} {nm / bm:6.3f} {bn:9.4g} {nn:9.4g} {nn / bn:6.3f}")
 
 
 if __name__ == "__main__":

@@ -286,13 +286,8 @@ class Runner {
   /// one under which the true plant has that acceleration; otherwise the
   /// controller is called at (t, y).
   void emit(double t, const Vec& y, const Vec* yd) {
+    if (o_.state_only) return emit_state(t, y.data());
     const CVecMap q(y.data(), n_), qd(y.data() + n_, n_);
-    if (o_.state_only) {
-      const CVecMap none(nullptr, 0);
-      obs_.on_sample(Sample{t, q, qd, none, none, none, none, nullptr});
-      ++stats_.output_samples;
-      return;
-    }
     ref_.eval(t, qr_, qrd_, qrdd_);
     if (!hold_) {
       if (yd && dynamics_input_) {
@@ -306,6 +301,14 @@ class Runner {
     obs_.on_sample(Sample{t, q, qd, view(qr_), view(qrd_), view(qrdd_), view(u_), limited_ ? ua_.data() : nullptr});
     ++stats_.output_samples;
   }
+  /// The sample of SimulationOptions::state_only: t, q and qd (the 2n values
+  /// at y) only. Kept apart from emit() so that the grid loops call a small
+  /// function (emit's frame holds the reference and input paths).
+  void emit_state(double t, const double* y) {
+    const CVecMap none(nullptr, 0);
+    obs_.on_sample(Sample{t, CVecMap(y, n_), CVecMap(y + n_, n_), none, none, none, none, nullptr});
+    ++stats_.output_samples;
+  }
 
   /// Emits every grid point with time <= t1 not yet emitted, interpolating in
   /// the step [t0s, t1] with `interp(theta, y, yd)` (yd: nullptr, or the
@@ -314,10 +317,12 @@ class Runner {
   template <class Interp>
   void emit_range(double t0s, double t1, const Vec& y1, const Vec* yd1, Interp&& interp) {
     const double hstep = t1 - t0s;
-    while (next_out_ <= last_index()) {
+    const long last = last_index();
+    const double t_lim = t1 + 1e-12 * std::max(1.0, std::abs(t1));
+    const double seg_lim = seg_end_ - 1e-12 * std::max(1.0, std::abs(seg_end_));
+    while (next_out_ <= last) {
       const double tk = grid_time(next_out_);
-      if (tk > t1 + 1e-12 * std::max(1.0, std::abs(t1))) break;
-      if (tk >= seg_end_ - 1e-12 * std::max(1.0, std::abs(seg_end_))) break;
+      if (tk > t_lim || tk >= seg_lim) break;
       const double theta = hstep > 0 ? (tk - t0s) / hstep : 1.0;
       if (theta >= 1.0 - 1e-12) {
         emit(tk, y1, yd1);
@@ -335,9 +340,12 @@ class Runner {
 
   /// Finite and within the state bound (a plain loop: called at every output sample).
   bool within_bound(const Vec& y) const {
+    // Finite and |y_i| <= state_bound in one comparison without a branch per
+    // entry: NaN compares false, and so does inf against a limit of at most
+    // the largest double (a bound of inf admits every finite value).
+    const double limit = std::min(o_.state_bound, std::numeric_limits<double>::max());
     bool inside = true;
-    for (Eigen::Index i = 0; i < y.size(); ++i)
-      inside = inside && std::isfinite(y[i]) && std::abs(y[i]) <= o_.state_bound;
+    for (Eigen::Index i = 0; i < y.size(); ++i) inside &= std::abs(y[i]) <= limit;
     return inside;
   }
 
@@ -588,10 +596,13 @@ class Runner {
       const bool want_yd = dynamics_input_ && !hold_;
       int q = -1;  // the interpolant's degree, once its derivatives are loaded
       bool yd_ok = false;
-      while (next_out_ <= last_index()) {
+      // The step's limits, as in emit_range (the observer cannot move them).
+      const long last = last_index();
+      const double t_lim = t_end + 1e-12 * std::max(1.0, std::abs(t_end));
+      const double seg_lim = seg_end_ - 1e-12 * std::max(1.0, std::abs(seg_end_));
+      while (next_out_ <= last) {
         const double tk = grid_time(next_out_);
-        if (tk > t_end + 1e-12 * std::max(1.0, std::abs(t_end))) break;
-        if (tk >= seg_end_ - 1e-12 * std::max(1.0, std::abs(seg_end_))) break;
+        if (tk > t_lim || tk >= seg_lim) break;
         if (q < 0) {
           q = c.load_derivatives(tret, y);
           yd_ok = q >= 1;
@@ -606,7 +617,10 @@ class Runner {
         // The interpolant may leave the bound between two step ends; the
         // step's other checks (cancel, step limit, progress) follow its end.
         if (!within_bound(yout_)) return check_state(yout_, res);
-        emit(tk, yout_, want_yd && yd_ok ? &ydout_ : nullptr);
+        if (o_.state_only)
+          emit_state(tk, yout_.data());
+        else
+          emit(tk, yout_, want_yd && yd_ok ? &ydout_ : nullptr);
         ++next_out_;
       }
       t_ = t_end;
@@ -621,7 +635,8 @@ class Runner {
   /// degree is a template argument (BDF orders 1 to 5), so that the loops over
   /// it unroll; the arithmetic is the same for every degree.
   template <int Q>
-  static void interpolate_degree(const double* D, Eigen::Index m, double dt, double* y, double* yd) {
+  static void interpolate_degree(const double* __restrict D, Eigen::Index m, double dt, double* __restrict y,
+                                 double* __restrict yd) {
     double cy[Q + 1], cyd[Q + 1];
     for (int k = Q - 1; k >= 0; --k) cy[k] = dt / (k + 1);
     for (Eigen::Index i = 0; i < m; ++i) {
