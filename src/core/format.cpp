@@ -80,9 +80,24 @@ inline void write_eight(char* p, std::uint32_t x) {
   write_pair(p + 6, static_cast<std::uint32_t>(y >> 48));
 }
 
-// Writes the n decimal digits of d (d < 10^n, n <= 19) ending just before `end`:
-// eight at a time, then what is left.
+// Writes the 16 digits of d < 10^16 at p, leading zeros included: two
+// independent chains of eight.
+inline void write_sixteen(char* p, std::uint64_t d) {
+  const std::uint64_t hi = d / 100'000'000;
+  write_eight(p, static_cast<std::uint32_t>(hi));
+  write_eight(p + 8, static_cast<std::uint32_t>(d - hi * 100'000'000));
+}
+
+// Writes the n decimal digits of d (d < 10^n, n <= 19) ending just before `end`.
+// Most numbers of a trajectory have 16 or 17 digits: those without a loop;
+// the others eight at a time, then what is left.
 void write_digits(char* end, std::uint64_t d, int n) {
+  if (n == 16) return write_sixteen(end - 16, d);
+  if (n == 17) {
+    const std::uint64_t top = d / 10'000'000'000'000'000;  // d < 10^17: one digit
+    end[-17] = static_cast<char>('0' + top);
+    return write_sixteen(end - 16, d - top * 10'000'000'000'000'000);
+  }
   while (n >= 8) {
     const std::uint64_t hi = d / 100'000'000;
     end -= 8;
@@ -214,8 +229,13 @@ char* write_shortest(char* p, std::uint64_t c, int n, int exp10) {
   }
   *q++ = 'e';
   *q++ = sci_exp < 0 ? '-' : '+';
-  write_digits(q + exp_digits, static_cast<std::uint64_t>(abs_sci), exp_digits);
-  return q + exp_digits;
+  if (exp_digits == 2) {
+    write_pair(q, static_cast<std::uint32_t>(abs_sci));
+    return q + 2;
+  }
+  q[0] = static_cast<char>('0' + abs_sci / 100);
+  write_pair(q + 1, static_cast<std::uint32_t>(abs_sci % 100));
+  return q + 3;
 }
 
 }  // namespace
