@@ -106,14 +106,23 @@ TEST(MpiCli, AKilledRankEndsTheJobAndTheStudyResumesToTheSameFiles) {
   const std::string study = "montecarlo" + kQuick + " --samples " + std::to_string(samples) + " --seed 3 --no-figures";
   ASSERT_EQ(run(study + " --threads 2 --out whole").code, 0);
   // Kill -9 rank 1 once the journal holds 40 samples: the launcher ends the job.
+  // Rank 1 is found first (a process named contrail that runs in this folder
+  // and whose environment says so; `read` is a shell builtin, so a pass over
+  // /proc forks only for the few contrail processes) and killed the moment the
+  // journal is long enough. Scanning all of /proc with a few processes each
+  // after that point took long enough on a loaded machine for the job to
+  // finish all its samples first (seen in about one run in ten under load).
   const std::string job = mpirun(3) + "'" + CONTRAIL_CLI + "' " + study + " --threads 1 --out killed";
   const std::string kill = "cd '" + scratch().string() + "' && { " + job + " >job.out 2>job.err & jp=$!; " +
-                           R"sh(n=0; while [ "$(cat killed.partial/journal.csv 2>/dev/null | wc -l)" -lt 40 ]; do )sh" +
-                           R"sh(sleep 0.05; n=$((n+1)); [ $n -gt 2000 ] && break; done; )sh" +
-                           // rank 1 of this job: its environment says so, and it runs in this folder
-                           R"sh(for d in /proc/[0-9]*; do [ "$(readlink $d/cwd)" = "$PWD" ] && )sh" +
+                           R"sh(pids=; n=0; while [ -z "$pids" ] && kill -0 $jp 2>/dev/null; do )sh" +
+                           R"sh(for d in /proc/[0-9]*; do c=; read -r c 2>/dev/null < $d/comm; )sh" +
+                           R"sh([ "$c" = contrail ] && [ "$(readlink $d/cwd)" = "$PWD" ] && )sh" +
                            R"sh(tr '\0' '\n' < $d/environ 2>/dev/null | grep -qx OMPI_COMM_WORLD_RANK=1 && )sh" +
-                           R"sh(kill -9 ${d#/proc/}; done; wait $jp; echo $? > job.code; })sh";
+                           R"sh(pids="$pids ${d#/proc/}"; done; [ -n "$pids" ] && break; )sh" +
+                           R"sh(sleep 0.01; n=$((n+1)); [ $n -gt 3000 ] && break; done; )sh" +
+                           R"sh(n=0; while [ "$(cat killed.partial/journal.csv 2>/dev/null | wc -l)" -lt 40 ] && )sh" +
+                           R"sh(kill -0 $jp 2>/dev/null; do sleep 0.01; n=$((n+1)); [ $n -gt 6000 ] && break; done; )sh" +
+                           R"sh([ -n "$pids" ] && kill -9 $pids; wait $jp; echo $? > job.code; })sh";
   std::system(kill.c_str());
   const std::string code = slurp(scratch() / "job.code");
   EXPECT_NE(code, "0\n") << "the job went on as if nothing happened: " << slurp(scratch() / "job.err");
