@@ -113,16 +113,17 @@ TEST(MpiCli, AKilledRankEndsTheJobAndTheStudyResumesToTheSameFiles) {
   // after that point took long enough on a loaded machine for the job to
   // finish all its samples first (seen in about one run in ten under load).
   const std::string job = mpirun(3) + "'" + CONTRAIL_CLI + "' " + study + " --threads 1 --out killed";
-  const std::string kill = "cd '" + scratch().string() + "' && { " + job + " >job.out 2>job.err & jp=$!; " +
-                           R"sh(pids=; n=0; while [ -z "$pids" ] && kill -0 $jp 2>/dev/null; do )sh" +
-                           R"sh(for d in /proc/[0-9]*; do c=; read -r c 2>/dev/null < $d/comm; )sh" +
-                           R"sh([ "$c" = contrail ] && [ "$(readlink $d/cwd)" = "$PWD" ] && )sh" +
-                           R"sh(tr '\0' '\n' < $d/environ 2>/dev/null | grep -qx OMPI_COMM_WORLD_RANK=1 && )sh" +
-                           R"sh(pids="$pids ${d#/proc/}"; done; [ -n "$pids" ] && break; )sh" +
-                           R"sh(sleep 0.01; n=$((n+1)); [ $n -gt 3000 ] && break; done; )sh" +
-                           R"sh(n=0; while [ "$(cat killed.partial/journal.csv 2>/dev/null | wc -l)" -lt 40 ] && )sh" +
-                           R"sh(kill -0 $jp 2>/dev/null; do sleep 0.01; n=$((n+1)); [ $n -gt 6000 ] && break; done; )sh" +
-                           R"sh([ -n "$pids" ] && kill -9 $pids; wait $jp; echo $? > job.code; })sh";
+  const std::string kill =
+      "cd '" + scratch().string() + "' && { " + job + " >job.out 2>job.err & jp=$!; " +
+      R"sh(pids=; n=0; while [ -z "$pids" ] && kill -0 $jp 2>/dev/null; do )sh" +
+      R"sh(for d in /proc/[0-9]*; do c=; read -r c 2>/dev/null < $d/comm; )sh" +
+      R"sh([ "$c" = contrail ] && [ "$(readlink $d/cwd)" = "$PWD" ] && )sh" +
+      R"sh(tr '\0' '\n' < $d/environ 2>/dev/null | grep -qx OMPI_COMM_WORLD_RANK=1 && )sh" +
+      R"sh(pids="$pids ${d#/proc/}"; done; [ -n "$pids" ] && break; )sh" +
+      R"sh(sleep 0.01; n=$((n+1)); [ $n -gt 3000 ] && break; done; )sh" +
+      R"sh(n=0; while [ "$(cat killed.partial/journal.csv 2>/dev/null | wc -l)" -lt 40 ] && )sh" +
+      R"sh(kill -0 $jp 2>/dev/null; do sleep 0.01; n=$((n+1)); [ $n -gt 6000 ] && break; done; )sh" +
+      R"sh([ -n "$pids" ] && kill -9 $pids; wait $jp; echo $? > job.code; })sh";
   std::system(kill.c_str());
   const std::string code = slurp(scratch() / "job.code");
   EXPECT_NE(code, "0\n") << "the job went on as if nothing happened: " << slurp(scratch() / "job.err");
