@@ -280,13 +280,37 @@ class Runner {
   }
   long last_index() const { return extra_final_ ? n_out_ + 1 : n_out_; }
 
+  /// Which grid points a step ending at t1 holds: those up to t1 (with a 1e-12
+  /// relative slack) and before the segment's end (a sampling instant's point
+  /// waits for its new input). Computed once per step: the observer's virtual
+  /// call would otherwise make every grid point read the members again.
+  struct GridLimits {
+    long last;       ///< the last grid index
+    double t_upto;   ///< a grid time above this is beyond the step
+    double t_below;  ///< a grid time at or above this belongs to the next segment
+    bool admits(double tk) const { return tk <= t_upto && tk < t_below; }
+  };
+  GridLimits grid_limits(double t1) const {
+    // No segment end (continuous control): inf, not inf - inf.
+    const double t_below = std::isfinite(seg_end_) ? seg_end_ - 1e-12 * std::max(1.0, std::abs(seg_end_)) : seg_end_;
+    return {last_index(), t1 + 1e-12 * std::max(1.0, std::abs(t1)), t_below};
+  }
+
   /// The sample at (t, y). `yd`: the integrator's derivative at t (its dense
   /// output's, or f itself at a step end), or nullptr. With
   /// OutputInput::kDynamics and yd given, the continuous loop's input is the
   /// one under which the true plant has that acceleration; otherwise the
   /// controller is called at (t, y).
+  /// With SimulationOptions::state_only the sample holds t, q and qd only
+  /// (emit_state); the dispatch stays small and inline, so that the grid loops
+  /// do not pay for emit_full's frame, which holds the reference and input paths.
   void emit(double t, const Vec& y, const Vec* yd) {
-    if (o_.state_only) return emit_state(t, y.data());
+    if (o_.state_only)
+      emit_state(t, y.data());
+    else
+      emit_full(t, y, yd);
+  }
+  void emit_full(double t, const Vec& y, const Vec* yd) {
     const CVecMap q(y.data(), n_), qd(y.data() + n_, n_);
     ref_.eval(t, qr_, qrd_, qrdd_);
     if (!hold_) {
@@ -301,9 +325,7 @@ class Runner {
     obs_.on_sample(Sample{t, q, qd, view(qr_), view(qrd_), view(qrdd_), view(u_), limited_ ? ua_.data() : nullptr});
     ++stats_.output_samples;
   }
-  /// The sample of SimulationOptions::state_only: t, q and qd (the 2n values
-  /// at y) only. Kept apart from emit() so that the grid loops call a small
-  /// function (emit's frame holds the reference and input paths).
+  /// The sample of SimulationOptions::state_only: t, q and qd (the 2n values at y).
   void emit_state(double t, const double* y) {
     const CVecMap none(nullptr, 0);
     obs_.on_sample(Sample{t, CVecMap(y, n_), CVecMap(y + n_, n_), none, none, none, none, nullptr});
@@ -317,12 +339,10 @@ class Runner {
   template <class Interp>
   void emit_range(double t0s, double t1, const Vec& y1, const Vec* yd1, Interp&& interp) {
     const double hstep = t1 - t0s;
-    const long last = last_index();
-    const double t_lim = t1 + 1e-12 * std::max(1.0, std::abs(t1));
-    const double seg_lim = seg_end_ - 1e-12 * std::max(1.0, std::abs(seg_end_));
-    while (next_out_ <= last) {
+    const GridLimits lim = grid_limits(t1);
+    while (next_out_ <= lim.last) {
       const double tk = grid_time(next_out_);
-      if (tk > t_lim || tk >= seg_lim) break;
+      if (!lim.admits(tk)) break;
       const double theta = hstep > 0 ? (tk - t0s) / hstep : 1.0;
       if (theta >= 1.0 - 1e-12) {
         emit(tk, y1, yd1);
@@ -596,13 +616,10 @@ class Runner {
       const bool want_yd = dynamics_input_ && !hold_;
       int q = -1;  // the interpolant's degree, once its derivatives are loaded
       bool yd_ok = false;
-      // The step's limits, as in emit_range (the observer cannot move them).
-      const long last = last_index();
-      const double t_lim = t_end + 1e-12 * std::max(1.0, std::abs(t_end));
-      const double seg_lim = seg_end_ - 1e-12 * std::max(1.0, std::abs(seg_end_));
-      while (next_out_ <= last) {
+      const GridLimits lim = grid_limits(t_end);
+      while (next_out_ <= lim.last) {
         const double tk = grid_time(next_out_);
-        if (tk > t_lim || tk >= seg_lim) break;
+        if (!lim.admits(tk)) break;
         if (q < 0) {
           q = c.load_derivatives(tret, y);
           yd_ok = q >= 1;
@@ -617,10 +634,7 @@ class Runner {
         // The interpolant may leave the bound between two step ends; the
         // step's other checks (cancel, step limit, progress) follow its end.
         if (!within_bound(yout_)) return check_state(yout_, res);
-        if (o_.state_only)
-          emit_state(tk, yout_.data());
-        else
-          emit(tk, yout_, want_yd && yd_ok ? &ydout_ : nullptr);
+        emit(tk, yout_, want_yd && yd_ok ? &ydout_ : nullptr);
         ++next_out_;
       }
       t_ = t_end;
