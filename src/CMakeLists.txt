@@ -76,8 +76,7 @@ endfunction()
 contrail_layer(contrail_core core ${CONTRAIL_CORE_SOURCES})
 target_link_libraries(contrail_core
   PUBLIC Eigen3::Eigen Threads::Threads
-  PRIVATE SUNDIALS::cvode_shared SUNDIALS::nvecserial_shared SUNDIALS::sunmatrixdense_shared
-          SUNDIALS::sunlinsoldense_shared ${CMAKE_DL_LIBS})
+  PRIVATE ${CONTRAIL_SUNDIALS_LINK} ${CMAKE_DL_LIBS})
 # Internal headers of src/core/ (core/shared_library.hpp: dlopen of the optional libraries).
 target_include_directories(contrail_core PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 
@@ -149,7 +148,7 @@ contrail_layer(contrail_app app ${CONTRAIL_APP_SOURCES})
 target_include_directories(contrail_app PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(contrail_app
   PUBLIC contrail_studies contrail_synthesis contrail_core
-  PRIVATE yaml-cpp nlohmann_json::nlohmann_json PkgConfig::MUPARSER ${CMAKE_DL_LIBS})
+  PRIVATE ${CONTRAIL_YAML_CPP_LINK} nlohmann_json::nlohmann_json PkgConfig::MUPARSER ${CMAKE_DL_LIBS})
 # URDF robots: urdfdom's headers here (io/urdf.cpp reads its model), the
 # library in the module io/urdf.cpp loads (dlopen) on the first URDF, so that a
 # command without a robot does not map urdfdom, TinyXML and console_bridge at

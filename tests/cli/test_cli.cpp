@@ -71,7 +71,7 @@ TEST(Cli, OptionalLibrariesAreLoadedOnlyWhenUsed) {
   for (const std::string args : {"--help", "run --quiet --no-figures --out lazy"}) {
     const Result r = run_listing_libraries(args);
     ASSERT_EQ(r.code, 0) << args << ": " << r.err.substr(0, 2000);
-    ASSERT_NE(r.err.find("libyaml-cpp"), std::string::npos) << "the loader did not list its files";
+    ASSERT_NE(r.err.find("libc.so"), std::string::npos) << "the loader did not list its files";
     for (const char* lib : {"libdsdp", "liblapack", "libgfortran", "libmpi", "libmujoco", "libEGL", "libqhull",
                             "libnlopt", "liburdfdom", "libtinyxml", "libconsole_bridge", "libcontrail_urdf_parser"})
       EXPECT_EQ(r.err.find(lib), std::string::npos) << args << " mapped " << lib;
