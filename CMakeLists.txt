@@ -74,14 +74,20 @@ find_package(Threads REQUIRED)
 find_package(SUNDIALS 6 REQUIRED CONFIG)  # CVODE, the stiff (BDF) integrator
 # SUNDIALS and yaml-cpp linked from their static archives (Debian ships both):
 # every program that links the library (the CLI, each test) then maps two
-# shared libraries fewer at start (SUNDIALS' four as one). On this project's VM each shared library costs about 0.4 ms per start
-# (its mapping, page faults, relocations): ~1 ms of a `contrail run --no-figures`
-# of ~35 ms (bench/RESULTS.md, session 20). OFF, or no archive: the shared ones.
+# shared libraries fewer at start (SUNDIALS' four become none, yaml-cpp's one).
+# On this project's VM each costs about 0.4 ms per start (mapping, page faults,
+# relocations): `contrail run --no-figures` 3.6 % faster, `contrail --help`
+# 11 % (bench/RESULTS.md, session 20). OFF, or no archive: the shared ones.
+set(_contrail_sundials_parts cvode nvecserial sunmatrixdense sunlinsoldense)
 find_library(CONTRAIL_YAML_CPP_ARCHIVE NAMES libyaml-cpp.a)
 set(_contrail_static_default OFF)
-if(CONTRAIL_YAML_CPP_ARCHIVE AND TARGET SUNDIALS::cvode_static AND TARGET SUNDIALS::nvecserial_static
-   AND TARGET SUNDIALS::sunmatrixdense_static AND TARGET SUNDIALS::sunlinsoldense_static)
+if(CONTRAIL_YAML_CPP_ARCHIVE)
   set(_contrail_static_default ON)
+  foreach(_part IN LISTS _contrail_sundials_parts)
+    if(NOT TARGET SUNDIALS::${_part}_static)
+      set(_contrail_static_default OFF)
+    endif()
+  endforeach()
 endif()
 option(CONTRAIL_STATIC_DEPENDENCIES "Link SUNDIALS and yaml-cpp from their static archives" ${_contrail_static_default})
 if(CONTRAIL_STATIC_DEPENDENCIES)
@@ -89,8 +95,7 @@ if(CONTRAIL_STATIC_DEPENDENCIES)
     message(FATAL_ERROR "CONTRAIL_STATIC_DEPENDENCIES: libyaml-cpp.a or SUNDIALS' static targets not found "
                         "(libyaml-cpp-dev, libsundials-dev); configure with -DCONTRAIL_STATIC_DEPENDENCIES=OFF")
   endif()
-  set(CONTRAIL_SUNDIALS_LINK SUNDIALS::cvode_static SUNDIALS::nvecserial_static SUNDIALS::sunmatrixdense_static
-                             SUNDIALS::sunlinsoldense_static)
+  set(_contrail_sundials_kind static)
   add_library(contrail::yaml-cpp-static STATIC IMPORTED GLOBAL)
   set_target_properties(contrail::yaml-cpp-static PROPERTIES IMPORTED_LOCATION ${CONTRAIL_YAML_CPP_ARCHIVE}
     INTERFACE_INCLUDE_DIRECTORIES "$<TARGET_PROPERTY:yaml-cpp,INTERFACE_INCLUDE_DIRECTORIES>")
@@ -102,11 +107,12 @@ if(CONTRAIL_STATIC_DEPENDENCIES)
       "$<IF:$<STREQUAL:$<TARGET_PROPERTY:TYPE>,EXECUTABLE>,contrail::yaml-cpp-static,yaml-cpp>")
   message(STATUS "SUNDIALS, yaml-cpp: static (${CONTRAIL_YAML_CPP_ARCHIVE})")
 else()
-  set(CONTRAIL_SUNDIALS_LINK SUNDIALS::cvode_shared SUNDIALS::nvecserial_shared SUNDIALS::sunmatrixdense_shared
-                             SUNDIALS::sunlinsoldense_shared)
+  set(_contrail_sundials_kind shared)
   set(CONTRAIL_YAML_CPP_LINK yaml-cpp)
   message(STATUS "SUNDIALS, yaml-cpp: shared")
 endif()
+list(TRANSFORM _contrail_sundials_parts PREPEND SUNDIALS:: OUTPUT_VARIABLE CONTRAIL_SUNDIALS_LINK)
+list(TRANSFORM CONTRAIL_SUNDIALS_LINK APPEND _${_contrail_sundials_kind})
 # NLopt's derivative-free optimisers (studies/tune.cpp, `contrail tune`), the
 # C++ build (libnlopt-cxx-dev: nlopt.h, libnlopt_cxx). Found directly: its
 # CMake package shares the name NLopt with the C build's (libnlopt-dev, which
