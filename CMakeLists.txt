@@ -66,7 +66,13 @@ find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(PkgConfig REQUIRED)
-pkg_check_modules(MUPARSER REQUIRED IMPORTED_TARGET muparser)
+# muParser: not a dependency of the library (expressions have their own parser,
+# src/expr/expression.cpp); the tests compare that parser's values with
+# muParser's on random expressions (tests/io/test_expression.cpp), and
+# bench/bench_expression.cpp times the two.
+if(CONTRAIL_BUILD_TESTS OR CONTRAIL_BUILD_BENCHMARKS)
+  pkg_check_modules(MUPARSER REQUIRED IMPORTED_TARGET muparser)
+endif()
 # URDF robots (io/urdf.cpp): urdfdom, with the TinyXML it parses with (also used
 # for line numbers) and console_bridge (its messages).
 pkg_check_modules(URDFDOM REQUIRED IMPORTED_TARGET urdfdom tinyxml console_bridge)

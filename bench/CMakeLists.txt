@@ -14,3 +14,6 @@ find_library(TINYXML2_LIBRARY tinyxml2 REQUIRED)
 target_compile_definitions(bench_robot PRIVATE CONTRAIL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_include_directories(bench_robot PRIVATE ${orocos_kdl_INCLUDE_DIRS})
 target_link_libraries(bench_robot PRIVATE ${KDL_PARSER_LIBRARY} ${orocos_kdl_LIBRARIES} ${TINYXML2_LIBRARY})
+
+# bench_expression compares the expression evaluator with muParser's.
+target_link_libraries(bench_expression PRIVATE PkgConfig::MUPARSER)

@@ -148,7 +148,7 @@ contrail_layer(contrail_app app ${CONTRAIL_APP_SOURCES})
 target_include_directories(contrail_app PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(contrail_app
   PUBLIC contrail_studies contrail_synthesis contrail_core
-  PRIVATE ${CONTRAIL_YAML_CPP_LINK} nlohmann_json::nlohmann_json PkgConfig::MUPARSER ${CMAKE_DL_LIBS})
+  PRIVATE ${CONTRAIL_YAML_CPP_LINK} nlohmann_json::nlohmann_json ${CMAKE_DL_LIBS})
 # URDF robots: urdfdom's headers here (io/urdf.cpp reads its model), the
 # library in the module io/urdf.cpp loads (dlopen) on the first URDF, so that a
 # command without a robot does not map urdfdom, TinyXML and console_bridge at
@@ -172,7 +172,8 @@ target_compile_definitions(contrail_app PRIVATE
 # MuJoCo (optional, engines/mujoco.cpp): without it the engine reports that it is missing.
 # Its headers only at build time: engines/mujoco_library.cpp loads the library
 # (and EGL, for frames) when first used, so that a command that needs neither
-# does not map them at start. lodepng (small, no dependencies) is linked.
+# does not map them at start. lodepng (PNG frames) too: it brings libstdc++'s
+# shared library.
 set(_contrail_mujoco_sources ${CMAKE_CURRENT_SOURCE_DIR}/engines/mujoco.cpp
     ${CMAKE_CURRENT_SOURCE_DIR}/engines/mujoco_library.cpp ${CMAKE_CURRENT_SOURCE_DIR}/engines/mujoco_render.cpp)
 if(CONTRAIL_WITH_MUJOCO)
@@ -186,12 +187,16 @@ if(CONTRAIL_WITH_MUJOCO)
 endif()
 if(CONTRAIL_MUJOCO_RENDER)
   target_include_directories(contrail_app SYSTEM PRIVATE $<TARGET_PROPERTY:contrail::egl,INTERFACE_INCLUDE_DIRECTORIES>)
-  target_link_libraries(contrail_app PRIVATE contrail::lodepng)
+  target_include_directories(contrail_app SYSTEM PRIVATE $<TARGET_PROPERTY:contrail::lodepng,INTERFACE_INCLUDE_DIRECTORIES>)
   contrail_loadable(${EGL_LIBRARY} _contrail_egl)
   list(GET _contrail_egl 0 _contrail_egl_soname)
   list(GET _contrail_egl 1 _contrail_egl_path)
+  contrail_loadable(${LODEPNG_LIBRARY} _contrail_lodepng)
+  list(GET _contrail_lodepng 0 _contrail_lodepng_soname)
+  list(GET _contrail_lodepng 1 _contrail_lodepng_path)
   set_property(SOURCE ${_contrail_mujoco_sources} APPEND PROPERTY COMPILE_DEFINITIONS CONTRAIL_MUJOCO_RENDER=1
-               CONTRAIL_EGL_SONAME="${_contrail_egl_soname}" CONTRAIL_EGL_PATH="${_contrail_egl_path}")
+               CONTRAIL_EGL_SONAME="${_contrail_egl_soname}" CONTRAIL_EGL_PATH="${_contrail_egl_path}"
+               CONTRAIL_LODEPNG_SONAME="${_contrail_lodepng_soname}" CONTRAIL_LODEPNG_PATH="${_contrail_lodepng_path}")
 endif()
 
 # The built-in default scenario (contrail scenario print/run without a file) is

@@ -45,7 +45,8 @@ if(TARGET test_io)
   target_compile_definitions(test_io PRIVATE CONTRAIL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   # The controller-registry test uses src/io/config_reader.hpp (internal: yaml-cpp).
   target_include_directories(test_io PRIVATE ${PROJECT_SOURCE_DIR}/src)
-  target_link_libraries(test_io PRIVATE ${CONTRAIL_YAML_CPP_LINK})
+  # muParser: the independent evaluator that test_expression.cpp compares the expression parser's values with.
+  target_link_libraries(test_io PRIVATE ${CONTRAIL_YAML_CPP_LINK} PkgConfig::MUPARSER)
 endif()
 if(TARGET test_models)
   # The robots in robots/ (the property battery and the KDL cross-check run on each).

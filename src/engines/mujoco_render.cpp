@@ -9,6 +9,7 @@
 #include <cerrno>
 #include <cstddef>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <memory>
 #include <mutex>
@@ -16,6 +17,7 @@
 #include <vector>
 
 #include "contrail/core/error.hpp"
+#include "core/shared_library.hpp"
 #include "engines/mujoco_library.hpp"
 
 namespace contrail {
@@ -30,6 +32,33 @@ const detail::EglLibrary& egl() {
   return *lib;
 }
 const detail::MujocoLibrary& mjl() { return detail::mujoco_library(); }
+
+// lodepng, loaded on the first frame written (it brings libstdc++'s shared
+// library, which the CLI does not map otherwise). Debian's build gives its C
+// functions C++ linkage (the header declares them outside extern "C"): the
+// mangled names are tried first, then the plain ones.
+struct LodepngFunctions {
+  decltype(&::lodepng_encode24) encode24 = nullptr;
+  decltype(&::lodepng_error_text) error_text = nullptr;
+};
+const LodepngFunctions& lodepng() {
+  static const detail::LoadedLibrary<LodepngFunctions> loaded = detail::load_library<LodepngFunctions>(
+      {CONTRAIL_LODEPNG_SONAME, CONTRAIL_LODEPNG_PATH}, false, "lodepng (" CONTRAIL_LODEPNG_SONAME ")",
+      [](void* handle, LodepngFunctions& f) -> const char* {
+        const auto find = [handle]<class F>(F& fn, const char* mangled, const char* plain) {
+          fn = detail::shared_symbol_as<F>(handle, mangled);
+          if (!fn) fn = detail::shared_symbol_as<F>(handle, plain);
+          return fn != nullptr;
+        };
+        if (!find(f.encode24, "_Z16lodepng_encode24PPhPmPKhjj", "lodepng_encode24")) return "lodepng_encode24";
+        if (!find(f.error_text, "_Z18lodepng_error_textj", "lodepng_error_text")) return "lodepng_error_text";
+        return nullptr;
+      });
+  const char* why = nullptr;
+  const LodepngFunctions* f = detail::loaded_functions(loaded, &why);
+  if (f == nullptr) throw_usage(std::string("PNG frames unavailable: ") + why);
+  return *f;
+}
 
 // The few GL names used here (GLenum values of the OpenGL specification), called through
 // eglGetProcAddress so that no GL library is linked besides libEGL.
@@ -313,13 +342,16 @@ std::vector<unsigned char> OffscreenRenderer::render_rgb(const mjData* d) {
 
 void OffscreenRenderer::write_png(const mjData* d, const std::string& path) {
   const std::vector<unsigned char> image = render_rgb(d);
-  std::vector<unsigned char> png;
-  const unsigned code = lodepng::encode(png, image, static_cast<unsigned>(impl_->width),
-                                        static_cast<unsigned>(impl_->height), LCT_RGB, 8);
-  if (code != 0) throw Error(ErrorKind::kInternal, "cannot encode " + path + ": " + lodepng_error_text(code));
+  const LodepngFunctions& png_lib = lodepng();
+  unsigned char* encoded = nullptr;
+  std::size_t size = 0;
+  const unsigned code = png_lib.encode24(&encoded, &size, image.data(), static_cast<unsigned>(impl_->width),
+                                         static_cast<unsigned>(impl_->height));
+  const std::unique_ptr<unsigned char, decltype(&std::free)> png(encoded, &std::free);  // lodepng allocates with malloc
+  if (code != 0) throw Error(ErrorKind::kInternal, "cannot encode " + path + ": " + png_lib.error_text(code));
   std::FILE* file = std::fopen(path.c_str(), "wb");
   if (file == nullptr) throw Error(ErrorKind::kIo, "cannot write " + path + ": " + std::strerror(errno));
-  const bool written = std::fwrite(png.data(), 1, png.size(), file) == png.size();
+  const bool written = std::fwrite(png.get(), 1, size, file) == size;
   const int write_errno = errno;
   if (std::fclose(file) != 0 || !written)
     throw Error(ErrorKind::kIo, "cannot write " + path + ": " + std::strerror(written ? errno : write_errno));

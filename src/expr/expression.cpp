@@ -1,7 +1,7 @@
 #include "contrail/expr/expression.hpp"
 
-#include <muParser.h>
-
+#include <algorithm>
+#include <array>
 #include <charconv>
 #include <cmath>
 #include <cstdint>
@@ -14,112 +14,127 @@
 
 namespace contrail {
 
-struct Expression::Impl {
-  mu::Parser parser;
-  std::vector<double> values;
-};
-
-Expression::Expression(std::string source, std::vector<std::string> variables, std::string where)
-    : source_(std::move(source)), variables_(std::move(variables)), where_(std::move(where)) {
-  compile();
-  build_enclosure();
-}
-
-void Expression::compile() {
-  impl_ = std::make_unique<Impl>();
-  impl_->values.assign(variables_.size(), 0.0);
-  try {
-    impl_->parser.DefineConst("pi", std::numbers::pi);
-    impl_->parser.DefineConst("e", std::numbers::e);
-    for (std::size_t i = 0; i < variables_.size(); ++i) impl_->parser.DefineVar(variables_[i], &impl_->values[i]);
-    impl_->parser.SetExpr(source_);
-    (void)impl_->parser.Eval();  // forces the parse: syntax errors and unknown names surface here
-  } catch (const mu::Parser::exception_type& ex) {
-    std::string allowed;
-    for (const auto& v : variables_) allowed += (allowed.empty() ? "" : ", ") + v;
-    throw_usage(where_ + ": cannot parse expression '" + source_ + "': " + ex.GetMsg() +
-                " (expected an expression in " + (allowed.empty() ? std::string("no variables") : allowed) +
-                ", with functions such as sin, cos, exp, sqrt, abs)");
-  }
-}
-
-Expression::Expression(const Expression& other)
-    : source_(other.source_), variables_(other.variables_), where_(other.where_), enclosure_(other.enclosure_) {
-  compile();
-}
-
-Expression& Expression::operator=(const Expression& other) {
-  if (this != &other) {
-    source_ = other.source_;
-    variables_ = other.variables_;
-    where_ = other.where_;
-    compile();
-    enclosure_ = other.enclosure_;
-  }
-  return *this;
-}
-
-Expression::Expression(Expression&&) noexcept = default;
-Expression& Expression::operator=(Expression&&) noexcept = default;
-Expression::~Expression() = default;
-
-double Expression::eval(const double* values) const {
-  for (std::size_t i = 0; i < impl_->values.size(); ++i) impl_->values[i] = values[i];
-  try {
-    return impl_->parser.Eval();
-  } catch (const mu::Parser::exception_type&) {
-    return std::numeric_limits<double>::quiet_NaN();
-  }
-}
-
 // ---------------------------------------------------------------------------
-// The interval extension: a recursive-descent parser of the source into an
-// immutable tree of interval operations. Its grammar follows muParser 2.3.3's
-// precedence (muParserDef.h: prADD_SUB 5 < prMUL_DIV 6 = prINFIX 6 < prPOW 7,
-// ^ right-associative), lowest first:
+// One recursive-descent parser reads the source into a tree of nodes; the tree
+// gives both evaluations: a flat postfix program over doubles (eval()) and,
+// when every construct in it has one, the interval extension (enclose()). The
+// grammar, lowest precedence first (the precedence of the muParser 2.3.3
+// grammar that contrail used before, so that every scenario written for it
+// reads the same):
 //
+//   ternary := or ('?' ternary ':' ternary)?      right-associative
+//   or      := and ('||' and)*
+//   and     := compare ('&&' compare)*
+//   compare := sum (('<' | '>' | '<=' | '>=' | '==' | '!=') sum)*
 //   sum     := product (('+' | '-') product)*
 //   product := signed (('*' | '/') signed)*
 //   signed  := ('-' | '+') signed | power       a sign binds looser than ^: -2^2 = -4
 //   power   := primary ('^' signed)?             right-associative, the exponent may
 //                                                carry a sign: 2^-2^2 = 2^(-(2^2))
-//   primary := number | name | name '(' sum (',' sum)* ')' | '(' sum ')'
+//   primary := number | name | name '(' ternary (',' ternary)* ')' | '(' ternary ')'
 //
-// (A sign has muParser's priority of * and /, but -(a*b) = (-a)*b exactly, so
-// binding it to the factor alone gives the same values.)
+// (A sign binds as tightly as * and /, but -(a*b) = (-a)*b exactly, so binding
+// it to the factor alone gives the same values.) Comparisons, && and || give 1
+// or 0 (a nonzero operand, NaN included, is true, also for && and ||, whose
+// operands muParser truncated to integers: 0.5 && 1 is 1 here, 0 there);
+// `c ? a : b` is a when c is nonzero. Numbers are decimal (`1`, `.5`, `2.`, `1e-3`); names are letters,
+// digits and `_`, not starting with a digit.
 
 namespace {
 
-enum class Op { kConst, kVar, kNeg, kAdd, kSub, kMul, kDiv, kPowInt, kPow, kFn, kMin, kMax, kSum, kAvg };
-enum class Fn { kSin, kCos, kTan, kExp, kLog, kLog2, kLog10, kSqrt, kAbs, kTanh, kSinh, kCosh, kAtan, kAsin, kAcos };
+// clang-format off
+enum class Op : std::uint8_t {
+  // With an interval extension:
+  kConst, kVar, kNeg, kAdd, kSub, kMul, kDiv, kPowInt, kPow, kFn, kMin, kMax, kSum, kAvg,
+  // Without one:
+  kLess, kGreater, kLessEq, kGreaterEq, kEqual, kNotEqual, kAnd, kOr, kIf, kAtan2
+};
+enum class Fn : std::uint8_t {
+  // With an interval extension:
+  kSin, kCos, kTan, kExp, kLog, kLog2, kLog10, kSqrt, kAbs, kTanh, kSinh, kCosh, kAtan, kAsin, kAcos,
+  // Without one:
+  kAsinh, kAcosh, kAtanh, kRint, kSign
+};
+// clang-format on
 
 struct Node {
   Op op = Op::kConst;
-  Interval c;        // kConst
+  Interval c;        // kConst: the literal's exact decimal value (a point, or one ulp each way)
+  double v = 0.0;    // kConst: the literal's double
   int index = 0;     // kVar: the variable; kPowInt: the exponent
   Fn fn = Fn::kSin;  // kFn
   std::vector<int> args;
-  int depth = 1;  // of the subtree (the evaluation recurses this deep)
+  int depth = 1;  // of the subtree (the interval evaluation recurses this deep)
 };
 
-/// The deepest nesting the parser (recursive) and the tree's evaluation
-/// (recursive) accept: deeper sources (t+t+...+t with 500 terms, 500
-/// parentheses) get no interval extension rather than risk the stack.
+/// The deepest nesting of the source that the parser (recursive) reads:
+/// parentheses, function arguments, ?: branches, signs and exponents, each a
+/// level. Deeper sources are refused (a usage error) rather than risk the stack.
+constexpr int kMaxNesting = 500;
+/// The deepest tree the interval evaluation (recursive) takes: deeper ones
+/// (t+t+...+t with 500 terms) evaluate as doubles but get no interval extension.
 constexpr int kMaxDepth = 500;
 
 struct FnName {
   const char* name;
   Fn fn;
 };
-constexpr FnName kFunctions[] = {{"sin", Fn::kSin},   {"cos", Fn::kCos},   {"tan", Fn::kTan},   {"exp", Fn::kExp},
-                                 {"log", Fn::kLog},   {"ln", Fn::kLog},    {"log2", Fn::kLog2}, {"log10", Fn::kLog10},
-                                 {"sqrt", Fn::kSqrt}, {"abs", Fn::kAbs},   {"tanh", Fn::kTanh}, {"sinh", Fn::kSinh},
-                                 {"cosh", Fn::kCosh}, {"atan", Fn::kAtan}, {"asin", Fn::kAsin}, {"acos", Fn::kAcos}};
+constexpr FnName kFunctions[] = {
+    {"sin", Fn::kSin},   {"cos", Fn::kCos},     {"tan", Fn::kTan},     {"exp", Fn::kExp},     {"log", Fn::kLog},
+    {"ln", Fn::kLog},    {"log2", Fn::kLog2},   {"log10", Fn::kLog10}, {"sqrt", Fn::kSqrt},   {"abs", Fn::kAbs},
+    {"tanh", Fn::kTanh}, {"sinh", Fn::kSinh},   {"cosh", Fn::kCosh},   {"atan", Fn::kAtan},   {"asin", Fn::kAsin},
+    {"acos", Fn::kAcos}, {"asinh", Fn::kAsinh}, {"acosh", Fn::kAcosh}, {"atanh", Fn::kAtanh}, {"rint", Fn::kRint},
+    {"sign", Fn::kSign}};
 
-/// Thrown by the parser: the construct it cannot extend to intervals, as the note.
-struct NoExtension {
-  std::string note;
-};
+bool has_extension(Fn fn) { return fn < Fn::kAsinh; }
+
+/// The double value of fn at x. rint rounds halves up (floor(x + 0.5)) and
+/// sign(0) = sign(NaN) = 0, as the expressions of earlier contrail versions did.
+double apply_double(Fn fn, double x) {
+  switch (fn) {
+    case Fn::kSin:
+      return std::sin(x);
+    case Fn::kCos:
+      return std::cos(x);
+    case Fn::kTan:
+      return std::tan(x);
+    case Fn::kExp:
+      return std::exp(x);
+    case Fn::kLog:
+      return std::log(x);
+    case Fn::kLog2:
+      return std::log2(x);
+    case Fn::kLog10:
+      return std::log10(x);
+    case Fn::kSqrt:
+      return std::sqrt(x);
+    case Fn::kAbs:
+      return std::fabs(x);
+    case Fn::kTanh:
+      return std::tanh(x);
+    case Fn::kSinh:
+      return std::sinh(x);
+    case Fn::kCosh:
+      return std::cosh(x);
+    case Fn::kAtan:
+      return std::atan(x);
+    case Fn::kAsin:
+      return std::asin(x);
+    case Fn::kAcos:
+      return std::acos(x);
+    case Fn::kAsinh:
+      return std::asinh(x);
+    case Fn::kAcosh:
+      return std::acosh(x);
+    case Fn::kAtanh:
+      return std::atanh(x);
+    case Fn::kRint:
+      return std::floor(x + 0.5);
+    case Fn::kSign:
+      return x < 0.0 ? -1.0 : x > 0.0 ? 1.0 : 0.0;
+  }
+  return std::numeric_limits<double>::quiet_NaN();
+}
 
 constexpr double kPi = 3.141592653589793;  // the double below pi
 
@@ -229,6 +244,12 @@ Interval apply(Fn fn, const Interval& a) {
       return interval_asin(a);
     case Fn::kAcos:
       return interval_acos(a);
+    case Fn::kAsinh:
+    case Fn::kAcosh:
+    case Fn::kAtanh:
+    case Fn::kRint:
+    case Fn::kSign:
+      break;  // no interval extension: the parser never builds these into an enclosure
   }
   return Interval::nan();
 }
@@ -271,27 +292,90 @@ Interval literal(const std::string& s, double v) {
   return {interval_detail::down(v), interval_detail::up(v)};
 }
 
-class IntervalParser {
+/// A source the parser refuses: why, with the position (1-based) where it applies.
+struct ParseError {
+  std::string why;
+};
+
+class Parser {
  public:
-  IntervalParser(const std::string& source, const std::vector<std::string>& variables, const mu::valmap_type& constants,
-                 std::vector<Node>& nodes)
-      : s_(source), variables_(variables), constants_(constants), nodes_(nodes) {}
+  Parser(const std::string& source, const std::vector<std::string>& variables, std::vector<Node>& nodes)
+      : s_(source), variables_(variables), nodes_(nodes) {}
 
   int parse() {
-    const int root = sum();
+    skip_space();
+    if (pos_ >= s_.size()) throw ParseError{"the expression is empty"};
+    const int root = ternary();
     skip_space();
     if (pos_ < s_.size()) unexpected();
     return root;
   }
+  /// The first construct without an interval extension, as the note; empty when there is none.
+  const std::string& note() const { return note_; }
 
  private:
+  int ternary() {
+    enter();
+    int r = logical_or();
+    skip_space();
+    if (peek() == '?') {
+      const std::size_t question = pos_++;
+      no_extension("uses '?', which has no interval extension");
+      const int a = ternary();
+      skip_space();
+      if (peek() != ':')
+        throw ParseError{std::string("the '?' at position ").append(position(question)).append(" has no ':'")};
+      ++pos_;
+      const int b = ternary();
+      r = node(Op::kIf, {r, a, b});
+    }
+    --nesting_;
+    return r;
+  }
+  int logical_or() {
+    int lhs = logical_and();
+    for (;;) {
+      skip_space();
+      if (!take("||")) return lhs;
+      no_extension("uses '||', which has no interval extension");
+      lhs = node(Op::kOr, {lhs, logical_and()});
+    }
+  }
+  int logical_and() {
+    int lhs = compare();
+    for (;;) {
+      skip_space();
+      if (!take("&&")) return lhs;
+      no_extension("uses '&&', which has no interval extension");
+      lhs = node(Op::kAnd, {lhs, compare()});
+    }
+  }
+  int compare() {
+    static constexpr std::pair<const char*, Op> kCompare[] = {{"<=", Op::kLessEq}, {">=", Op::kGreaterEq},
+                                                              {"==", Op::kEqual},  {"!=", Op::kNotEqual},
+                                                              {"<", Op::kLess},    {">", Op::kGreater}};
+    int lhs = sum();
+    for (;;) {
+      skip_space();
+      const std::pair<const char*, Op>* found = nullptr;
+      for (const auto& c : kCompare) {
+        if (take(c.first)) {
+          found = &c;
+          break;
+        }
+      }
+      if (!found) return lhs;
+      no_extension(std::string("uses '").append(found->first).append("', which has no interval extension"));
+      lhs = node(found->second, {lhs, sum()});
+    }
+  }
   int sum() {
     int lhs = product();
     for (;;) {
       skip_space();
       if (peek() != '+' && peek() != '-') return lhs;
       const Op op = s_[pos_++] == '+' ? Op::kAdd : Op::kSub;
-      lhs = binary(op, lhs, product());
+      lhs = node(op, {lhs, product()});
     }
   }
   int product() {
@@ -300,65 +384,67 @@ class IntervalParser {
       skip_space();
       if (peek() != '*' && peek() != '/') return lhs;
       const Op op = s_[pos_++] == '*' ? Op::kMul : Op::kDiv;
-      lhs = binary(op, lhs, signed_factor());
+      lhs = node(op, {lhs, signed_factor()});
     }
   }
-  int signed_factor() {  // every recursion of the parser passes here
-    if (++nesting_ > kMaxDepth) too_deep();
-    const int r = signed_factor_body();
-    --nesting_;
-    return r;
-  }
-  int signed_factor_body() {
+  int signed_factor() {
     skip_space();
+    int r = 0;
     if (peek() == '+') {
       ++pos_;
-      return signed_factor();
-    }
-    if (peek() == '-') {
+      enter();
+      r = signed_factor();
+      --nesting_;
+    } else if (peek() == '-') {
       ++pos_;
-      const int a = signed_factor();
-      if (nodes_[static_cast<std::size_t>(a)].op == Op::kConst) {  // a negative literal: exact
-        Node n;
-        n.c = -nodes_[static_cast<std::size_t>(a)].c;
-        return add(std::move(n));
+      enter();
+      r = signed_factor();
+      --nesting_;
+      Node& a = nodes_[static_cast<std::size_t>(r)];
+      if (a.op == Op::kConst) {  // a negative literal: exact (the node is this sign's alone)
+        a.c = -a.c;
+        a.v = -a.v;
+      } else {
+        r = node(Op::kNeg, {r});
       }
-      Node n;
-      n.op = Op::kNeg;
-      n.args = {a};
-      return add(std::move(n));
+    } else {
+      r = power();
     }
-    return power();
+    return r;
   }
   int power() {
     const int base = primary();
     skip_space();
     if (peek() != '^') return base;
     ++pos_;
+    enter();
     const int exponent = signed_factor();  // right-associative: 2^3^2 = 2^9
+    --nesting_;
     const Node& ex = nodes_[static_cast<std::size_t>(exponent)];
-    Node n;
-    if (ex.op == Op::kConst && ex.c.lo == ex.c.hi && ex.c.lo == std::floor(ex.c.lo) && std::abs(ex.c.lo) <= 0x1p30) {
-      n.op = Op::kPowInt;  // an integer literal: pow(Interval, int)
-      n.index = static_cast<int>(ex.c.lo);
-      n.args = {base};
-    } else {
-      n.op = Op::kPow;
-      n.args = {base, exponent};
+    if (ex.op == Op::kConst && ex.c.lo == ex.c.hi && ex.v == std::floor(ex.v) && std::abs(ex.v) <= 0x1p30) {
+      const int r = node(Op::kPowInt, {base});  // an integer literal: pow(Interval, int)
+      nodes_[static_cast<std::size_t>(r)].index = static_cast<int>(ex.v);
+      return r;
     }
-    return add(std::move(n));
+    return node(Op::kPow, {base, exponent});
   }
   int primary() {
     skip_space();
     const char c = peek();
     if (c == '(') {
+      const std::size_t open = pos_++;
+      const int inner = ternary();
+      skip_space();
+      if (peek() != ')') {
+        if (pos_ < s_.size()) unexpected();
+        throw ParseError{std::string("the '(' at position ").append(position(open)).append(" is never closed")};
+      }
       ++pos_;
-      const int inner = sum();
-      expect(')');
       return inner;
     }
     if (std::isdigit(static_cast<unsigned char>(c)) || c == '.') return number();
     if (std::isalpha(static_cast<unsigned char>(c)) || c == '_') return name();
+    if (pos_ >= s_.size()) throw ParseError{"the expression ends where a value was expected"};
     unexpected();
   }
   int number() {
@@ -375,33 +461,63 @@ class IntervalParser {
     const std::string text = s_.substr(start, pos_ - start);
     double v = 0.0;
     const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), v);
+    if (ec == std::errc::result_out_of_range)
+      throw ParseError{std::string("the number '")
+                           .append(text)
+                           .append("' at position ")
+                           .append(position(start))
+                           .append(" is out of the range of doubles")};
     if (ec != std::errc() || end != text.data() + text.size() || !std::isfinite(v))
-      throw NoExtension{std::string("the interval parser cannot read the number '").append(text).append("'")};
+      throw ParseError{
+          std::string("cannot read the number '").append(text).append("' at position ").append(position(start))};
     Node n;
     n.c = literal(text, v);
+    n.v = v;
     return add(std::move(n));
   }
   int name() {
     const std::size_t start = pos_;
     while (pos_ < s_.size() && (std::isalnum(static_cast<unsigned char>(s_[pos_])) || s_[pos_] == '_')) ++pos_;
     const std::string id = s_.substr(start, pos_ - start);
-    if (peek() == '(') return call(id);
+    skip_space();
+    const bool call_syntax = peek() == '(';
     for (std::size_t i = 0; i < variables_.size(); ++i) {
       if (variables_[i] == id) {
+        if (call_syntax) not_a_function(id, start);
         Node n;
         n.op = Op::kVar;
         n.index = static_cast<int>(i);
         return add(std::move(n));
       }
     }
-    if (const auto it = constants_.find(id); it != constants_.end()) {
+    // pi and e, and the spellings _pi and _e (muParser's names for them): the doubles nearest.
+    const double constant = id == "pi" || id == "_pi" ? std::numbers::pi
+                            : id == "e" || id == "_e" ? std::numbers::e
+                                                      : std::numeric_limits<double>::quiet_NaN();
+    if (!std::isnan(constant)) {
+      if (call_syntax) not_a_function(id, start);
       Node n;
-      n.c = Interval(it->second);  // the double muParser uses
+      n.c = Interval(constant);
+      n.v = constant;
       return add(std::move(n));
     }
-    throw NoExtension{std::string("the interval parser does not know the name '").append(id).append("'")};
+    if (call_syntax) return call(id, start);
+    if (is_function(id))
+      throw ParseError{std::string("'")
+                           .append(id)
+                           .append("' at position ")
+                           .append(position(start))
+                           .append(" is a function: write ")
+                           .append(id)
+                           .append("(...)")};
+    throw ParseError{std::string("unknown name '").append(id).append("' at position ").append(position(start))};
   }
-  int call(const std::string& id) {
+  static bool is_function(const std::string& id) {
+    for (const auto& f : kFunctions)
+      if (id == f.name) return true;
+    return id == "min" || id == "max" || id == "sum" || id == "avg" || id == "atan2";
+  }
+  int call(const std::string& id, std::size_t start) {
     Node n;
     n.op = Op::kFn;
     bool found = false;
@@ -412,73 +528,443 @@ class IntervalParser {
     if (id == "max") n.op = Op::kMax, found = true;
     if (id == "sum") n.op = Op::kSum, found = true;
     if (id == "avg") n.op = Op::kAvg, found = true;
-    if (!found) throw NoExtension{std::string("uses '").append(id).append("', which has no interval extension")};
+    if (id == "atan2") n.op = Op::kAtan2, found = true;
+    if (!found)
+      throw ParseError{std::string("unknown function '").append(id).append("' at position ").append(position(start))};
+    if ((n.op == Op::kFn && !has_extension(n.fn)) || n.op == Op::kAtan2)
+      no_extension(std::string("uses '").append(id).append("', which has no interval extension"));
     ++pos_;  // '('
-    n.args.push_back(sum());
+    skip_space();
+    if (peek() == ')')
+      throw ParseError{
+          std::string("'").append(id).append("' at position ").append(position(start)).append(" needs an argument")};
+    n.args.push_back(ternary());
     skip_space();
     while (peek() == ',') {
       ++pos_;
-      n.args.push_back(sum());
+      n.args.push_back(ternary());
       skip_space();
     }
-    expect(')');
-    if (n.op == Op::kFn && n.args.size() != 1)
-      throw NoExtension{std::string("the interval parser expects one argument of '").append(id).append("'")};
+    if (peek() != ')') {
+      if (pos_ < s_.size()) unexpected();
+      throw ParseError{std::string("the '(' of '")
+                           .append(id)
+                           .append("' at position ")
+                           .append(position(start))
+                           .append(" is never closed")};
+    }
+    ++pos_;
+    const std::size_t want = n.op == Op::kFn ? 1 : n.op == Op::kAtan2 ? 2 : 0;
+    if (want != 0 && n.args.size() != want)
+      throw ParseError{std::string("'")
+                           .append(id)
+                           .append("' at position ")
+                           .append(position(start))
+                           .append(" takes ")
+                           .append(want == 1 ? "one argument" : "two arguments")
+                           .append(" (got ")
+                           .append(std::to_string(n.args.size()))
+                           .append(")")};
     return add(std::move(n));
   }
 
-  int binary(Op op, int a, int b) {
+  int node(Op op, std::vector<int> args) {
     Node n;
     n.op = op;
-    n.args = {a, b};
+    n.args = std::move(args);
     return add(std::move(n));
   }
   int add(Node n) {
     for (int a : n.args) n.depth = std::max(n.depth, nodes_[static_cast<std::size_t>(a)].depth + 1);
-    if (n.depth > kMaxDepth) too_deep();
     nodes_.push_back(std::move(n));
     return static_cast<int>(nodes_.size()) - 1;
+  }
+  void no_extension(std::string note) {
+    if (note_.empty()) note_ = std::move(note);
+  }
+  void enter() {
+    if (++nesting_ > kMaxNesting)
+      throw ParseError{std::string("nests deeper than ").append(std::to_string(kMaxNesting)).append(" levels")};
+  }
+  bool take(const char* op) {
+    const std::size_t n = std::strlen(op);
+    if (s_.compare(pos_, n, op) != 0) return false;
+    pos_ += n;
+    return true;
   }
   char peek() const { return pos_ < s_.size() ? s_[pos_] : '\0'; }
   void skip_space() {
     while (pos_ < s_.size() && std::isspace(static_cast<unsigned char>(s_[pos_]))) ++pos_;
   }
-  void expect(char c) {
-    skip_space();
-    if (peek() != c) unexpected();
-    ++pos_;
+  static std::string position(std::size_t p) { return std::to_string(p + 1); }
+  [[noreturn]] static void not_a_function(const std::string& id, std::size_t start) {
+    throw ParseError{
+        std::string("'").append(id).append("' at position ").append(position(start)).append(" is not a function")};
   }
-  [[noreturn]] static void too_deep() {
-    throw NoExtension{
-        std::string("nests deeper than the interval parser's ").append(std::to_string(kMaxDepth)).append(" levels")};
-  }
-  /// The construct at pos_: an operator without an interval extension
-  /// (comparisons, logic, ?:, a top-level ',') or something unreadable.
+  /// The character at pos_ cannot continue the expression.
   [[noreturn]] void unexpected() const {
-    static const char* const kOperators[] = {"<=", ">=", "==", "!=", "&&", "||", "<", ">", "=", "?", ":", ",", "!"};
-    for (const char* op : kOperators) {
-      if (s_.compare(pos_, std::strlen(op), op) == 0)
-        throw NoExtension{std::string("uses '").append(op).append("', which has no interval extension")};
-    }
-    if (pos_ >= s_.size()) throw NoExtension{"the interval parser reached the end of the expression unexpectedly"};
-    throw NoExtension{std::string("the interval parser cannot read '")
-                          .append(s_.substr(pos_))
-                          .append("' (position ")
-                          .append(std::to_string(pos_ + 1))
-                          .append(")")};
+    const char c = s_[pos_];
+    std::string why = std::string("unexpected '").append(1, c).append("' at position ").append(position(pos_));
+    if (c == '=') why.append(" (a comparison is written ==)");
+    if (c == ',') why.append(" (a ',' separates the arguments of a function)");
+    if (c == '|' || c == '&') why.append(" (the logical operators are || and &&)");
+    throw ParseError{std::move(why)};
   }
 
   const std::string& s_;
   const std::vector<std::string>& variables_;
-  const mu::valmap_type& constants_;
   std::vector<Node>& nodes_;
   std::size_t pos_ = 0;
   int nesting_ = 0;
+  std::string note_;
 };
 
-}  // namespace
+/// The program's instructions: the tree's operations, and the two-operand
+/// ones with a constant or variable right operand folded in (x + 2 is `x; add
+/// 2`, 3 - x `x; 3 minus`), so that most of a scenario's expressions run in
+/// about one instruction per operator.
+// clang-format off
+enum class Code : std::uint8_t {
+  kConst, kVar, kNeg, kFn, kSquare, kPowInt, kIf,
+  kAdd, kSub, kMul, kDiv, kPow, kMin, kMax, kAtan2,
+  kLess, kGreater, kLessEq, kGreaterEq, kEqual, kNotEqual, kAnd, kOr,
+  // top + c, top - c, top * c, top / c, c - top, c / top:
+  kAddC, kSubC, kMulC, kDivC, kFromC, kOverC,
+  // the same with the variable x[index]:
+  kAddV, kSubV, kMulV, kDivV
+};
+// clang-format on
 
-struct Expression::Enclosure {
+/// One instruction of the postfix program over doubles.
+struct Instr {
+  Code code = Code::kConst;
+  Fn fn = Fn::kSin;
+  int index = 0;   // kVar and the *V forms: the variable
+  double c = 0.0;  // kConst and the *C forms: the constant; kPowInt: the exponent
+};
+
+/// Applies `in` to the stack whose top is `top` (one past the last value);
+/// returns the new top. Shared by the evaluation and the constant folding, so
+/// that a folded constant is the value the program would compute.
+[[gnu::always_inline]] inline double* execute(const Instr& in, double* top, const double* x) {
+  const auto binary = [&](auto f) {
+    top[-2] = f(top[-2], top[-1]);
+    return top - 1;
+  };
+  const auto truth = [](bool b) { return b ? 1.0 : 0.0; };
+  switch (in.code) {
+    case Code::kConst:
+      *top = in.c;
+      return top + 1;
+    case Code::kVar:
+      *top = x[in.index];
+      return top + 1;
+    case Code::kNeg:
+      top[-1] = -top[-1];
+      return top;
+    case Code::kFn:
+      top[-1] = apply_double(in.fn, top[-1]);
+      return top;
+    case Code::kSquare:  // x^2 as x*x: correctly rounded, which libm's pow need not be
+      top[-1] = top[-1] * top[-1];
+      return top;
+    case Code::kPowInt:
+      top[-1] = std::pow(top[-1], in.c);
+      return top;
+    case Code::kIf:
+      top[-3] = top[-3] != 0.0 ? top[-2] : top[-1];
+      return top - 2;
+    case Code::kAdd:
+      return binary([](double a, double b) { return a + b; });
+    case Code::kSub:
+      return binary([](double a, double b) { return a - b; });
+    case Code::kMul:
+      return binary([](double a, double b) { return a * b; });
+    case Code::kDiv:
+      return binary([](double a, double b) { return a / b; });
+    case Code::kPow:
+      return binary([](double a, double b) { return std::pow(a, b); });
+    case Code::kMin:  // (b < a) ? b : a: a NaN in a passes, one in b does not
+      return binary([](double a, double b) { return std::min(a, b); });
+    case Code::kMax:
+      return binary([](double a, double b) { return std::max(a, b); });
+    case Code::kAtan2:
+      return binary([](double a, double b) { return std::atan2(a, b); });
+    case Code::kLess:
+      return binary([&](double a, double b) { return truth(a < b); });
+    case Code::kGreater:
+      return binary([&](double a, double b) { return truth(a > b); });
+    case Code::kLessEq:
+      return binary([&](double a, double b) { return truth(a <= b); });
+    case Code::kGreaterEq:
+      return binary([&](double a, double b) { return truth(a >= b); });
+    case Code::kEqual:
+      return binary([&](double a, double b) { return truth(a == b); });
+    case Code::kNotEqual:
+      return binary([&](double a, double b) { return truth(a != b); });
+    case Code::kAnd:
+      return binary([&](double a, double b) { return truth(a != 0.0 && b != 0.0); });
+    case Code::kOr:
+      return binary([&](double a, double b) { return truth(a != 0.0 || b != 0.0); });
+    case Code::kAddC:
+      top[-1] += in.c;
+      return top;
+    case Code::kSubC:
+      top[-1] -= in.c;
+      return top;
+    case Code::kMulC:
+      top[-1] *= in.c;
+      return top;
+    case Code::kDivC:
+      top[-1] /= in.c;
+      return top;
+    case Code::kFromC:
+      top[-1] = in.c - top[-1];
+      return top;
+    case Code::kOverC:
+      top[-1] = in.c / top[-1];
+      return top;
+    case Code::kAddV:
+      top[-1] += x[in.index];
+      return top;
+    case Code::kSubV:
+      top[-1] -= x[in.index];
+      return top;
+    case Code::kMulV:
+      top[-1] *= x[in.index];
+      return top;
+    case Code::kDivV:
+      top[-1] /= x[in.index];
+      return top;
+  }
+  return top;
+}
+
+/// The tree as a postfix program (an iterative walk: a sum of 5000 terms is a
+/// tree 5000 deep). sum, avg, min and max of several arguments become chains of
+/// two-operand steps in argument order, ((a + b) + c) / 3 for avg(a, b, c), as
+/// muParser computed them. Steps whose operands are all constants are done
+/// here, by execute(), so a folded value is the one the program would compute;
+/// a + and * with a constant or variable on the left take it on the right
+/// (both are exactly commutative in IEEE arithmetic).
+class Compiler {
+ public:
+  explicit Compiler(const std::vector<Node>& nodes) : nodes_(nodes) {}
+
+  std::vector<Instr> compile(int root, std::size_t& max_stack) {
+    struct Frame {
+      int node;
+      std::size_t next = 0;          // the next argument to emit
+      std::size_t stepped = 1;       // variadic: the arguments folded into the chain so far
+      std::size_t second_start = 0;  // where the code of the second argument emitted starts
+    };
+    std::vector<Frame> walk{{root}};
+    while (!walk.empty()) {
+      Frame& f = walk.back();
+      const Node& n = nodes_[static_cast<std::size_t>(f.node)];
+      const bool variadic = n.op == Op::kSum || n.op == Op::kAvg || n.op == Op::kMin || n.op == Op::kMax;
+      if (variadic && f.next > f.stepped) {  // argument f.next - 1 >= 1 is on the stack: fold it in
+        step(n.op == Op::kMin ? Code::kMin : n.op == Op::kMax ? Code::kMax : Code::kAdd);
+        f.stepped = f.next;
+      }
+      if (f.next < n.args.size()) {
+        std::size_t k = f.next++;
+        if (k == 1) f.second_start = code_.size();
+        if (swapped(n)) k = 1 - k;    // the leaf on the left goes second
+        walk.push_back({n.args[k]});  // f is invalid from here
+        continue;
+      }
+      emit(n, f.second_start);
+      walk.pop_back();
+    }
+    max_stack = max_;
+    return std::move(code_);
+  }
+
+ private:
+  bool is_leaf(int k) const {
+    const Op op = nodes_[static_cast<std::size_t>(k)].op;
+    return op == Op::kConst || op == Op::kVar;
+  }
+  /// a + X and a * X with a a leaf and X not: emitted as X + a, X * a.
+  bool swapped(const Node& n) const {
+    return (n.op == Op::kAdd || n.op == Op::kMul) && is_leaf(n.args[0]) && !is_leaf(n.args[1]);
+  }
+  // Emits n, its arguments being on the stack (a variadic node's already
+  // folded to one; a two-operand node's second one from `second_start`).
+  void emit(const Node& n, std::size_t second_start) {
+    Instr in;
+    switch (n.op) {
+      case Op::kConst:
+        in.c = n.v;
+        return push(in, 0);
+      case Op::kVar:
+        in.code = Code::kVar;
+        in.index = n.index;
+        return push(in, 0);
+      case Op::kFn:
+        in.code = Code::kFn;
+        in.fn = n.fn;
+        return push(in, 1);
+      case Op::kPowInt:
+        in.code = n.index == 2 ? Code::kSquare : Code::kPowInt;
+        in.c = n.index;
+        return push(in, 1);
+      case Op::kNeg:
+        in.code = Code::kNeg;
+        return push(in, 1);
+      case Op::kIf:
+        in.code = Code::kIf;
+        return push(in, 3);
+      case Op::kSum:
+      case Op::kMin:
+      case Op::kMax:
+        return;  // the chain is complete
+      case Op::kAvg: {
+        Instr count;
+        count.c = static_cast<double>(n.args.size());
+        push(count, 0);
+        return step(Code::kDiv);
+      }
+      case Op::kAdd:
+        return step(Code::kAdd);
+      case Op::kSub:
+        return step(Code::kSub, second_start);
+      case Op::kMul:
+        return step(Code::kMul);
+      case Op::kDiv:
+        return step(Code::kDiv, second_start);
+      case Op::kPow:
+        return step(Code::kPow);
+      case Op::kAtan2:
+        return step(Code::kAtan2);
+      case Op::kLess:
+        return step(Code::kLess);
+      case Op::kGreater:
+        return step(Code::kGreater);
+      case Op::kLessEq:
+        return step(Code::kLessEq);
+      case Op::kGreaterEq:
+        return step(Code::kGreaterEq);
+      case Op::kEqual:
+        return step(Code::kEqual);
+      case Op::kNotEqual:
+        return step(Code::kNotEqual);
+      case Op::kAnd:
+        return step(Code::kAnd);
+      case Op::kOr:
+        return step(Code::kOr);
+    }
+  }
+  /// A two-operand step, the right operand's code starting at `right_start`:
+  /// folded when both operands are constants, else with a constant or
+  /// variable right operand folded into the instruction, or for - and / a
+  /// constant left one.
+  void step(Code code, std::size_t right_start = 0) {
+    Instr in;
+    in.code = code;
+    if (push_folded(in, 2)) return;
+    const std::size_t n = code_.size();
+    const Instr& right = code_[n - 1];
+    const auto immediate = [&](Code c_form, Code v_form) {
+      const bool constant = right.code == Code::kConst;
+      if (!constant && right.code != Code::kVar) return false;
+      Instr fused;
+      fused.code = constant ? c_form : v_form;
+      fused.c = right.c;
+      fused.index = right.index;
+      code_.back() = fused;
+      --depth_;
+      return true;
+    };
+    switch (code) {
+      case Code::kAdd:
+        if (immediate(Code::kAddC, Code::kAddV)) return;
+        break;
+      case Code::kSub:
+        if (immediate(Code::kSubC, Code::kSubV)) return;
+        break;
+      case Code::kMul:
+        if (immediate(Code::kMulC, Code::kMulV)) return;
+        break;
+      case Code::kDiv:
+        if (immediate(Code::kDivC, Code::kDivV)) return;
+        break;
+      default:
+        break;
+    }
+    // c - X and c / X, X's code starting at `right_start`: the constant
+    // moves after it (X's code reads nothing below it), `X; c minus`. (A
+    // subtree whose code ends in a constant is that constant alone.)
+    if ((code == Code::kSub || code == Code::kDiv) && right_start >= 1 && code_[right_start - 1].code == Code::kConst) {
+      Instr fused;
+      fused.code = code == Code::kSub ? Code::kFromC : Code::kOverC;
+      fused.c = code_[right_start - 1].c;
+      code_.erase(code_.begin() + static_cast<std::ptrdiff_t>(right_start - 1));
+      code_.push_back(fused);
+      --depth_;
+      return;
+    }
+    push(in, 2);
+  }
+
+  /// Pushes `in` (which takes `operands` values) folded to a constant when they all are; false when they are not.
+  bool push_folded(const Instr& in, int operands) {
+    const auto k = static_cast<std::size_t>(operands);
+    const bool constant =
+        operands > 0 && code_.size() >= k &&
+        std::all_of(code_.end() - operands, code_.end(), [](const Instr& i) { return i.code == Code::kConst; });
+    if (!constant) return false;
+    double stack[3];
+    double* top = stack;
+    for (auto it = code_.end() - operands; it != code_.end(); ++it) top = execute(*it, top, nullptr);
+    execute(in, top, nullptr);
+    code_.resize(code_.size() - k);
+    Instr folded;
+    folded.c = stack[0];
+    code_.push_back(folded);
+    depth_ = depth_ + 1 - k;
+    return true;
+  }
+  void push(const Instr& in, int operands) {
+    if (push_folded(in, operands)) return;
+    code_.push_back(in);
+    depth_ = depth_ + 1 - static_cast<std::size_t>(operands);
+    max_ = std::max(max_, depth_);
+  }
+
+  const std::vector<Node>& nodes_;
+  std::vector<Instr> code_;
+  std::size_t depth_ = 0, max_ = 0;
+};
+
+/// The point evaluation: the program and the size of stack it needs.
+struct Program {
+  static constexpr std::size_t kLocal = 64;  ///< values pending at once that fit the evaluation's own stack
+  std::vector<Instr> code;
+  std::size_t max_stack = 0;
+
+  [[gnu::always_inline]] double run(double* stack, const double* x) const {
+    double* top = stack;
+    for (const Instr& in : code) top = execute(in, top, x);
+    return stack[0];
+  }
+  /// A source with more than kLocal values pending at once: a stack grown once per thread.
+  [[gnu::noinline, gnu::cold]] double run_large(const double* x) const {
+    thread_local std::vector<double> big;
+    if (big.size() < max_stack) big.resize(max_stack);
+    return run(big.data(), x);
+  }
+  double eval(const double* x) const {
+    if (max_stack > kLocal) [[unlikely]]
+      return run_large(x);
+    double stack[kLocal];
+    return run(stack, x);
+  }
+};
+
+/// The interval extension: the tree, evaluated recursively from the root.
+struct Tree {
   std::vector<Node> nodes;
   int root = -1;  // -1: no interval extension (see note)
   std::string note;
@@ -518,24 +1004,60 @@ struct Expression::Enclosure {
         }
         return n.op == Op::kAvg ? r / static_cast<double>(n.args.size()) : r;
       }
+      default:
+        break;  // no interval extension: never in a tree with a root
     }
     return Interval::nan();
   }
 };
 
-void Expression::build_enclosure() {
-  auto enc = std::make_shared<Enclosure>();
+std::string shortest(double v) {  // the shortest text that reads back as v
+  char buf[32];
+  const auto res = std::to_chars(buf, buf + sizeof buf, v);
+  return std::string(buf, res.ptr);
+}
+
+}  // namespace
+
+struct Expression::Compiled {
+  Program program;
+  Tree tree;
+};
+
+Expression::Expression(std::string source, std::vector<std::string> variables, std::string where)
+    : source_(std::move(source)), variables_(std::move(variables)), where_(std::move(where)) {
+  auto compiled = std::make_shared<Compiled>();
+  Tree& tree = compiled->tree;
+  int root = -1;
   try {
-    enc->root = IntervalParser(source_, variables_, impl_->parser.GetConst(), enc->nodes).parse();
-  } catch (const NoExtension& e) {
-    enc->note = e.note;
-    enc->nodes.clear();
-    enc->root = -1;
+    Parser parser(source_, variables_, tree.nodes);
+    root = parser.parse();
+    tree.note = parser.note();
+  } catch (const ParseError& e) {
+    std::string allowed;
+    for (const auto& v : variables_) allowed += (allowed.empty() ? "" : ", ") + v;
+    throw_usage(where_ + ": cannot parse expression '" + source_ + "': " + e.why + " (expected an expression in " +
+                (allowed.empty() ? std::string("no variables") : allowed) +
+                ", with functions such as sin, cos, exp, sqrt, abs)");
   }
-  // The safety net: the tree against muParser at test points (each variable
-  // at 0.3, 1.7 or -0.9: every combination for up to 4 variables, else 27
-  // fixed pseudo-random ones). A finite muParser value must lie in the
-  // point enclosure (up to 1e-12 relative); a non-finite one needs a non-finite enclosure.
+  compiled->program.code = Compiler(tree.nodes).compile(root, compiled->program.max_stack);
+  if (tree.note.empty() && tree.nodes[static_cast<std::size_t>(root)].depth > kMaxDepth)
+    tree.note =
+        std::string("nests deeper than the interval extension's ").append(std::to_string(kMaxDepth)).append(" levels");
+  tree.root = tree.note.empty() ? root : -1;
+  if (tree.root < 0) tree.nodes.clear();
+  check_enclosure(*compiled);
+  compiled_ = std::move(compiled);
+}
+
+// The safety net: the interval extension against the point evaluation at test
+// points (each variable at 0.3, 1.7 or -0.9: every combination for up to 4
+// variables, else 27 fixed pseudo-random ones). A finite value must lie in the
+// point enclosure (up to 1e-12 relative); a non-finite one needs a non-finite
+// enclosure. A disagreement (a bug, or a value at a pole that the two read
+// differently) drops the extension.
+void Expression::check_enclosure(Compiled& compiled) const {
+  Tree& tree = compiled.tree;
   const std::size_t nv = variables_.size();
   const double trial[3] = {0.3, 1.7, -0.9};
   std::size_t combos = 1;
@@ -543,8 +1065,9 @@ void Expression::build_enclosure() {
   const bool all = combos <= 81;
   if (!all) combos = 27;
   std::vector<Interval> box(nv);
+  std::vector<double> x(nv);
   std::uint64_t state = 0x9E3779B97F4A7C15ULL;
-  for (std::size_t k = 0; enc->root >= 0 && k < combos; ++k) {
+  for (std::size_t k = 0; tree.root >= 0 && k < combos; ++k) {
     std::size_t code = k;
     for (std::size_t i = 0; i < nv; ++i) {
       std::size_t pick = 0;
@@ -554,56 +1077,54 @@ void Expression::build_enclosure() {
         state = state * 6364136223846793005ULL + 1442695040888963407ULL;
         pick = k < 3 ? k : static_cast<std::size_t>((state >> 33) % 3);
       }
-      impl_->values[i] = trial[pick];
+      x[i] = trial[pick];
       box[i] = Interval(trial[pick]);
     }
-    double mu_value = std::numeric_limits<double>::quiet_NaN();
-    try {
-      mu_value = impl_->parser.Eval();
-    } catch (const mu::Parser::exception_type&) {
-    }
-    const Interval r = enc->eval(enc->root, box.data());
+    const double value = compiled.program.eval(x.data());
+    const Interval r = tree.eval(tree.root, box.data());
     bool agrees;
-    if (std::isfinite(mu_value)) {
-      const double tol = 1e-12 * std::abs(mu_value) + 1e-300;
-      agrees = r.is_finite() && r.lo - tol <= mu_value && mu_value <= r.hi + tol;
+    if (std::isfinite(value)) {
+      const double tol = 1e-12 * std::abs(value) + 1e-300;
+      agrees = r.is_finite() && r.lo - tol <= value && value <= r.hi + tol;
     } else {
       agrees = !r.is_finite();
     }
     if (!agrees) {
-      const auto shortest = [](double v) {  // the shortest text that reads back as v
-        char buf[32];
-        const auto res = std::to_chars(buf, buf + sizeof buf, v);
-        return std::string(buf, res.ptr);
-      };
-      std::string os("interval parse disagrees with muParser at ");
+      std::string os("the interval extension disagrees with the value at ");
       for (std::size_t i = 0; i < nv; ++i)
-        os.append(i ? ", " : "").append(variables_[i]).append(" = ").append(shortest(box[i].lo));
-      os.append(" (muParser: ")
-          .append(shortest(mu_value))
+        os.append(i ? ", " : "").append(variables_[i]).append(" = ").append(shortest(x[i]));
+      os.append(" (value: ")
+          .append(shortest(value))
           .append(", interval: [")
           .append(shortest(r.lo))
           .append(", ")
           .append(shortest(r.hi))
           .append("])");
-      enc->note = std::move(os);
-      enc->nodes.clear();
-      enc->root = -1;
+      tree.note = std::move(os);
+      tree.nodes.clear();
+      tree.root = -1;
     }
   }
-  enclosure_ = std::move(enc);
 }
 
-bool Expression::has_enclosure() const { return enclosure_ && enclosure_->root >= 0; }
+Expression::Expression(const Expression&) = default;
+Expression& Expression::operator=(const Expression&) = default;
+Expression::Expression(Expression&&) noexcept = default;
+Expression& Expression::operator=(Expression&&) noexcept = default;
+Expression::~Expression() = default;
+
+double Expression::eval(const double* values) const { return compiled_->program.eval(values); }  // inlined
+
+bool Expression::has_enclosure() const { return compiled_ && compiled_->tree.root >= 0; }
 
 const std::string& Expression::enclosure_note() const {
   static const std::string kNone;
-  return enclosure_ ? enclosure_->note : kNone;
+  return compiled_ ? compiled_->tree.note : kNone;
 }
 
 bool Expression::enclose(const Interval* values, Interval* out) const {
   if (!has_enclosure()) return false;
-  *out = enclosure_->eval(enclosure_->root, values);
+  *out = compiled_->tree.eval(compiled_->tree.root, values);
   return true;
 }
 

@@ -6,8 +6,9 @@
 #     of contrail that is in no layer;
 #  2. is in no layer itself (every folder and top-level file must be listed);
 #  3. below the app layer, includes yaml-cpp, nlohmann-json or muParser (the
-#     app layer's private dependencies), <filesystem> or <fstream> (only the
-#     app layer does file I/O); in core, also DSDP.
+#     app layer's private dependencies; muParser, once one, is now the tests'
+#     alone), <filesystem> or <fstream> (only the app layer does file I/O); in
+#     core, also DSDP.
 #  4. is an installed header (include/contrail/) and includes yaml-cpp,
 #     nlohmann-json or muParser: they are private to the app layer, so the
 #     public API (e.g. io/config.hpp, io/registry.hpp) never exposes them.

@@ -1,5 +1,5 @@
 #pragma once
-// The paper's example as a plain C++ Problem (no scenario file, no muParser:
+// The paper's example as a plain C++ Problem (no scenario file, no expression:
 // g = 9.8 + sin t is a lambda, with its interval enclosure), for the studies layer's own tests, which link
 // contrail::studies only.
 #include <cmath>

@@ -1,15 +1,16 @@
 #pragma once
 /// @file
-/// Scalar expressions in named variables (e.g. "9.8 + sin(t)"), evaluated by
-/// muParser. Each Expression owns its own compiled parser: evaluation is cheap
-/// (bytecode) but not thread-safe, so objects that hold expressions (TruePlant,
-/// ExpressionReference, disturbances) are copied per thread; a copy re-compiles.
+/// Scalar expressions in named variables (e.g. "9.8 + sin(t)"), read by
+/// contrail's own parser (src/expr/expression.cpp; the grammar in
+/// docs/scenario-format.md) into an immutable tree, shared by the copies. The
+/// tree gives two evaluations, both thread-safe on one object:
 ///
-/// An Expression also has an interval extension (enclose()): its source is
-/// parsed once more, by a parser of its own, into an immutable tree of interval
-/// operations (core/interval.hpp), shared by the copies (thread-safe to
-/// evaluate). It encloses the range of the expression over a box rigorously,
-/// for the proofs over boxes of (state, parameters, time) (docs/method.md §10.8).
+/// - eval(): a flat postfix program over doubles (constants folded), which
+///   does not allocate;
+/// - enclose(): the interval extension, which encloses the range of the
+///   expression over a box rigorously, for the proofs over boxes of (state,
+///   parameters, time) (docs/method.md §10.8), when every construct in the
+///   source has one.
 
 #include <memory>
 #include <string>
@@ -22,8 +23,10 @@ namespace contrail {
 class Expression {
  public:
   /// Compiles `source` with the given variable names (plus the constants `pi`
-  /// and `e`). Throws a usage Error "where: cannot parse expression '...': <why>"
-  /// for syntax errors and unknown names.
+  /// and `e`, also spelled `_pi` and `_e`). Throws a usage Error "where: cannot
+  /// parse expression '...': <why>" for syntax errors, unknown names, a wrong
+  /// number of arguments, numbers beyond the doubles and sources nesting
+  /// deeper than 500 levels (the why names the position, 1-based).
   Expression(std::string source, std::vector<std::string> variables, std::string where);
   Expression(const Expression& other);
   Expression& operator=(const Expression& other);
@@ -31,7 +34,8 @@ class Expression {
   Expression& operator=(Expression&&) noexcept;
   ~Expression();
 
-  /// Value at `values` (one per variable, in constructor order).
+  /// Value at `values` (one per variable, in constructor order). Outside the
+  /// domain the value is what libm gives (NaN for sqrt(-1), inf for 1/0).
   double eval(const double* values) const;
   /// Convenience for single-variable expressions.
   double operator()(double x) const { return eval(&x); }
@@ -54,8 +58,8 @@ class Expression {
   /// variables, named constants, + - * / ^, unary signs, parentheses and the
   /// functions sin cos tan exp log ln log2 log10 sqrt abs tanh sinh cosh atan
   /// asin acos min max sum avg (not rint, sign, atan2, the inverse hyperbolic
-  /// functions, comparisons, logic or ?:), and its interval parse agrees with
-  /// muParser's value at a few test points.
+  /// functions, comparisons, logic or ?:), its tree is at most 500 levels deep,
+  /// and the extension holds eval()'s value at a few test points.
   bool has_enclosure() const;
   /// Why has_enclosure() is false (e.g. "uses 'rint', which has no interval
   /// extension"), else empty.
@@ -66,15 +70,12 @@ class Expression {
   const std::string& where() const { return where_; }
 
  private:
-  struct Impl;
-  struct Enclosure;
-  void compile();
-  void build_enclosure();
+  struct Compiled;
+  void check_enclosure(Compiled& compiled) const;
   std::string source_;
   std::vector<std::string> variables_;
   std::string where_;
-  std::unique_ptr<Impl> impl_;
-  std::shared_ptr<const Enclosure> enclosure_;  // immutable: shared by the copies
+  std::shared_ptr<const Compiled> compiled_;  // immutable: shared by the copies
 };
 
 }  // namespace contrail

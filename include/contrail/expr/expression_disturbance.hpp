@@ -2,7 +2,7 @@
 /// @file
 /// A disturbance of the true plant given by user expressions (scenario files:
 /// `true_plant.disturbances`, kind `expression`). Application layer: the core's
-/// Disturbance interface (models/true_plant.hpp) evaluated with muParser.
+/// Disturbance interface (models/true_plant.hpp) given by expressions (expr/expression.hpp).
 
 #include <memory>
 #include <string>

@@ -2,7 +2,7 @@
 /// @file
 /// A reference trajectory given by user expressions in t (scenario files:
 /// `reference.kind: expression`). Application layer: the core's Reference
-/// interface (references/reference.hpp) evaluated with muParser.
+/// interface (references/reference.hpp) given by expressions (expr/expression.hpp).
 
 #include <memory>
 #include <string>
@@ -13,7 +13,7 @@
 
 namespace contrail {
 
-/// User expressions in t for each component of qr, qrd and qrdd. Copies re-compile (one per thread).
+/// User expressions in t for each component of qr, qrd and qrdd. Thread-safe (copies share the expressions).
 class ExpressionReference final : public Reference {
  public:
   ExpressionReference(std::vector<Expression> qr, std::vector<Expression> qrd, std::vector<Expression> qrdd);

@@ -7,7 +7,7 @@
 ///
 /// The simulator integrates this; the controller never sees it. A TruePlant
 /// may hold callables that are not thread-safe (time functions, disturbances:
-/// e.g. the scenario's muParser expressions), so it is per run: copy it per thread.
+/// e.g. the scenario's expressions), so it is per run: copy it per thread.
 
 #include <Eigen/Cholesky>
 #include <memory>
