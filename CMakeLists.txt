@@ -118,6 +118,27 @@ else()
   message(STATUS "SUNDIALS, yaml-cpp: shared")
 endif()
 list(TRANSFORM _contrail_sundials_parts PREPEND SUNDIALS:: OUTPUT_VARIABLE CONTRAIL_SUNDIALS_LINK)
+# The C++ runtime linked into the CLI (-static-libstdc++ -static-libgcc, GCC):
+# once expressions had their own parser (muParser gone), libstdc++ was the
+# CLI's largest shared library at start, about 1.3 ms of every command on this
+# project's VM (bench/RESULTS.md, session 21). The CLI then maps libc and libm
+# only; a module it loads when needed (the URDF parser, MuJoCo, the MPI
+# transport) brings the shared libstdc++ with it, which is sound across their
+# interfaces: plain data and C calls, exceptions caught on their own side.
+# Libraries, tests and the Python extension keep the shared runtime.
+set(_contrail_static_runtime_default OFF)
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=libstdc++.a OUTPUT_VARIABLE _contrail_libstdcxx_a
+                  OUTPUT_STRIP_TRAILING_WHITESPACE)
+  if(IS_ABSOLUTE "${_contrail_libstdcxx_a}" AND EXISTS "${_contrail_libstdcxx_a}")
+    set(_contrail_static_runtime_default ON)
+  endif()
+endif()
+option(CONTRAIL_STATIC_RUNTIME "Link libstdc++ and libgcc into the contrail CLI statically (GCC)"
+       ${_contrail_static_runtime_default})
+if(CONTRAIL_STATIC_RUNTIME AND NOT _contrail_static_runtime_default)
+  message(FATAL_ERROR "CONTRAIL_STATIC_RUNTIME: needs GCC and its libstdc++.a (g++); configure with -DCONTRAIL_STATIC_RUNTIME=OFF")
+endif()
 list(TRANSFORM CONTRAIL_SUNDIALS_LINK APPEND _${_contrail_sundials_kind})
 # NLopt's derivative-free optimisers (studies/tune.cpp, `contrail tune`), the
 # C++ build (libnlopt-cxx-dev: nlopt.h, libnlopt_cxx). Found directly: its
