@@ -18,12 +18,12 @@ void check_metric_size(CMatRef M, Eigen::Index m) {
 }  // namespace
 
 namespace {
-// The closed-loop matrices are 2n x 2n, 4 x 4 for the built-in models: fixed
-// or bounded-size Eigen types there (no heap allocation, unrolled 4 x 4), the
-// dynamic ones beyond.
-constexpr int kSmall = 8;
-using Small = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kSmall, kSmall>;
-
+// The closed-loop matrices are 2n x 2n, 4 x 4 for the built-in models: the
+// fixed-size Eigen type there (no heap allocation, unrolled 4 x 4), dynamic
+// ones beyond. (A bounded-size type for up to 8 x 8 as well cost a third of
+// this file's compile time, 88 s at -O3, for robots of 3 and 4 degrees of
+// freedom, whose eigenvalue problems dwarf an allocation: bench/RESULTS.md,
+// session 21.)
 template <class M>
 double max_real_eigenvalue(CMatRef A) {
   const M Am = A;
@@ -76,7 +76,6 @@ MetricRate::MetricRate(CMatRef M) : M_(M) {
 
 double MetricRate::continuous(CMatRef A) const {
   if (A.rows() == 4 && M_.rows() == 4) return metric_continuous<Eigen::Matrix4d>(M_, Mih_, A);
-  if (A.rows() <= kSmall && M_.rows() == A.rows()) return metric_continuous<Small>(M_, Mih_, A);
   return metric_continuous<Mat>(M_, Mih_, A);
 }
 
@@ -85,8 +84,6 @@ double MetricRate::discrete(CMatRef Phi, double h) const {
   double l;
   if (Phi.rows() == 4 && M_.rows() == 4) {
     l = metric_discrete<Eigen::Matrix4d>(M_, Mih_, Phi);
-  } else if (Phi.rows() <= kSmall && M_.rows() == Phi.rows()) {
-    l = metric_discrete<Small>(M_, Mih_, Phi);
   } else {
     l = metric_discrete<Mat>(M_, Mih_, Phi);
   }
@@ -95,13 +92,11 @@ double MetricRate::discrete(CMatRef Phi, double h) const {
 
 double spectral_abscissa(CMatRef A) {
   if (A.rows() == 4 && A.cols() == 4) return max_real_eigenvalue<Eigen::Matrix4d>(A);
-  if (A.rows() <= kSmall && A.cols() == A.rows()) return max_real_eigenvalue<Small>(A);
   return max_real_eigenvalue<Mat>(A);
 }
 
 double spectral_radius(CMatRef Phi) {
   if (Phi.rows() == 4 && Phi.cols() == 4) return max_abs_eigenvalue<Eigen::Matrix4d>(Phi);
-  if (Phi.rows() <= kSmall && Phi.cols() == Phi.rows()) return max_abs_eigenvalue<Small>(Phi);
   return max_abs_eigenvalue<Mat>(Phi);
 }
 
