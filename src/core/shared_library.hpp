@@ -3,10 +3,10 @@
 /// Shared libraries loaded when first needed (dlopen), internal. contrail
 /// loads its optional and rarely used dependencies this way (DSDP, the
 /// synthesis' fallback; NLopt, the tuner's; the URDF parser module with
-/// urdfdom; MuJoCo and EGL, a plant engine and its frames; the MPI transport),
-/// so that a command that does not use them starts without mapping them and
-/// their own dependencies: 34 libraries at start became 11 (bench/RESULTS.md,
-/// sessions 14 and 15).
+/// urdfdom; MuJoCo, EGL and lodepng, a plant engine and its frames; the MPI
+/// transport), so that a command that does not use them starts without
+/// mapping them and their own dependencies: 34 libraries at start became 11
+/// (bench/RESULTS.md, sessions 14 and 15), and 2 for the CLI (session 21).
 
 #include <string>
 #include <vector>
