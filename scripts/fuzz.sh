@@ -44,6 +44,10 @@ cp "$root"/fuzz/regressions/*.yaml "$corpus/" 2>/dev/null || true  # past findin
   cat "$root/examples/paper_cart_pendulum.yaml"
   printf '#set simulation.horizon=2\n#set controllers.cbr.J=[[400,0],[0,300]]\n#set reference.offset=[0, 1]\n'
 } > "$corpus/paper_with_overrides.yaml"
+# Expressions for the parser (the harness reads `#expr SOURCE` lines).
+printf '%s\n' '#expr 9.8 + sin(t)' '#expr -x^2^-1 + min(t, 1 - x, 3) * avg(t, x)' \
+  '#expr (t > 0.5 && x < 1.5 ? exp(-t) : sqrt(abs(x))) / (1 + t^2)' '#expr atan2(x, t) + rint(t) - sign(x) * log10(x)' \
+  > "$corpus/expressions.yaml"
 
 echo "fuzz: running fuzz_scenario for ${seconds} s (log: $log)"
 set +e

@@ -37,8 +37,11 @@ namespace contrail {
 // it to the factor alone gives the same values.) Comparisons, && and || give 1
 // or 0 (a nonzero operand, NaN included, is true, also for && and ||, whose
 // operands muParser truncated to integers: 0.5 && 1 is 1 here, 0 there);
-// `c ? a : b` is a when c is nonzero. Numbers are decimal (`1`, `.5`, `2.`, `1e-3`); names are letters,
-// digits and `_`, not starting with a digit.
+// `c ? a : b` is a when c is nonzero. min and max are NaN when an argument is
+// (muParser's were not always: max(1, 0/0) was 1), as their interval
+// extension is: a value outside an argument's domain never hides behind a
+// finite one that the enclosure of a box would not hold. Numbers are decimal (`1`, `.5`, `2.`, `1e-3`); names are
+// letters, digits and `_`, not starting with a digit.
 
 namespace {
 
@@ -684,10 +687,10 @@ struct Instr {
       return binary([](double a, double b) { return a / b; });
     case Code::kPow:
       return binary([](double a, double b) { return std::pow(a, b); });
-    case Code::kMin:  // (b < a) ? b : a: a NaN in a passes, one in b does not
-      return binary([](double a, double b) { return std::min(a, b); });
+    case Code::kMin:  // NaN when either is (as the interval extension; std::min would pass a NaN in b)
+      return binary([](double a, double b) { return std::isnan(a) || std::isnan(b) ? a + b : std::min(a, b); });
     case Code::kMax:
-      return binary([](double a, double b) { return std::max(a, b); });
+      return binary([](double a, double b) { return std::isnan(a) || std::isnan(b) ? a + b : std::max(a, b); });
     case Code::kAtan2:
       return binary([](double a, double b) { return std::atan2(a, b); });
     case Code::kLess:

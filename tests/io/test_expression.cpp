@@ -12,6 +12,7 @@
 #include <cmath>
 #include <cstdint>
 #include <iterator>
+#include <limits>
 #include <numbers>
 #include <random>
 #include <sstream>
@@ -469,9 +470,28 @@ TEST(ExpressionEnclosure, TimeFunctionCapturesTheExpressionsEnclosure) {
 
 // --- The values against muParser --------------------------------------------
 
-/// muParser's value of `source` at t, x (pi and e defined as Expression does); NaN when it refuses.
-double mu_value(const std::string& source, double t, double x) {
+double nan_min(const double* a, int n) {
+  double r = a[0];
+  for (int i = 0; i < n; ++i)
+    r = std::isnan(a[i]) || std::isnan(r) ? std::numeric_limits<double>::quiet_NaN() : std::min(r, a[i]);
+  return r;
+}
+double nan_max(const double* a, int n) {
+  double r = a[0];
+  for (int i = 0; i < n; ++i)
+    r = std::isnan(a[i]) || std::isnan(r) ? std::numeric_limits<double>::quiet_NaN() : std::max(r, a[i]);
+  return r;
+}
+
+/// muParser's value of `source` at t, x (pi and e defined as Expression does;
+/// with `nan_min_max`, min and max redefined to be NaN when an argument is, as
+/// contrail's are); NaN when it refuses.
+double mu_value(const std::string& source, double t, double x, bool nan_min_max = true) {
   mu::Parser p;
+  if (nan_min_max) {
+    p.DefineFun("min", nan_min);
+    p.DefineFun("max", nan_max);
+  }
   p.DefineConst("pi", std::numbers::pi);
   p.DefineConst("e", std::numbers::e);
   p.DefineVar("t", &t);
@@ -590,6 +610,11 @@ TEST(ExpressionValues, ValuesWhereContrailDiffers) {
   EXPECT_EQ(Expression("0.5 ? 1 : 2", {}, "test").eval(nullptr), mu_value("0.5 ? 1 : 2", 0.0, 0.0));
   EXPECT_EQ(Expression("--t", {"t"}, "test")(0.25), 0.25);
   EXPECT_THROW(mu_value("--t", 0.25, 0.0), mu::Parser::exception_type);
+  // min and max with a NaN argument: NaN (muParser's built-in max(1, NaN) was 1).
+  for (const char* src : {"max(1, sqrt(t))", "min(2, sqrt(t))", "max(sqrt(t), 1)", "min(sqrt(t), 2)"})
+    EXPECT_TRUE(std::isnan(Expression(src, {"t"}, "test")(-1.0))) << src;
+  EXPECT_EQ(mu_value("max(1, sqrt(t))", -1.0, 0.0, false), 1.0);
+  EXPECT_EQ(Expression("max(1, sqrt(t), 0.5)", {"t"}, "test")(4.0), 2.0);
 }
 
 /// Random expressions over the whole grammar, in t and x: numbers, names,

@@ -35,7 +35,8 @@ class Expression {
   ~Expression();
 
   /// Value at `values` (one per variable, in constructor order). Outside the
-  /// domain the value is what libm gives (NaN for sqrt(-1), inf for 1/0).
+  /// domain the value is what libm gives (NaN for sqrt(-1), inf for 1/0);
+  /// min and max are NaN when an argument is.
   double eval(const double* values) const;
   /// Convenience for single-variable expressions.
   double operator()(double x) const { return eval(&x); }
