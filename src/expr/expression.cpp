@@ -425,8 +425,9 @@ class Parser {
     --nesting_;
     const Node& ex = nodes_[static_cast<std::size_t>(exponent)];
     if (ex.op == Op::kConst && ex.c.lo == ex.c.hi && ex.v == std::floor(ex.v) && std::abs(ex.v) <= 0x1p30) {
-      const int r = node(Op::kPowInt, {base});  // an integer literal: pow(Interval, int)
-      nodes_[static_cast<std::size_t>(r)].index = static_cast<int>(ex.v);
+      const int power = static_cast<int>(ex.v);  // read before node() grows nodes_ (ex dangles then)
+      const int r = node(Op::kPowInt, {base});   // an integer literal: pow(Interval, int)
+      nodes_[static_cast<std::size_t>(r)].index = power;
       return r;
     }
     return node(Op::kPow, {base, exponent});
