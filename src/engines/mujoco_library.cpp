@@ -42,6 +42,24 @@ const EglLibrary* egl_library(const char** why) {
                                });
   return loaded_functions(loaded, why);
 }
+
+const LodepngLibrary* lodepng_library(const char** why) {
+  // Debian's build gives lodepng's C functions C++ linkage (the header declares
+  // them outside extern "C"): the mangled names first, then the plain ones.
+  static const LoadedLibrary<LodepngLibrary> loaded = load_library<LodepngLibrary>(
+      {CONTRAIL_LODEPNG_SONAME, CONTRAIL_LODEPNG_PATH}, false, "lodepng (" CONTRAIL_LODEPNG_SONAME ")",
+      [](void* handle, LodepngLibrary& f) -> const char* {
+        const auto find = [handle]<class F>(F& fn, const char* mangled, const char* plain) {
+          fn = shared_symbol_as<F>(handle, mangled);
+          if (!fn) fn = shared_symbol_as<F>(handle, plain);
+          return fn != nullptr;
+        };
+        if (!find(f.encode24, "_Z16lodepng_encode24PPhPmPKhjj", "lodepng_encode24")) return "lodepng_encode24";
+        if (!find(f.error_text, "_Z18lodepng_error_textj", "lodepng_error_text")) return "lodepng_error_text";
+        return nullptr;
+      });
+  return loaded_functions(loaded, why);
+}
 #endif
 
 }  // namespace contrail::detail

@@ -2,7 +2,6 @@
 
 #include <EGL/egl.h>
 #include <EGL/eglext.h>
-#include <lodepng.h>
 #include <mujoco/mujoco.h>
 
 #include <algorithm>
@@ -17,7 +16,6 @@
 #include <vector>
 
 #include "contrail/core/error.hpp"
-#include "core/shared_library.hpp"
 #include "engines/mujoco_library.hpp"
 
 namespace contrail {
@@ -33,31 +31,11 @@ const detail::EglLibrary& egl() {
 }
 const detail::MujocoLibrary& mjl() { return detail::mujoco_library(); }
 
-// lodepng, loaded on the first frame written (it brings libstdc++'s shared
-// library, which the CLI does not map otherwise). Debian's build gives its C
-// functions C++ linkage (the header declares them outside extern "C"): the
-// mangled names are tried first, then the plain ones.
-struct LodepngFunctions {
-  decltype(&::lodepng_encode24) encode24 = nullptr;
-  decltype(&::lodepng_error_text) error_text = nullptr;
-};
-const LodepngFunctions& lodepng() {
-  static const detail::LoadedLibrary<LodepngFunctions> loaded = detail::load_library<LodepngFunctions>(
-      {CONTRAIL_LODEPNG_SONAME, CONTRAIL_LODEPNG_PATH}, false, "lodepng (" CONTRAIL_LODEPNG_SONAME ")",
-      [](void* handle, LodepngFunctions& f) -> const char* {
-        const auto find = [handle]<class F>(F& fn, const char* mangled, const char* plain) {
-          fn = detail::shared_symbol_as<F>(handle, mangled);
-          if (!fn) fn = detail::shared_symbol_as<F>(handle, plain);
-          return fn != nullptr;
-        };
-        if (!find(f.encode24, "_Z16lodepng_encode24PPhPmPKhjj", "lodepng_encode24")) return "lodepng_encode24";
-        if (!find(f.error_text, "_Z18lodepng_error_textj", "lodepng_error_text")) return "lodepng_error_text";
-        return nullptr;
-      });
+const detail::LodepngLibrary& lodepng() {
   const char* why = nullptr;
-  const LodepngFunctions* f = detail::loaded_functions(loaded, &why);
-  if (f == nullptr) throw_usage(std::string("PNG frames unavailable: ") + why);
-  return *f;
+  const detail::LodepngLibrary* lib = detail::lodepng_library(&why);
+  if (lib == nullptr) throw_usage(std::string("PNG frames unavailable: ") + why);
+  return *lib;
 }
 
 // The few GL names used here (GLenum values of the OpenGL specification), called through
@@ -342,7 +320,7 @@ std::vector<unsigned char> OffscreenRenderer::render_rgb(const mjData* d) {
 
 void OffscreenRenderer::write_png(const mjData* d, const std::string& path) {
   const std::vector<unsigned char> image = render_rgb(d);
-  const LodepngFunctions& png_lib = lodepng();
+  const detail::LodepngLibrary& png_lib = lodepng();
   unsigned char* encoded = nullptr;
   std::size_t size = 0;
   const unsigned code = png_lib.encode24(&encoded, &size, image.data(), static_cast<unsigned>(impl_->width),

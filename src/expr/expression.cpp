@@ -830,35 +830,22 @@ class Compiler {
         push(count, 0);
         return step(Code::kDiv);
       }
-      case Op::kAdd:
-        return step(Code::kAdd);
-      case Op::kSub:
-        return step(Code::kSub, second_start);
-      case Op::kMul:
-        return step(Code::kMul);
-      case Op::kDiv:
-        return step(Code::kDiv, second_start);
-      case Op::kPow:
-        return step(Code::kPow);
-      case Op::kAtan2:
-        return step(Code::kAtan2);
-      case Op::kLess:
-        return step(Code::kLess);
-      case Op::kGreater:
-        return step(Code::kGreater);
-      case Op::kLessEq:
-        return step(Code::kLessEq);
-      case Op::kGreaterEq:
-        return step(Code::kGreaterEq);
-      case Op::kEqual:
-        return step(Code::kEqual);
-      case Op::kNotEqual:
-        return step(Code::kNotEqual);
-      case Op::kAnd:
-        return step(Code::kAnd);
-      case Op::kOr:
-        return step(Code::kOr);
+      default:
+        return step(binary_code(n.op), second_start);
     }
+  }
+  /// The instruction of a two-operand node.
+  static Code binary_code(Op op) {
+    static constexpr std::pair<Op, Code> kBinary[] = {{Op::kAdd, Code::kAdd},       {Op::kSub, Code::kSub},
+                                                      {Op::kMul, Code::kMul},       {Op::kDiv, Code::kDiv},
+                                                      {Op::kPow, Code::kPow},       {Op::kAtan2, Code::kAtan2},
+                                                      {Op::kLess, Code::kLess},     {Op::kGreater, Code::kGreater},
+                                                      {Op::kLessEq, Code::kLessEq}, {Op::kGreaterEq, Code::kGreaterEq},
+                                                      {Op::kEqual, Code::kEqual},   {Op::kNotEqual, Code::kNotEqual},
+                                                      {Op::kAnd, Code::kAnd},       {Op::kOr, Code::kOr}};
+    for (const auto& [o, c] : kBinary)
+      if (o == op) return c;
+    return Code::kAdd;  // not reached: every other Op is handled by emit()
   }
   /// A two-operand step, the right operand's code starting at `right_start`:
   /// folded when both operands are constants, else with a constant or
