@@ -109,6 +109,7 @@ int run_command(const RunArgs& args) {
   options.cancel = &g_cancel;
   options.figures = !args.no_figures;
   options.threads = args.threads;
+  options.keep_trajectories = args.frames;  // only the frames read them back; the files are written as they come
   if (args.frames) {
     const std::string why = contrail::mujoco_frames_unavailable();
     if (!why.empty()) throw contrail::Error(contrail::ErrorKind::kUsage, "--frames: " + why);

@@ -706,7 +706,9 @@ void replay_sample(const Scenario& s, const MonteCarloOptions& o, long index, co
   if (s.ranged_parameters().empty()) throw_usage(s.source + ": uncertainty: no declared ranges to draw from");
   Scenario sk = s;
   static_cast<Problem&>(sk) = sample_problem(s, draw_sample(s, o, index));
-  run_scenario(sk, out_dir, RunOptions{});
+  RunOptions ro;
+  ro.keep_trajectories = false;  // the files alone
+  run_scenario(sk, out_dir, ro);
 }
 
 void merge_montecarlo(const std::vector<std::string>& dirs, const std::string& out_dir) {

@@ -38,14 +38,17 @@ void write_trajectory_csv(const std::string& path, const TrajectoryRecorder& tra
 
 void append_trajectory_rows(std::string& out, const TrajectoryRecorder& trajectory, std::size_t first,
                             std::size_t last) {
-  const auto& data = trajectory.data();
   const std::size_t c = static_cast<std::size_t>(trajectory.columns());
+  if (last > first) append_trajectory_rows(out, trajectory.data().data() + first * c, last - first, c);
+}
+
+void append_trajectory_rows(std::string& out, const double* data, std::size_t rows, std::size_t c) {
   if (c == 0) return;
   // Each row is written in place into room for its longest text (the string
   // grows once per row, not once per number), then trimmed to what it holds.
   const std::size_t room = c * (kMaxDoubleChars + 1);
-  for (std::size_t r = first; r < last; ++r) {
-    const double* row = data.data() + r * c;
+  for (std::size_t r = 0; r < rows; ++r) {
+    const double* row = data + r * c;
     const std::size_t start = out.size();
     out.resize(start + room);
     char* p = out.data() + start;

@@ -76,6 +76,20 @@ void TrajectoryRecorder::on_sample(const Sample& s) {
   for (int i = 0; i < n_; ++i) *p++ = s.u[i];
   if (applied_)
     for (int i = 0; i < n_; ++i) *p++ = s.u_applied ? s.u_applied[i] : s.u[i];
+  if (data_.size() == block_values_) flush();
+}
+
+void TrajectoryRecorder::stream_to(BlockSink sink, std::size_t block_rows) {
+  sink_ = std::move(sink);
+  block_values_ = std::max<std::size_t>(1, block_rows) * static_cast<std::size_t>(columns());
+  data_.reserve(block_values_);
+}
+
+void TrajectoryRecorder::flush() {
+  if (!sink_) return;
+  sink_(*this);
+  first_row_ += rows();
+  data_.clear();  // the capacity stays: the next block reuses the same memory
 }
 
 std::string TrajectoryRecorder::csv_header(int n, bool applied) {
@@ -110,7 +124,17 @@ ControllerRun run_controller(const Problem& problem, const ControllerSpec& spec,
   MetricsAccumulator metrics(n, problem.simulation.t0, problem.simulation.horizon, mo,
                              mo.contraction_stride > 0 ? &loop : nullptr);
   auto trajectory = std::make_shared<TrajectoryRecorder>(options.record ? n : 0, plant.input_may_saturate());
-  if (options.record) {
+  const bool streamed = options.record && options.trajectory_sink;
+  double sink_s = 0.0;  // the sink's time: not the simulation's (wall_time_s)
+  if (streamed) {
+    trajectory->stream_to(
+        [&sink_s, &sink = options.trajectory_sink](const TrajectoryRecorder& block) {
+          const auto t0 = Clock::now();
+          sink(block);
+          sink_s += std::chrono::duration<double>(Clock::now() - t0).count();
+        },
+        options.trajectory_block_rows);
+  } else if (options.record) {
     // Up to 64 MiB up front; a longer grid grows as before.
     const double row_bytes = 8.0 * trajectory->columns();
     const double rows = std::min(output_rows(problem.simulation), 64.0 * 1024 * 1024 / row_bytes);
@@ -136,7 +160,7 @@ ControllerRun run_controller(const Problem& problem, const ControllerSpec& spec,
 
   ControllerRun run;
   run.summary.result = simulate(plant, *ref, *spec.controller, problem.q0, problem.dq0, sim, tee);
-  run.summary.wall_time_s = std::chrono::duration<double>(Clock::now() - start).count();
+  run.summary.wall_time_s = std::chrono::duration<double>(Clock::now() - start).count() - sink_s;
   run.summary.scenario = problem.name;
   run.summary.controller = spec.name;
   run.summary.type = spec.type;
@@ -164,7 +188,11 @@ ControllerRun run_controller(const Problem& problem, const ControllerSpec& spec,
   run.summary.simulation = problem.simulation;
   run.summary.simulation.progress = nullptr;
   run.summary.simulation.cancel = nullptr;
-  run.trajectory = std::move(trajectory);
+  if (streamed) {
+    trajectory->flush();  // the last block (not in the timed part: the sink writes it)
+  } else {
+    run.trajectory = std::move(trajectory);
+  }
   run.inertia = inertia.samples();
   run.summary.coordinate_names = problem.model->coordinate_names();
   run.summary.coordinate_units = problem.model->coordinate_units();

@@ -327,29 +327,48 @@ TEST(Output, UnwritableFileIsAnIoError) {
 }
 
 TEST(Output, RunScenarioOnThreadsWritesTheSameFiles) {
-  // One thread per controller or one for all: byte-identical outputs, and the
-  // per-run lines in the controllers' order.
+  // One thread per controller or one for all, the trajectories kept in the
+  // report or written by the simulations as they come (the CLI's way):
+  // byte-identical outputs, and the per-run lines in the controllers' order.
+  // 1001 rows: blocks of 256 and a partial one.
   const fs::path root = scratch("threads");
   const Scenario s =
-      load_scenario_file(kSrc + "/examples/two_link_arm.yaml", {"simulation.horizon=1", "simulation.output_dt=0.01"});
-  std::vector<std::string> logs;
-  for (int threads : {1, 2}) {
-    RunOptions opt;
-    opt.figures = false;
-    opt.threads = threads;
-    std::ostringstream log;
-    opt.log = &log;
-    const RunReport r = run_scenario(s, (root / std::to_string(threads)).string(), opt);
-    ASSERT_EQ(r.runs.size(), 2u);
-    EXPECT_EQ(r.runs[0].summary.controller, s.controllers[0].name);
-    logs.push_back(log.str());
-  }
+      load_scenario_file(kSrc + "/examples/two_link_arm.yaml", {"simulation.horizon=1", "simulation.output_dt=0.001"});
+  std::vector<std::string> logs, names;
+  for (const bool keep : {true, false})
+    for (int threads : {1, 2}) {
+      RunOptions opt;
+      opt.figures = false;
+      opt.threads = threads;
+      opt.keep_trajectories = keep;
+      std::ostringstream log;
+      opt.log = &log;
+      const std::string name = std::to_string(threads) + (keep ? "kept" : "streamed");
+      const RunReport r = run_scenario(s, (root / name).string(), opt);
+      ASSERT_EQ(r.runs.size(), 2u);
+      EXPECT_EQ(r.runs[0].summary.controller, s.controllers[0].name);
+      for (const auto& run : r.runs) {
+        EXPECT_EQ(static_cast<bool>(run.trajectory), keep);
+        if (keep) {
+          EXPECT_EQ(run.trajectory->rows(), 1001u);
+        }
+      }
+      logs.push_back(log.str());
+      names.push_back(name);
+    }
+  const auto read = [](const fs::path& f) {
+    std::ifstream in(f);
+    return std::string((std::istreambuf_iterator<char>(in)), {});
+  };
   for (const auto& c : s.controllers)
     for (const char* f : {"trajectory.csv", "assumptions.csv"}) {
-      std::ifstream a(root / "1" / c.name / f), b(root / "2" / c.name / f);
-      const std::string ta((std::istreambuf_iterator<char>(a)), {}), tb((std::istreambuf_iterator<char>(b)), {});
+      const std::string ta = read(root / names[0] / c.name / f);
       EXPECT_FALSE(ta.empty());
-      EXPECT_EQ(ta, tb) << c.name << "/" << f;
+      if (std::string(f) == "trajectory.csv") {
+        EXPECT_EQ(std::count(ta.begin(), ta.end(), '\n'), 1002);
+      }
+      for (std::size_t k = 1; k < names.size(); ++k)
+        EXPECT_EQ(ta, read(root / names[k] / c.name / f)) << names[k] << ": " << c.name << "/" << f;
     }
   // "cbr: ok, ..." then "computed_torque: ok, ..." in both logs.
   for (const auto& log : logs) {

@@ -2,7 +2,9 @@
 // progress and cancel callbacks.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <atomic>
+#include <stdexcept>
 #include <vector>
 
 #include "contrail/studies/run.hpp"
@@ -49,6 +51,47 @@ TEST(RunStudy, WithoutRecordingKeepsOnlyTheMetrics) {
   // The metrics do not depend on what is recorded.
   EXPECT_EQ(quiet.summary.metrics.rms_error, full.summary.metrics.rms_error);
   EXPECT_EQ(quiet.summary.metrics.peak_abs_input, full.summary.metrics.peak_abs_input);
+}
+
+TEST(RunStudy, AStreamedTrajectoryComesInBlocksHoldingTheRowsAKeptOneHas) {
+  // 1 s at 0.01 s: 101 rows, in blocks of 16 (six full, then the five left
+  // from the final flush), each block holding the kept trajectory's rows.
+  const Problem p = testing::paper_problem(1.0);
+  const ControllerRun kept = run_controller(p, p.controllers[0], RunStudyOptions{});
+  ASSERT_TRUE(kept.trajectory);
+  ASSERT_EQ(kept.trajectory->rows(), 101u);
+  RunStudyOptions o;
+  o.trajectory_block_rows = 16;
+  std::vector<std::size_t> firsts, sizes;
+  std::vector<double> values;
+  o.trajectory_sink = [&](const TrajectoryRecorder& block) {
+    firsts.push_back(block.first_row());
+    sizes.push_back(block.rows());
+    EXPECT_EQ(block.columns(), kept.trajectory->columns());
+    values.insert(values.end(), block.data().begin(), block.data().end());
+  };
+  const ControllerRun streamed = run_controller(p, p.controllers[0], o);
+  EXPECT_FALSE(streamed.trajectory);  // handed on, not kept
+  EXPECT_EQ(firsts, (std::vector<std::size_t>{0, 16, 32, 48, 64, 80, 96}));
+  EXPECT_EQ(sizes, (std::vector<std::size_t>{16, 16, 16, 16, 16, 16, 5}));
+  const auto& all = kept.trajectory->data();
+  EXPECT_TRUE(std::equal(values.begin(), values.end(), all.begin(), all.end()));
+  // Recording does not change the run: the same metrics and inertia samples.
+  EXPECT_EQ(streamed.summary.metrics.rms_error, kept.summary.metrics.rms_error);
+  EXPECT_EQ(streamed.inertia.size(), kept.inertia.size());
+
+  // Rows a multiple of the block: the final flush hands on an empty block.
+  o.trajectory_block_rows = 101;
+  firsts.clear();
+  sizes.clear();
+  values.clear();
+  (void)run_controller(p, p.controllers[0], o);
+  EXPECT_EQ(firsts, (std::vector<std::size_t>{0, 101}));
+  EXPECT_EQ(sizes, (std::vector<std::size_t>{101, 0}));
+
+  // What the sink throws ends the run with that error.
+  o.trajectory_sink = [](const TrajectoryRecorder&) { throw std::runtime_error("disk full"); };
+  EXPECT_THROW((void)run_controller(p, p.controllers[0], o), std::runtime_error);
 }
 
 TEST(RunStudy, ProgressIsReportedAndEndsWithTheStatusLine) {

@@ -27,6 +27,9 @@ void write_trajectory_csv(const std::string& path, const TrajectoryRecorder& tra
 /// formatted in parallel and appended in order to the header line.
 void append_trajectory_rows(std::string& out, const TrajectoryRecorder& trajectory, std::size_t first,
                             std::size_t last);
+/// The same for `rows` rows of `columns` values each, row-major, at `data`
+/// (TrajectoryRecorder::data()'s layout).
+void append_trajectory_rows(std::string& out, const double* data, std::size_t rows, std::size_t columns);
 
 /// summary.json text (pretty-printed; NaN and infinities become null).
 std::string summary_json(const RunSummary& s);

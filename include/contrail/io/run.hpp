@@ -41,11 +41,17 @@ struct RunOptions {
   /// Write DIR/comparison.csv and DIR/figures/ (gnuplot) after the runs.
   bool figures = true;
   /// Worker threads. The controllers' simulations run at the same time, one
-  /// per worker; each run's metric synthesis and its trajectory.csv (formatted
-  /// in chunks of rows, written in order) then go to whichever workers are
-  /// free. 0: the machine's hardware threads. The results do not depend on
+  /// per worker; each run's metric synthesis and, with keep_trajectories, its
+  /// trajectory.csv (formatted in chunks of rows, written in order) then go to
+  /// whichever workers are free. 0: the machine's hardware threads. The results do not depend on
   /// it; the per-run lines in the log keep the controllers' order.
   int threads = 0;
+  /// Keep each run's trajectory in the report (RunReport::runs, for a caller
+  /// that reads it: Python, MuJoCo frames). False: each trajectory.csv is
+  /// written by its simulation as the rows come, in blocks, and the report's
+  /// trajectories are null; memory does not grow with the horizon, and no
+  /// fresh memory is touched for the rows. The files are the same either way.
+  bool keep_trajectories = true;
   /// Called after all runs with the *staging* folder (which becomes out_dir
   /// on success) and the report: the hook for extra files, which are then
   /// part of the atomic output.

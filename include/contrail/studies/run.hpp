@@ -6,6 +6,7 @@
 /// Assumptions 1 and 2 along the run, and optionally the whole trajectory.
 /// Returns typed results; writing them is the application's (io/run.hpp).
 
+#include <functional>
 #include <limits>
 #include <memory>
 #include <string>
@@ -39,6 +40,19 @@ class TrajectoryRecorder final : public Observer {
   using Storage = std::vector<double, LargeBufferAllocator<double>>;
   const Storage& data() const { return data_; }
   double at(std::size_t row, int column) const { return data_[row * columns() + column]; }
+  /// Streams instead of keeping: every `block_rows` samples (>= 1),
+  /// `sink(*this)` with the recorder holding just that block (first_row() is
+  /// the index of its first row in the run), which is then dropped; flush()
+  /// hands on the rest, possibly no row. Memory stays flat in the horizon,
+  /// and recording never touches fresh pages after the first block (they are
+  /// slow on virtual machines: bench/RESULTS.md, session 22). The sink runs
+  /// on the simulating thread; what it throws ends the simulation.
+  using BlockSink = std::function<void(const TrajectoryRecorder&)>;
+  void stream_to(BlockSink sink, std::size_t block_rows);
+  /// With stream_to: hands on the rows not handed on yet (call it once, after the run).
+  void flush();
+  /// Index in the run of the first row held (0 unless streaming).
+  std::size_t first_row() const { return first_row_; }
   /// The column names, comma-separated:
   /// "t,q_1,..,q_n,dq_1,..,dq_n,qr_1,..,dqr_1,..,e_1,..,de_1,..,u_1,..,u_n"
   /// (then ",u_applied_1,..,u_applied_n" with `applied`).
@@ -48,6 +62,9 @@ class TrajectoryRecorder final : public Observer {
   int n_;
   bool applied_ = false;
   Storage data_;
+  BlockSink sink_;
+  std::size_t block_values_ = 0;  ///< values per streamed block (0: not streaming)
+  std::size_t first_row_ = 0;
 };
 
 /// What one run reports (the application writes it as summary.json).
@@ -59,6 +76,8 @@ struct RunSummary {
   Metrics metrics;
   MetricsOptions metrics_options;
   SimulationOptions simulation;  ///< the settings used (without callbacks)
+  /// The run's wall time (set-up and simulation), without the time a
+  /// RunStudyOptions::trajectory_sink took.
   double wall_time_s = 0.0;
   /// The controller's robustness bound eps (Assumption 2), NaN when it has none.
   double eps = std::numeric_limits<double>::quiet_NaN();
@@ -73,7 +92,8 @@ struct RunSummary {
 /// The outcome of one controller's run.
 struct ControllerRun {
   RunSummary summary;
-  /// The recorded trajectory (with RunStudyOptions::record; else empty).
+  /// The recorded trajectory (with RunStudyOptions::record; else empty; null
+  /// when it went to RunStudyOptions::trajectory_sink).
   std::shared_ptr<const TrajectoryRecorder> trajectory;
   /// ||N^(q(t))|| and ||N(q(t))|| along the run (every 10 output samples; with record).
   std::vector<InertiaRatioSample> inertia;
@@ -97,6 +117,13 @@ struct RunStudyOptions {
   /// (MetricsOptions::metric); the summary says "given". Empty: synthesised
   /// along the run (MetricsOptions::synthesize_metric).
   Mat contraction_metric;
+  /// With `record`: the trajectory handed on to this sink in blocks of
+  /// `trajectory_block_rows` rows as the run produces them (on the simulating
+  /// thread, TrajectoryRecorder::stream_to) instead of kept;
+  /// ControllerRun::trajectory is then null. `contrail run` writes
+  /// trajectory.csv so (io/run.hpp, RunOptions::keep_trajectories).
+  TrajectoryRecorder::BlockSink trajectory_sink;
+  std::size_t trajectory_block_rows = 256;
   /// Settings of the synthesis along the run. Here beta_tolerance is
   /// relative to the spectral bound (|bound| * beta_tolerance, absolute).
   MetricSynthesisOptions synthesis = default_run_synthesis();
