@@ -75,6 +75,7 @@ thread_local std::string t_spare_chunk;
 
 TextFileWriter::TextFileWriter(const std::string& path) : path_(path), file_(std::fopen(path.c_str(), "wb")) {
   if (!file_) throw Error(ErrorKind::kIo, "cannot write " + path + ": " + std::strerror(errno));
+  std::setvbuf(file_, nullptr, _IONBF, 0);  // our buffer's chunks go to write(2) whole
   buf_.swap(t_spare_chunk);
   buf_.clear();
   buf_.reserve(kChunk + 64);
@@ -94,9 +95,21 @@ void TextFileWriter::fail(int err) {
   throw Error(ErrorKind::kIo, "cannot write " + path_ + ": " + std::strerror(err));
 }
 
-void TextFileWriter::flush() {
-  write_direct(buf_);
-  buf_.clear();
+void TextFileWriter::put_chunks(std::string_view text) {
+  // Top the buffer up to a whole chunk, write it; whole chunks of the text
+  // straight from it; buffer the rest.
+  const std::size_t fill = std::min(text.size(), kChunk - std::min(kChunk, buf_.size()));
+  buf_.append(text.substr(0, fill));
+  text.remove_prefix(fill);
+  if (buf_.size() >= kChunk) {
+    write_direct(std::string_view(buf_).substr(0, kChunk));
+    buf_.erase(0, kChunk);  // nothing, or the few bytes of a number past the chunk
+  }
+  while (text.size() >= kChunk) {
+    write_direct(text.substr(0, kChunk));
+    text.remove_prefix(kChunk);
+  }
+  buf_.append(text);
 }
 
 void TextFileWriter::write_direct(std::string_view text) {
@@ -105,7 +118,8 @@ void TextFileWriter::write_direct(std::string_view text) {
 }
 
 void TextFileWriter::close() {
-  flush();
+  write_direct(buf_);
+  buf_.clear();
   std::FILE* f = file_;
   file_ = nullptr;
   if (std::fclose(f) != 0) fail(errno);

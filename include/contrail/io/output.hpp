@@ -39,11 +39,15 @@ void write_summary_json(const std::string& path, const RunSummary& s);
 void write_text_file(const std::string& path, const std::string& text);
 
 /// A text file written in chunks: text and numbers (format_double's form) are
-/// appended to a buffer that goes to disk whenever it holds kChunk bytes, so a
-/// large CSV never exists in memory whole and is formatted while it is
-/// written. Errors throw Error(kIo, "cannot write PATH: reason"); a writer
-/// destroyed without close() (an exception on the way) closes the file
-/// silently, and the caller's atomic folder discards it.
+/// appended to a buffer that goes to disk in writes of exactly kChunk bytes
+/// (the last one shorter), so a large CSV never exists in memory whole and is
+/// formatted while it is written. Whole, aligned 256 KiB writes let the page
+/// cache hold the file in large folios: on this project's VM writing a run's
+/// two 2.9 MB files took 0.9 ms so against 1.8 ms in the 4 + 64 KiB pieces of
+/// a default FILE buffer, and deleting them 0.25 against 0.6 ms
+/// (bench/RESULTS.md, session 22). Errors throw Error(kIo, "cannot write PATH:
+/// reason"); a writer destroyed without close() (an exception on the way)
+/// closes the file silently, and the caller's atomic folder discards it.
 class TextFileWriter {
  public:
   static constexpr std::size_t kChunk = 1 << 18;
@@ -52,30 +56,28 @@ class TextFileWriter {
   TextFileWriter(const TextFileWriter&) = delete;
   TextFileWriter& operator=(const TextFileWriter&) = delete;
 
-  /// Appends `text`; a block of kDirect bytes or more (a formatted chunk of
-  /// trajectory rows) goes to the file as it is, after what is buffered,
-  /// without a copy into the buffer.
+  /// Appends `text`.
   void put(std::string_view text) {
-    if (text.size() >= kDirect) {
-      flush();
-      write_direct(text);
+    if (buf_.size() + text.size() < kChunk) {
+      buf_ += text;
       return;
     }
-    buf_ += text;
-    if (buf_.size() >= kChunk) flush();
+    put_chunks(text);
   }
-  static constexpr std::size_t kDirect = 1 << 14;
-  void put(char c) { buf_ += c; }
+  void put(char c) {
+    buf_ += c;
+    if (buf_.size() >= kChunk) put_chunks({});
+  }
   /// Appends format_double(v).
   void put_double(double v) {
     append_double(buf_, v);
-    if (buf_.size() >= kChunk) flush();
+    if (buf_.size() >= kChunk) put_chunks({});
   }
   /// Writes what is buffered and closes the file; throws on any write error.
   void close();
 
  private:
-  void flush();
+  void put_chunks(std::string_view text);  ///< buffer + text: whole chunks written, the rest buffered
   void write_direct(std::string_view text);
   [[noreturn]] void fail(int err);
   std::string path_;
