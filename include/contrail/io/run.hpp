@@ -49,8 +49,10 @@ struct RunOptions {
   /// Keep each run's trajectory in the report (RunReport::runs, for a caller
   /// that reads it: Python, MuJoCo frames). False: each trajectory.csv is
   /// written by its simulation as the rows come, in blocks, and the report's
-  /// trajectories are null; memory does not grow with the horizon, and no
-  /// fresh memory is touched for the rows. The files are the same either way.
+  /// trajectories are null. The rows then take no memory in proportion to the
+  /// horizon (what still grows with it: the contraction points' matrices and
+  /// the inertia samples, one per 10 rows each by default), and no fresh
+  /// memory is touched for them. The files are the same either way.
   bool keep_trajectories = true;
   /// Called after all runs with the *staging* folder (which becomes out_dir
   /// on success) and the report: the hook for extra files, which are then

@@ -43,8 +43,8 @@ class TrajectoryRecorder final : public Observer {
   /// Streams instead of keeping: every `block_rows` samples (>= 1),
   /// `sink(*this)` with the recorder holding just that block (first_row() is
   /// the index of its first row in the run), which is then dropped; flush()
-  /// hands on the rest, possibly no row. Memory stays flat in the horizon,
-  /// and recording never touches fresh pages after the first block (they are
+  /// hands on the rest, possibly no row. The recorder's memory stays flat in
+  /// the horizon, and it never touches fresh pages after the first block (they are
   /// slow on virtual machines: bench/RESULTS.md, session 22). The sink runs
   /// on the simulating thread; what it throws ends the simulation.
   using BlockSink = std::function<void(const TrajectoryRecorder&)>;
