@@ -96,14 +96,18 @@ constexpr int decimal_scale(int e2) { return -((e2 * 78913) >> 18); }
 constexpr int kMinExponent = -73;
 constexpr int kFixedPoint = 60;  // the scaled values' fraction bits
 
+constexpr std::uint64_t pow5(int k) {
+  std::uint64_t p = 1;
+  for (int i = 0; i < k; ++i) p *= 5;
+  return p;
+}
+
 // F(e2) = 5^k 2^(59 + k + e2) for e2 in [kMinExponent, -1], with k = decimal_scale(e2).
 constexpr std::array<std::uint64_t, -kMinExponent> kScale = [] {
   std::array<std::uint64_t, -kMinExponent> f{};
-  for (int e2 = kMinExponent; e2 <= -1; ++e2) {
-    std::uint64_t p5 = 1;
-    for (int i = 0; i < decimal_scale(e2); ++i) p5 *= 5;
-    f[static_cast<std::size_t>(e2 - kMinExponent)] = p5 << (kFixedPoint - 1 + decimal_scale(e2) + e2);
-  }
+  for (int e2 = kMinExponent; e2 <= -1; ++e2)
+    f[static_cast<std::size_t>(e2 - kMinExponent)] = pow5(decimal_scale(e2))
+                                                     << (kFixedPoint - 1 + decimal_scale(e2) + e2);
   return f;
 }();
 
@@ -115,10 +119,8 @@ constexpr bool scale_is_exact() {
     const int k = decimal_scale(e2);
     const int shift = kFixedPoint - 1 + k + e2;
     if (k < 1 || k > 22 || shift < 0 || shift > 63) return false;
-    std::uint64_t p5 = 1;
-    for (int i = 0; i < k; ++i) p5 *= 5;
     const std::uint64_t f = kScale[static_cast<std::size_t>(e2 - kMinExponent)];
-    if ((f >> shift) != p5) return false;
+    if ((f >> shift) != pow5(k)) return false;
     if (f < (std::uint64_t{1} << (kFixedPoint - 1)) || f / 10 >= (std::uint64_t{1} << (kFixedPoint - 1))) return false;
   }
   return decimal_scale(kMinExponent - 1) > 22;

@@ -99,8 +99,9 @@ RunReport run_scenario(const Scenario& scenario, const std::string& out_dir, con
   // (written in order as they come, at most `window` chunks formatted ahead of
   // the file, so memory stays bounded). Without keep_trajectories the
   // simulation formats and writes its rows itself, block by block as they
-  // come. The controller's files are complete when its last item ends. The per-run lines go to the log in the
-  // controllers' order, each as soon as it and those before it are done. The files do not depend on `threads`.
+  // come. The controller's files are complete when its last item ends. The
+  // per-run lines go to the log in the controllers' order, each as soon as it
+  // and those before it are done. The files do not depend on `threads`.
   struct Job {
     std::optional<ControllerRun> run;
     RunStudyOptions study;
@@ -110,8 +111,8 @@ RunReport run_scenario(const Scenario& scenario, const std::string& out_dir, con
     std::vector<std::string> text;   ///< formatted chunks not yet written
     std::vector<std::string> spare;  ///< written chunks' buffers, reused (fresh pages fault slowly on a VM)
     std::vector<char> ready;
-    std::size_t streamed = 0;  ///< blocks the simulation has handed on (its thread only)
-    int pending = 0;           ///< items left: the simulation's own, then its metric's and the chunks'
+    std::string block_text;  ///< without keep_trajectories: a block's text, reused
+    int pending = 0;         ///< items left after the simulation
     std::mutex m;
   };
   std::vector<Job> jobs(count);
@@ -182,48 +183,32 @@ RunReport run_scenario(const Scenario& scenario, const std::string& out_dir, con
     });
     finish(i);
   };
-  // A chunk's text buffer (job.m held).
-  auto take_text = [](Job& job) {
-    std::string text;
-    if (!job.spare.empty()) {
-      text = std::move(job.spare.back());
-      job.spare.pop_back();
-    }
-    text.clear();
-    return text;
-  };
-  // Chunk k of controller i is formatted: appends every chunk whose
-  // predecessors are written (job.m held).
-  auto deposit = [&](std::size_t i, std::size_t k, std::string&& text) {
-    Job& job = jobs[i];
-    if (job.text.size() <= k) {
-      job.text.resize(k + 1);
-      job.ready.resize(k + 1, 0);
-    }
-    job.text[k] = std::move(text);
-    job.ready[k] = 1;
-    guarded(i, [&] {
-      for (; job.flushed < job.text.size() && job.ready[job.flushed]; ++job.flushed) {
-        job.csv->put(job.text[job.flushed]);
-        job.spare.push_back(std::move(job.text[job.flushed]));
-      }
-    });
-  };
   std::function<void(std::size_t)> dispatch_chunks;  // job.m held
   auto format_chunk = [&](std::size_t i, std::size_t k) {
     Job& job = jobs[i];
     std::string text;
     {
       std::lock_guard<std::mutex> lock(job.m);
-      text = take_text(job);
+      if (!job.spare.empty()) {
+        text = std::move(job.spare.back());
+        job.spare.pop_back();
+      }
     }
+    text.clear();
     guarded(i, [&] {
       const std::size_t first = k * kChunkRows;
       append_trajectory_rows(text, *job.run->trajectory, first, std::min(job.rows, first + kChunkRows));
     });
     {
       std::lock_guard<std::mutex> lock(job.m);
-      deposit(i, k, std::move(text));
+      job.text[k] = std::move(text);
+      job.ready[k] = 1;
+      guarded(i, [&] {  // append every chunk whose predecessors are written
+        for (; job.flushed < job.chunks && job.ready[job.flushed]; ++job.flushed) {
+          job.csv->put(job.text[job.flushed]);
+          job.spare.push_back(std::move(job.text[job.flushed]));
+        }
+      });
       dispatch_chunks(i);
     }
     item_done(i);
@@ -236,32 +221,24 @@ RunReport run_scenario(const Scenario& scenario, const std::string& out_dir, con
     }
   };
   // Without keep_trajectories: the simulation of controller i hands on a
-  // block of rows, formatted and written on its thread. (Handing blocks to an
+  // block of rows, formatted and written on its thread, in order (nothing
+  // else touches the file until the simulation is done). Handing blocks to an
   // idle worker instead was tried: in the scenarios measured the tail is a
-  // metric synthesis, and no worker was idle while a simulation ran;
-  // bench/RESULTS.md, session 22.)
+  // metric synthesis, and no worker was idle while a simulation ran
+  // (bench/RESULTS.md, session 22).
   auto stream_block = [&](std::size_t i, const TrajectoryRecorder& block) {
     Job& job = jobs[i];
-    const std::size_t k = job.streamed++;
-    std::string text;
-    {
-      std::lock_guard<std::mutex> lock(job.m);
-      if (block.first_row() == 0) {
-        job.csv->put(TrajectoryRecorder::csv_header(block.dof(), block.has_applied()));
-        job.csv->put('\n');
-      }
-      text = take_text(job);
+    if (block.first_row() == 0) {
+      job.csv->put(TrajectoryRecorder::csv_header(block.dof(), block.has_applied()));
+      job.csv->put('\n');
     }
-    append_trajectory_rows(text, block.data().data(), block.rows(), static_cast<std::size_t>(block.columns()));
-    std::lock_guard<std::mutex> lock(job.m);
-    deposit(i, k, std::move(text));
+    job.block_text.clear();
+    append_trajectory_rows(job.block_text, block.data().data(), block.rows(),
+                           static_cast<std::size_t>(block.columns()));
+    job.csv->put(job.block_text);
   };
   auto simulate_one = [&](std::size_t i) {
     Job& job = jobs[i];
-    {
-      std::lock_guard<std::mutex> lock(job.m);
-      job.pending = 1;  // the simulation's own, released below
-    }
     bool ran = false;
     guarded(i, [&] {
       const ControllerSpec& spec = scenario.controllers[i];
@@ -290,24 +267,24 @@ RunReport run_scenario(const Scenario& scenario, const std::string& out_dir, con
         job.csv->put('\n');
         job.rows = tr.rows();
         job.chunks = (job.rows + kChunkRows - 1) / kChunkRows;
-        std::lock_guard<std::mutex> lock(job.m);
         job.text.resize(job.chunks);
         job.ready.assign(job.chunks, 0);
       }
       ran = true;
     });
-    if (ran) {
-      std::lock_guard<std::mutex> lock(job.m);
-      job.pending += 1 + static_cast<int>(job.chunks);
-      push(
-          [&, i] {
-            guarded(i, [&] { finish_run_metric(*jobs[i].run, jobs[i].study); });
-            item_done(i);
-          },
-          true);
-      dispatch_chunks(i);
+    if (!ran) {
+      finish(i);
+      return;
     }
-    item_done(i);  // the simulation's own
+    std::lock_guard<std::mutex> lock(job.m);
+    job.pending = 1 + static_cast<int>(job.chunks);
+    push(
+        [&, i] {
+          guarded(i, [&] { finish_run_metric(*jobs[i].run, jobs[i].study); });
+          item_done(i);
+        },
+        true);
+    dispatch_chunks(i);
   };
   for (std::size_t i = 0; i < count; ++i) push([&simulate_one, i] { simulate_one(i); }, false);
 
