@@ -106,6 +106,25 @@ void MetricsAccumulator::contraction_point(const Sample& s) {
   ++c.evaluations;
 }
 
+void MetricsAccumulator::take_kept(std::vector<Mat>& matrices, std::vector<double>& times,
+                                   std::vector<double>& abscissas) {
+  matrices = std::move(kept_);
+  times = std::move(kept_t_);
+  abscissas = std::move(kept_a_);
+  kept_.clear();
+  kept_t_.clear();
+  kept_a_.clear();
+}
+
+void MetricsAccumulator::reserve(std::size_t samples) {
+  if (!loop_ || o_.contraction_stride <= 0) return;
+  const std::size_t points = samples / static_cast<std::size_t>(o_.contraction_stride) + 1;
+  const std::size_t room = std::min(points, static_cast<std::size_t>(std::max(2, o_.max_kept)));
+  kept_.reserve(room);
+  kept_t_.reserve(room);
+  kept_a_.reserve(room);
+}
+
 Metrics MetricsAccumulator::result() const {
   Metrics r = m_;
   if (window_count_ > 0) {

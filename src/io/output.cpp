@@ -78,7 +78,7 @@ TextFileWriter::TextFileWriter(const std::string& path) : path_(path), file_(std
   std::setvbuf(file_, nullptr, _IONBF, 0);  // our buffer's chunks go to write(2) whole
   buf_.swap(t_spare_chunk);
   buf_.clear();
-  buf_.reserve(kChunk + 64);
+  buf_.reserve(kChunk + kRowRoom);
 }
 
 TextFileWriter::~TextFileWriter() {
@@ -110,6 +110,18 @@ void TextFileWriter::put_chunks(std::string_view text) {
     text.remove_prefix(kChunk);
   }
   buf_.append(text);
+}
+
+void TextFileWriter::put_rows(const double* data, std::size_t rows, std::size_t columns) {
+  // A row is formatted into room for its longest text past the end of the
+  // buffer: keep that room inside the capacity, so that the chunk buffer is
+  // never reallocated (and copied) near its end.
+  const std::size_t room = columns * (kMaxDoubleChars + 1);
+  if (buf_.capacity() < kChunk + room) buf_.reserve(kChunk + room);
+  for (std::size_t r = 0; r < rows; ++r) {
+    append_trajectory_rows(buf_, data + r * columns, 1, columns);
+    if (buf_.size() >= kChunk) put_chunks({});
+  }
 }
 
 void TextFileWriter::write_direct(std::string_view text) {

@@ -111,8 +111,7 @@ RunReport run_scenario(const Scenario& scenario, const std::string& out_dir, con
     std::vector<std::string> text;   ///< formatted chunks not yet written
     std::vector<std::string> spare;  ///< written chunks' buffers, reused (fresh pages fault slowly on a VM)
     std::vector<char> ready;
-    std::string block_text;  ///< without keep_trajectories: a block's text, reused
-    int pending = 0;         ///< items left after the simulation
+    int pending = 0;  ///< items left after the simulation
     std::mutex m;
   };
   std::vector<Job> jobs(count);
@@ -232,10 +231,7 @@ RunReport run_scenario(const Scenario& scenario, const std::string& out_dir, con
       job.csv->put(TrajectoryRecorder::csv_header(block.dof(), block.has_applied()));
       job.csv->put('\n');
     }
-    job.block_text.clear();
-    append_trajectory_rows(job.block_text, block.data().data(), block.rows(),
-                           static_cast<std::size_t>(block.columns()));
-    job.csv->put(job.block_text);
+    job.csv->put_rows(block.data().data(), block.rows(), static_cast<std::size_t>(block.columns()));
   };
   auto simulate_one = [&](std::size_t i) {
     Job& job = jobs[i];
@@ -308,6 +304,8 @@ RunReport run_scenario(const Scenario& scenario, const std::string& out_dir, con
   if (threads == 1) {
     work();
   } else {
+    // (This thread as one of the workers, a thread fewer to start, was
+    // slower: 1.073x over 41 interleaved rounds, bench/RESULTS.md, session 23.)
     std::vector<std::thread> pool;
     pool.reserve(threads);
     for (std::size_t t = 0; t < threads; ++t) pool.emplace_back(work);

@@ -123,6 +123,10 @@ ControllerRun run_controller(const Problem& problem, const ControllerSpec& spec,
   if (given) mo.metric = options.contraction_metric;
   MetricsAccumulator metrics(n, problem.simulation.t0, problem.simulation.horizon, mo,
                              mo.contraction_stride > 0 ? &loop : nullptr);
+  {
+    const double rows = output_rows(problem.simulation);
+    if (rows > 0 && rows < 1e9) metrics.reserve(static_cast<std::size_t>(rows) + 1);
+  }
   auto trajectory = std::make_shared<TrajectoryRecorder>(options.record ? n : 0, plant.input_may_saturate());
   const bool streamed = options.record && options.trajectory_sink;
   double sink_s = 0.0;  // the sink's time: not the simulation's (wall_time_s)
@@ -177,9 +181,7 @@ ControllerRun run_controller(const Problem& problem, const ControllerSpec& spec,
                           " metric)";
   } else if (c.metric_source == "none" && mo.synthesize_metric && !metrics.kept_matrices().empty()) {
     if (options.defer_synthesis) {  // finish_run_metric later
-      run.deferred_kept = metrics.kept_matrices();
-      run.deferred_times = metrics.kept_times();
-      run.deferred_abscissas = metrics.kept_abscissas();
+      metrics.take_kept(run.deferred_kept, run.deferred_times, run.deferred_abscissas);
     } else {
       synthesize_run_metric(metrics.kept_matrices(), metrics.kept_times(), options.synthesis, c,
                             options.synthesis_samples, &metrics.kept_abscissas());

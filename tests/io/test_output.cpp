@@ -11,6 +11,7 @@
 #include <iterator>
 #include <limits>
 #include <nlohmann/json.hpp>
+#include <random>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -314,6 +315,41 @@ TEST(Output, LargeCsvIsWrittenInChunksAndReadsBack) {
     ++row;
   }
   EXPECT_EQ(row, rec.rows());
+}
+
+TEST(Output, RowsFormattedInTheChunkBufferAreTheBytesOfTheStringPath) {
+  // TextFileWriter::put_rows formats in place; put(append_trajectory_rows)
+  // formats into a string first. Rows of 3, 15 and 83 numbers (the widest the
+  // buffer's spare room holds without growing) and of 120 (past it), in
+  // blocks of odd sizes, so that rows straddle the 256 KiB chunks.
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> mag(-30.0, 30.0);
+  for (const std::size_t c : {3u, 15u, 83u, 120u}) {
+    // About 1 MB of text or more: rows cross several chunks.
+    const std::size_t rows = std::max<std::size_t>(3000, 1'000'000 / (18 * c));
+    std::vector<double> data(c * rows);
+    for (double& v : data) v = std::ldexp(1.0 + 0.3 * mag(rng), static_cast<int>(mag(rng)));
+    const fs::path dir = scratch("putrows" + std::to_string(c));
+    {
+      TextFileWriter a((dir / "in_place.csv").string()), b((dir / "string.csv").string());
+      std::size_t r = 0, block = 1;
+      while (r < rows) {
+        const std::size_t k = std::min<std::size_t>(block, rows - r);
+        a.put_rows(data.data() + r * c, k, c);
+        std::string text;
+        append_trajectory_rows(text, data.data() + r * c, k, c);
+        b.put(text);
+        r += k;
+        block = block * 3 % 509 + 1;
+      }
+      a.close();
+      b.close();
+    }
+    ASSERT_GT(fs::file_size(dir / "in_place.csv"), 2 * TextFileWriter::kChunk) << c;
+    std::ifstream fa(dir / "in_place.csv", std::ios::binary), fb(dir / "string.csv", std::ios::binary);
+    const std::string sa((std::istreambuf_iterator<char>(fa)), {}), sb((std::istreambuf_iterator<char>(fb)), {});
+    EXPECT_TRUE(sa == sb) << c << " columns: the files differ";
+  }
 }
 
 TEST(Output, UnwritableFileIsAnIoError) {

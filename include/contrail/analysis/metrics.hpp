@@ -101,6 +101,13 @@ class MetricsAccumulator final : public Observer {
   const std::vector<Mat>& kept_matrices() const { return kept_; }
   const std::vector<double>& kept_times() const { return kept_t_; }
   const std::vector<double>& kept_abscissas() const { return kept_a_; }
+  /// Moves the kept matrices, times and abscissas out (the accessors above
+  /// are empty afterwards): a run that synthesises later takes them without a
+  /// copy.
+  void take_kept(std::vector<Mat>& matrices, std::vector<double>& times, std::vector<double>& abscissas);
+  /// Room for the points of `samples` output samples (at most max_kept), so
+  /// that the kept lists do not grow by copies during a run.
+  void reserve(std::size_t samples);
 
  private:
   void contraction_point(const Sample& s);

@@ -51,6 +51,9 @@ void write_text_file(const std::string& path, const std::string& text);
 class TextFileWriter {
  public:
   static constexpr std::size_t kChunk = 1 << 18;
+  /// Room past a chunk in the buffer: a row of put_rows of up to 83 numbers
+  /// fits without a reallocation.
+  static constexpr std::size_t kRowRoom = 4096;
   explicit TextFileWriter(const std::string& path);
   ~TextFileWriter();
   TextFileWriter(const TextFileWriter&) = delete;
@@ -73,6 +76,10 @@ class TextFileWriter {
     append_double(buf_, v);
     if (buf_.size() >= kChunk) put_chunks({});
   }
+  /// Appends `rows` rows of `columns` numbers from `data` (row-major) as CSV
+  /// text, as append_trajectory_rows does, formatted in place in the chunk
+  /// buffer: no intermediate string (whose fresh pages cost faults).
+  void put_rows(const double* data, std::size_t rows, std::size_t columns);
   /// Writes what is buffered and closes the file; throws on any write error.
   void close();
 
