@@ -7,6 +7,9 @@ foreach(src IN LISTS _bench_srcs)
   contrail_warnings(${name})
 endforeach()
 
+# bench_synthesis times the internal 4 x 4 eigenvalue solver (src/core/sym4_eigen.hpp).
+target_include_directories(bench_synthesis PRIVATE ${PROJECT_SOURCE_DIR}/src)
+
 # bench_robot compares with Orocos KDL on the same URDF files (robots/).
 find_package(orocos_kdl REQUIRED CONFIG)
 find_library(KDL_PARSER_LIBRARY kdl_parser REQUIRED)

@@ -5,6 +5,10 @@
 // and -0.7, perturbed into 12 samples. Counters: SDP solves, DSDP's share, and
 // the rate found (the same to the bisection tolerance for both solvers; the
 // agreement itself is asserted by MetricSynthesis.TheBuiltInSolverAgreesWithDsdp).
+// And the symmetric 4 x 4 eigenvalues under all of it (core/sym4_eigen.hpp:
+// Jacobi rotations) against Eigen's fixed-size solver, on 1024 random
+// matrices: the closed-loop rates, the synthesis checks and the interior-point
+// steps of two degrees of freedom solve these.
 
 #include <benchmark/benchmark.h>
 
@@ -13,6 +17,7 @@
 #include <vector>
 
 #include "contrail/contraction/synthesis.hpp"
+#include "core/sym4_eigen.hpp"
 
 namespace {
 
@@ -71,6 +76,42 @@ BENCHMARK(BM_Synthesis)
     ->Unit(benchmark::kMillisecond)
     ->MeasureProcessCPUTime()
     ->UseRealTime();
+
+std::vector<Eigen::Matrix4d> symmetric_4x4(int count) {
+  std::mt19937 gen(4);
+  std::normal_distribution<double> nd;
+  std::vector<Eigen::Matrix4d> out(static_cast<std::size_t>(count));
+  for (auto& s : out) {
+    Eigen::Matrix4d a;
+    for (int i = 0; i < 16; ++i) a.data()[i] = nd(gen);
+    s = a + a.transpose();
+  }
+  return out;
+}
+
+/// Arg: 0 Jacobi rotations (core/sym4_eigen.hpp), 1 Eigen's SelfAdjointEigenSolver<Matrix4d>.
+void BM_Sym4Eigenvalues(benchmark::State& state) {
+  const auto set = symmetric_4x4(1024);
+  const bool eigen = state.range(0) != 0;
+  double sum = 0.0;
+  for (auto _ : state) {
+    for (const auto& S : set) {
+      Eigen::Vector4d ev;
+      if (eigen) {
+        const Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d> es(S, Eigen::EigenvaluesOnly);
+        ev = es.eigenvalues();
+      } else {
+        contrail::detail::sym4_eigenvalues(S, ev);
+      }
+      sum += ev(3);
+    }
+    benchmark::DoNotOptimize(sum);
+  }
+  state.SetLabel(eigen ? "Eigen SelfAdjointEigenSolver" : "Jacobi rotations");
+  state.SetItemsProcessed(state.iterations() * static_cast<long>(set.size()));
+}
+
+BENCHMARK(BM_Sym4Eigenvalues)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 

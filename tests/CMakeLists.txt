@@ -35,6 +35,11 @@ target_include_directories(test_studies PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PR
 contrail_warnings(test_studies)
 gtest_discover_tests(test_studies DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 
+# The core tests include the internal 4 x 4 eigenvalue solver (src/core/sym4_eigen.hpp).
+if(TARGET test_core)
+  target_include_directories(test_core PRIVATE ${PROJECT_SOURCE_DIR}/src)
+endif()
+
 # The contraction tests include the synthesis' internal SDP solver (src/contraction/small_sdp.hpp).
 if(TARGET test_contraction)
   target_include_directories(test_contraction PRIVATE ${PROJECT_SOURCE_DIR}/src)

@@ -7,6 +7,9 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
+#include <type_traits>
+
+#include "core/sym4_eigen.hpp"
 
 namespace contrail::detail {
 
@@ -56,9 +59,16 @@ double max_step(const Eigen::LLT<BM>& llt, const BM& dZ, BM& scratch, Eigen::Sel
   scratch = llt.matrixL().solve(dZ);
   scratch = llt.matrixL().solve(scratch.transpose()).eval();  // L^-1 dZ L^-T
   scratch = 0.5 * (scratch + scratch.transpose()).eval();
-  es.compute(scratch, Eigen::EigenvaluesOnly);
-  if (es.info() != Eigen::Success) return 0.0;
-  const double lmin = es.eigenvalues()(0);
+  double lmin;
+  if constexpr (std::is_same_v<BM, Eigen::Matrix4d>) {
+    Eigen::Vector4d ev;
+    if (!sym4_eigenvalues(scratch, ev)) return 0.0;  // core/sym4_eigen.hpp
+    lmin = ev(0);
+  } else {
+    es.compute(scratch, Eigen::EigenvaluesOnly);
+    if (es.info() != Eigen::Success) return 0.0;
+    lmin = es.eigenvalues()(0);
+  }
   return lmin < 0.0 ? -1.0 / lmin : kInf;
 }
 

@@ -21,6 +21,7 @@
 #include "contraction/small_sdp.hpp"
 #include "contrail/core/error.hpp"
 #include "contrail/simulation/closed_loop.hpp"
+#include "core/sym4_eigen.hpp"
 
 namespace contrail {
 
@@ -90,14 +91,16 @@ std::string type_name(DSDPSolutionType t) {
 /// matrix entry (and of its mirror), not a doubled coefficient.
 inline int packed(int i, int j) { return i * (i + 1) / 2 + j; }
 
-/// f(the eigenvalues of the symmetric S, ascending): a fixed-size solver for
-/// 4 x 4, the closed loops of two degrees of freedom (Eigen's dynamic-size
-/// one spends more on its set-up than on the 4 x 4 work), else the dynamic one.
+/// f(the eigenvalues of the symmetric S, ascending): Jacobi rotations for
+/// 4 x 4, the closed loops of two degrees of freedom (core/sym4_eigen.hpp:
+/// Eigen's solvers spend more on their set-up than on the 4 x 4 work), else
+/// Eigen's dynamic-size one.
 template <class F>
 auto on_sym_eigenvalues(const Mat& S, F&& f) {
   if (S.rows() == 4 && S.cols() == 4) {
-    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d> es(Eigen::Matrix4d(S), Eigen::EigenvaluesOnly);
-    return f(es.eigenvalues());
+    Eigen::Vector4d ev;
+    detail::sym4_eigenvalues(Eigen::Matrix4d(S), ev);  // NaNs where Eigen's would not converge
+    return f(ev);
   }
   const Eigen::SelfAdjointEigenSolver<Mat> es(S, Eigen::EigenvaluesOnly);
   return f(es.eigenvalues());

@@ -4,10 +4,12 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
+#include <type_traits>
 #include <unsupported/Eigen/MatrixFunctions>
 
 #include "contrail/core/error.hpp"
 #include "core/small_spd.hpp"
+#include "core/sym4_eigen.hpp"
 
 namespace contrail {
 
@@ -40,8 +42,12 @@ double max_abs_eigenvalue(CMatRef A) {
 template <class M>
 double max_symmetric_eigenvalue(const M& S) {
   const M Ssym = 0.5 * (S + S.transpose());
-  Eigen::SelfAdjointEigenSolver<M> es(Ssym, Eigen::EigenvaluesOnly);
-  return es.eigenvalues().maxCoeff();
+  if constexpr (std::is_same_v<M, Eigen::Matrix4d>) {
+    return detail::sym4_max_eigenvalue(Ssym);  // Jacobi rotations (core/sym4_eigen.hpp)
+  } else {
+    Eigen::SelfAdjointEigenSolver<M> es(Ssym, Eigen::EigenvaluesOnly);
+    return es.eigenvalues().maxCoeff();
+  }
 }
 template <class M>
 double metric_continuous(CMatRef Mm, CMatRef Mih, CMatRef A) {
