@@ -11,9 +11,9 @@
 ///
 /// Accuracy: each rotation is orthogonal, so the computed eigenvalues are
 /// those of a matrix within a few units of round-off of S (in norm), as for
-/// any backward-stable solver (Jacobi is, if anything, the more accurate,
-/// Demmel and Veselic 1992); the sweeps stop when the off-diagonal part is
-/// below a tenth of a unit of round-off of ||S||_F. The results agree with
+/// any backward-stable solver (Jacobi's method is, if anything, the more
+/// accurate one on graded matrices); the sweeps stop when the off-diagonal
+/// part is below a tenth of a unit of round-off of ||S||_F. The results agree with
 /// Eigen's to a few ulps of ||S|| (tests/core/test_sym4_eigen.cpp), not bit
 /// for bit. Internal to the library.
 
