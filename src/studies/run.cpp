@@ -123,10 +123,8 @@ ControllerRun run_controller(const Problem& problem, const ControllerSpec& spec,
   if (given) mo.metric = options.contraction_metric;
   MetricsAccumulator metrics(n, problem.simulation.t0, problem.simulation.horizon, mo,
                              mo.contraction_stride > 0 ? &loop : nullptr);
-  {
-    const double rows = output_rows(problem.simulation);
-    if (rows > 0 && rows < 1e9) metrics.reserve(static_cast<std::size_t>(rows) + 1);
-  }
+  const double grid_rows = output_rows(problem.simulation);  // the output samples the run will see
+  if (grid_rows > 0 && grid_rows < 1e9) metrics.reserve(static_cast<std::size_t>(grid_rows));
   auto trajectory = std::make_shared<TrajectoryRecorder>(options.record ? n : 0, plant.input_may_saturate());
   const bool streamed = options.record && options.trajectory_sink;
   double sink_s = 0.0;  // the sink's time: not the simulation's (wall_time_s)
@@ -141,7 +139,7 @@ ControllerRun run_controller(const Problem& problem, const ControllerSpec& spec,
   } else if (options.record) {
     // Up to 64 MiB up front; a longer grid grows as before.
     const double row_bytes = 8.0 * trajectory->columns();
-    const double rows = std::min(output_rows(problem.simulation), 64.0 * 1024 * 1024 / row_bytes);
+    const double rows = std::min(grid_rows, 64.0 * 1024 * 1024 / row_bytes);
     if (rows > 0) trajectory->reserve(static_cast<std::size_t>(rows) + 1);
   }
   InertiaRatioRecorder inertia(plant, *problem.nominal, 10);
