@@ -41,4 +41,8 @@ void InertiaRatioRecorder::on_sample(const Sample& s) {
   max_true_norm_ = std::max(max_true_norm_, nt);
 }
 
+void InertiaRatioRecorder::reserve(std::size_t samples) {
+  samples_.reserve(samples / static_cast<std::size_t>(stride_) + 1);
+}
+
 }  // namespace contrail

@@ -143,6 +143,7 @@ ControllerRun run_controller(const Problem& problem, const ControllerSpec& spec,
     if (rows > 0) trajectory->reserve(static_cast<std::size_t>(rows) + 1);
   }
   InertiaRatioRecorder inertia(plant, *problem.nominal, 10);
+  if (grid_rows > 0 && grid_rows < 1e9) inertia.reserve(static_cast<std::size_t>(grid_rows));
   Tee tee(options.record ? std::vector<Observer*>{&metrics, trajectory.get(), &inertia, extra}
                          : std::vector<Observer*>{&metrics, extra});
 

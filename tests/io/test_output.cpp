@@ -321,7 +321,7 @@ TEST(Output, RowsFormattedInTheChunkBufferAreTheBytesOfTheStringPath) {
   // TextFileWriter::put_rows formats in place; put(append_trajectory_rows)
   // formats into a string first. Rows of 3, 15 and 83 numbers (the widest the
   // buffer's spare room holds without growing) and of 120 (past it), in
-  // blocks of odd sizes, so that rows straddle the 256 KiB chunks.
+  // blocks of odd sizes, so that rows straddle the chunks (TextFileWriter::kChunk).
   std::mt19937_64 rng(5);
   std::uniform_real_distribution<double> mag(-30.0, 30.0);
   for (const std::size_t c : {3u, 15u, 83u, 120u}) {

@@ -28,6 +28,10 @@ class InertiaRatioRecorder final : public Observer {
   /// `plant` must outlive the recorder and is only used from this thread.
   InertiaRatioRecorder(const TruePlant& plant, const Plant& nominal, int stride = 10);
   void on_sample(const Sample& s) override;
+  /// Room for the samples of `samples` output samples (one per stride), so
+  /// that the list is allocated once: its doublings touched twice the memory,
+  /// and fresh pages are slow on virtual machines.
+  void reserve(std::size_t samples);
   const std::vector<InertiaRatioSample>& samples() const { return samples_; }
   double max_ratio() const { return max_ratio_; }
   double min_ratio() const { return min_ratio_; }

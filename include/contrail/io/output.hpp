@@ -41,16 +41,18 @@ void write_text_file(const std::string& path, const std::string& text);
 /// A text file written in chunks: text and numbers (format_double's form) are
 /// appended to a buffer that goes to disk in writes of exactly kChunk bytes
 /// (the last one shorter), so a large CSV never exists in memory whole and is
-/// formatted while it is written. Whole, aligned 256 KiB writes let the page
-/// cache hold the file in large folios: on this project's VM writing a run's
-/// two 2.9 MB files took 0.9 ms so against 1.8 ms in the 4 + 64 KiB pieces of
-/// a default FILE buffer, and deleting them 0.25 against 0.6 ms
-/// (bench/RESULTS.md, session 22). Errors throw Error(kIo, "cannot write PATH:
+/// formatted while it is written. The chunk is 32 KiB: a fresh page of memory
+/// costs about 10 us on this project's VM (a page fault), and the buffer is
+/// fresh memory in each worker thread, so a 256 KiB buffer cost 64 faults a
+/// file where this one costs 9; the writes themselves take the same time from
+/// 32 KiB up (a 2.9 MB file: 0.95 ms in 32 KiB writes, 1.0 ms in 64 and
+/// 128 KiB ones, 1.6 ms from a fresh 256 KiB buffer; bench/RESULTS.md,
+/// session 24). Errors throw Error(kIo, "cannot write PATH:
 /// reason"); a writer destroyed without close() (an exception on the way)
 /// closes the file silently, and the caller's atomic folder discards it.
 class TextFileWriter {
  public:
-  static constexpr std::size_t kChunk = 1 << 18;
+  static constexpr std::size_t kChunk = 1 << 15;
   /// Room past a chunk in the buffer: a row of put_rows of up to 83 numbers
   /// fits without a reallocation.
   static constexpr std::size_t kRowRoom = 4096;
