@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "contrail/contraction/synthesis.hpp"
+#include "core/real4_eigen.hpp"
 #include "core/sym4_eigen.hpp"
 
 namespace {
@@ -112,6 +113,53 @@ void BM_Sym4Eigenvalues(benchmark::State& state) {
 }
 
 BENCHMARK(BM_Sym4Eigenvalues)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
+
+/// General 4 x 4 matrices, half Gaussian, half of a closed loop's shape
+/// [0 I; -Kp -Kd] with perturbed gains (real and complex eigenvalue pairs).
+std::vector<Eigen::Matrix4d> general_4x4(int count) {
+  std::mt19937 gen(7);
+  std::normal_distribution<double> nd;
+  std::vector<Eigen::Matrix4d> out(static_cast<std::size_t>(count));
+  for (std::size_t k = 0; k < out.size(); ++k) {
+    Eigen::Matrix4d& a = out[k];
+    if (k % 2 == 0) {
+      for (int i = 0; i < 16; ++i) a.data()[i] = nd(gen);
+    } else {
+      a.setZero();
+      a.topRightCorner<2, 2>().setIdentity();
+      for (int i = 0; i < 2; ++i)
+        for (int j = 0; j < 2; ++j) {
+          a(2 + i, j) = (i == j ? -40.0 : 0.0) + 5.0 * nd(gen);
+          a(2 + i, 2 + j) = (i == j ? -12.0 : 0.0) + 2.0 * nd(gen);
+        }
+    }
+  }
+  return out;
+}
+
+/// Arg: 0 Hessenberg and Francis steps (core/real4_eigen.hpp), 1 Eigen's
+/// EigenSolver<Matrix4d> without eigenvectors, as spectral_abscissa used it.
+void BM_Real4Eigenvalues(benchmark::State& state) {
+  const auto set = general_4x4(1024);
+  const bool eigen = state.range(0) != 0;
+  double sum = 0.0;
+  for (auto _ : state) {
+    for (const auto& A : set) {
+      if (eigen) {
+        const Eigen::EigenSolver<Eigen::Matrix4d> es(A, false);
+        sum += es.eigenvalues().real().maxCoeff();
+      } else {
+        Eigen::Vector4d re = Eigen::Vector4d::Zero(), im;
+        if (contrail::detail::real4_eigenvalues(A, re, im)) sum += re.maxCoeff();
+      }
+    }
+    benchmark::DoNotOptimize(sum);
+  }
+  state.SetLabel(eigen ? "Eigen EigenSolver" : "Hessenberg + Francis steps");
+  state.SetItemsProcessed(state.iterations() * static_cast<long>(set.size()));
+}
+
+BENCHMARK(BM_Real4Eigenvalues)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 

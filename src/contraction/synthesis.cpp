@@ -863,10 +863,7 @@ MetricSynthesisResult synthesize_discrete_metric(const std::vector<Mat>& Phi, do
   };
   MetricSynthesisResult res;
   double rho = 0.0;
-  for (const Mat& p : Phi) {
-    Eigen::EigenSolver<Mat> es(p, false);
-    rho = std::max(rho, es.eigenvalues().cwiseAbs().maxCoeff());
-  }
+  for (const Mat& p : Phi) rho = std::max(rho, spectral_radius(p));
   double lo = rate_in(I), hi = -2.0 * std::log(rho) / h;
   hi = std::max(hi, lo);
   res.beta_spectral_bound = hi;

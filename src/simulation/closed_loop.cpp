@@ -8,6 +8,7 @@
 #include <unsupported/Eigen/MatrixFunctions>
 
 #include "contrail/core/error.hpp"
+#include "core/real4_eigen.hpp"
 #include "core/small_spd.hpp"
 #include "core/sym4_eigen.hpp"
 
@@ -26,15 +27,29 @@ namespace {
 // this file's compile time, 88 s at -O3, for robots of 3 and 4 degrees of
 // freedom, whose eigenvalue problems dwarf an allocation: bench/RESULTS.md,
 // session 21.)
+// The 4 x 4 eigenvalues come from core/real4_eigen.hpp (about a quarter of
+// Eigen's cost); Eigen's solver takes the cases it declines (NaN, inf).
 template <class M>
 double max_real_eigenvalue(CMatRef A) {
   const M Am = A;
+  if constexpr (std::is_same_v<M, Eigen::Matrix4d>) {
+    Eigen::Vector4d re, im;
+    if (detail::real4_eigenvalues(Am, re, im)) return re.maxCoeff();
+  }
   Eigen::EigenSolver<M> es(Am, false);
   return es.eigenvalues().real().maxCoeff();
 }
 template <class M>
 double max_abs_eigenvalue(CMatRef A) {
   const M Am = A;
+  if constexpr (std::is_same_v<M, Eigen::Matrix4d>) {
+    Eigen::Vector4d re, im;
+    if (detail::real4_eigenvalues(Am, re, im)) {
+      double r = 0.0;
+      for (int i = 0; i < 4; ++i) r = std::max(r, std::hypot(re[i], im[i]));
+      return r;
+    }
+  }
   Eigen::EigenSolver<M> es(Am, false);
   return es.eigenvalues().cwiseAbs().maxCoeff();
 }
