@@ -83,9 +83,25 @@ RunReport run_scenario(const Scenario& scenario, const std::string& out_dir, con
   if (options.threads < 0)
     throw Error(ErrorKind::kUsage, "run: threads must be >= 0 (got " + std::to_string(options.threads) + ")");
   check_output_size(estimate_run_output(scenario, options), out_dir, scenario.max_output_bytes);
-  AtomicDirectory dir(out_dir);
+  // The staging folder, the controllers' folders and their trajectory files
+  // are made by this thread while the workers start and simulate (the
+  // simulations need them only at their first block of rows): on this
+  // project's VM the folders and files took 0.5 to 1.5 ms before the first
+  // step (bench/RESULTS.md, session 24). `files_ready` says they are; an
+  // error making them goes to every simulation waiting for them, and is the
+  // study's error.
+  std::optional<AtomicDirectory> dir;
+  std::mutex files_m;
+  std::condition_variable files_cv;
+  bool files_ready = false;
+  std::exception_ptr files_error;
+  std::atomic<bool> files_failed{false};  // stops the simulations early (polled as a cancel)
+  auto wait_files = [&] {
+    std::unique_lock<std::mutex> lock(files_m);
+    files_cv.wait(lock, [&] { return files_ready; });
+    if (files_error) std::rethrow_exception(files_error);
+  };
   RunReport report;
-  report.out_dir = dir.target();
   const StudyControl control =
       run_progress(options.log, options.progress, scenario.simulation.t0, scenario.simulation.horizon, options.cancel);
   const std::size_t count = scenario.controllers.size();
@@ -228,6 +244,7 @@ RunReport run_scenario(const Scenario& scenario, const std::string& out_dir, con
   auto stream_block = [&](std::size_t i, const TrajectoryRecorder& block) {
     Job& job = jobs[i];
     if (block.first_row() == 0) {
+      wait_files();
       job.csv->put(TrajectoryRecorder::csv_header(block.dof(), block.has_applied()));
       job.csv->put('\n');
     }
@@ -239,7 +256,9 @@ RunReport run_scenario(const Scenario& scenario, const std::string& out_dir, con
     guarded(i, [&] {
       const ControllerSpec& spec = scenario.controllers[i];
       RunStudyOptions& study = job.study;
-      study.control.cancel = control.cancel;
+      study.control.cancel = [&files_failed, user = control.cancel] {
+        return files_failed.load(std::memory_order_relaxed) || (user && user());
+      };
       study.defer_synthesis = true;
       if (control.progress)
         study.control.progress = [&, i](const StudyProgress& p) {
@@ -249,14 +268,10 @@ RunReport run_scenario(const Scenario& scenario, const std::string& out_dir, con
           else
             lines[i] = p.message;  // released in order by finish()
         };
-      job.staged = dir.path() + "/" + spec.name;
-      std::error_code ec;
-      std::filesystem::create_directory(job.staged, ec);
-      if (ec) throw Error(ErrorKind::kIo, "cannot create " + job.staged + ": " + ec.message());
-      job.csv = std::make_unique<TextFileWriter>(job.staged + "/trajectory.csv");
       if (!options.keep_trajectories)
         study.trajectory_sink = [&stream_block, i](const TrajectoryRecorder& block) { stream_block(i, block); };
       job.run = run_controller(scenario, spec, study);
+      wait_files();  // (a run too short for a block of rows has not waited yet)
       if (options.keep_trajectories) {
         const TrajectoryRecorder& tr = *job.run->trajectory;
         job.csv->put(TrajectoryRecorder::csv_header(tr.dof(), tr.has_applied()));
@@ -301,7 +316,30 @@ RunReport run_scenario(const Scenario& scenario, const std::string& out_dir, con
       }
     }
   };
+  auto make_files = [&] {
+    try {
+      dir.emplace(out_dir);
+      for (std::size_t i = 0; i < count; ++i) {
+        Job& job = jobs[i];
+        job.staged = dir->path() + "/" + scenario.controllers[i].name;
+        std::error_code ec;
+        std::filesystem::create_directory(job.staged, ec);
+        if (ec) throw Error(ErrorKind::kIo, "cannot create " + job.staged + ": " + ec.message());
+        job.csv = std::make_unique<TextFileWriter>(job.staged + "/trajectory.csv");
+      }
+    } catch (...) {
+      files_error = std::current_exception();
+      files_failed = true;
+    }
+    {
+      std::lock_guard<std::mutex> lock(files_m);
+      files_ready = true;
+    }
+    files_cv.notify_all();
+  };
   if (threads == 1) {
+    make_files();
+    if (files_error) std::rethrow_exception(files_error);
     work();
   } else {
     // (This thread as one of the workers, a thread fewer to start, was
@@ -309,25 +347,28 @@ RunReport run_scenario(const Scenario& scenario, const std::string& out_dir, con
     std::vector<std::thread> pool;
     pool.reserve(threads);
     for (std::size_t t = 0; t < threads; ++t) pool.emplace_back(work);
+    make_files();  // does not throw: its error waits in files_error
     for (auto& t : pool) t.join();
   }
+  if (files_error) std::rethrow_exception(files_error);  // as if nothing had started
   for (const auto& e : errors)
     if (e) std::rethrow_exception(e);  // the first controller's error, in order
+  report.out_dir = dir->target();
   for (std::size_t i = 0; i < count; ++i) {
-    report.dirs.push_back(dir.target() + "/" + scenario.controllers[i].name);
+    report.dirs.push_back(dir->target() + "/" + scenario.controllers[i].name);
     report.runs.push_back(std::move(*runs[i]));
   }
-  write_text_file(dir.path() + "/scenario.yaml", scenario.yaml);
+  write_text_file(dir->path() + "/scenario.yaml", scenario.yaml);
   if (options.figures) {
-    write_comparison_csv(dir.path());
-    const FigureReport fig = render_figures(dir.path());
+    write_comparison_csv(dir->path());
+    const FigureReport fig = render_figures(dir->path());
     if (options.log) {
       for (const auto& note : fig.notes) *options.log << "figures: " << note << "\n";
       if (fig.gnuplot) *options.log << "figures: " << fig.written.size() << " files in figures/\n";
     }
   }
-  if (options.after_runs) options.after_runs(dir.path(), report);
-  dir.commit();
+  if (options.after_runs) options.after_runs(dir->path(), report);
+  dir->commit();
   return report;
 }
 

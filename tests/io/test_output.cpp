@@ -168,6 +168,38 @@ TEST(Output, RunScenarioWritesEveryControllerAtomically) {
   EXPECT_EQ(count_with(root, ".tmp-"), 0);
 }
 
+TEST(Output, RunScenarioIntoAFolderThatCannotBeMadeIsAnIoErrorAndWritesNothing) {
+  // The folders and files are made while the simulations start
+  // (io/run.cpp): their failure is still the study's one error, on one
+  // thread and on several, with nothing written. The parent of the output
+  // folder is a regular file, so the staging folder cannot be made. The
+  // paper scenario's 10 001 rows a run would take a while: the simulations
+  // stop at their first block of rows or earlier (the failure is polled as a
+  // cancel), so the call returns promptly, and without a deadlock.
+  const fs::path root = scratch("unmakeable");
+  std::ofstream(root / "file") << "not a folder";
+  const Scenario paper = load_scenario_string(default_scenario_yaml(), "<built-in>", {});
+  const Scenario arm =
+      load_scenario_file(kSrc + "/examples/two_link_arm.yaml", {"simulation.horizon=1", "simulation.output_dt=0.01"});
+  for (const Scenario* s : {&paper, &arm})
+    for (const int threads : {1, 2}) {
+      RunOptions opt;
+      opt.threads = threads;
+      try {
+        run_scenario(*s, (root / "file" / "res").string(), opt);
+        ADD_FAILURE() << "no error, " << threads << " threads";
+      } catch (const Error& e) {
+        EXPECT_EQ(e.kind(), ErrorKind::kIo) << e.what();
+        EXPECT_NE(std::string(e.what()).find("cannot create"), std::string::npos) << e.what();
+      }
+      std::vector<std::string> left;
+      for (const auto& entry : fs::directory_iterator(root)) left.push_back(entry.path().filename().string());
+      EXPECT_EQ(left, std::vector<std::string>{"file"}) << threads << " threads";
+    }
+  std::ifstream in(root / "file");
+  EXPECT_EQ(std::string(std::istreambuf_iterator<char>(in), {}), "not a folder");
+}
+
 using contrail::testing::line_col;
 
 TEST(Output, BytesForMessagesAndFreeSpace) {
