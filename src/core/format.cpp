@@ -7,6 +7,10 @@
 #include <cstdint>
 #include <cstring>
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 namespace contrail {
 
 namespace {
@@ -77,15 +81,48 @@ inline void write_eight(char* p, std::uint32_t x) {
   write_pair(p + 6, static_cast<std::uint32_t>(y >> 48));
 }
 
+#if defined(__SSE2__)
+// Writes the 16 digits of hi and lo (each < 10^8) at p, with SSE2 (in every
+// x86-64 processor): the four groups of four digits (by exact multiply-shift
+// divisions, x / 10^4 = x ceil(2^40 / 10^4) >> 40 for x < 10^8), each split in
+// two 16-bit lanes into its two pairs (g / 100 = (g 5243) >> 19 for g < 10^4),
+// each pair into its two digits (q / 10 = (q 103) >> 10 for q < 100), as the
+// bytes of one store. The same digits as two write_eight calls, in about half
+// the instructions.
+inline void write_sixteen(char* p, std::uint32_t hi, std::uint32_t lo) {
+  const auto split = [](std::uint32_t x, std::uint32_t& a, std::uint32_t& b) {
+    a = static_cast<std::uint32_t>((std::uint64_t{x} * 109'951'163) >> 40);
+    b = x - a * 10'000;
+  };
+  std::uint32_t g0, g1, g2, g3;
+  split(hi, g0, g1);
+  split(lo, g2, g3);
+  __m128i v = _mm_set_epi32(static_cast<int>(g3), static_cast<int>(g2), static_cast<int>(g1), static_cast<int>(g0));
+  v = _mm_or_si128(v, _mm_slli_epi32(v, 16));  // each group in both 16-bit halves of its lane
+  const __m128i hundreds = _mm_srli_epi16(_mm_mulhi_epu16(v, _mm_set1_epi16(5243)), 3);
+  const __m128i rest = _mm_sub_epi16(v, _mm_mullo_epi16(hundreds, _mm_set1_epi16(100)));
+  const __m128i low_half = _mm_set1_epi32(0xffff);
+  const __m128i pairs = _mm_or_si128(_mm_and_si128(low_half, hundreds), _mm_andnot_si128(low_half, rest));
+  const __m128i tens = _mm_srli_epi16(_mm_mullo_epi16(pairs, _mm_set1_epi16(103)), 10);
+  const __m128i ones = _mm_sub_epi16(pairs, _mm_mullo_epi16(tens, _mm_set1_epi16(10)));
+  const __m128i digits = _mm_or_si128(tens, _mm_slli_epi16(ones, 8));  // tens first in memory
+  _mm_storeu_si128(reinterpret_cast<__m128i*>(p), _mm_add_epi8(digits, _mm_set1_epi8('0')));
+}
+#endif
+
 // Writes the 17 digits of d < 10^17 at p, leading zeros included: the top
-// digit, then two independent chains of eight.
+// digit, then the two groups of eight.
 inline void write_seventeen(char* p, std::uint64_t d) {
   const std::uint64_t top = d / kPow10[16];
   p[0] = static_cast<char>('0' + top);
   d -= top * kPow10[16];
   const std::uint64_t hi = d / 100'000'000;
+#if defined(__SSE2__)
+  write_sixteen(p + 1, static_cast<std::uint32_t>(hi), static_cast<std::uint32_t>(d - hi * 100'000'000));
+#else
   write_eight(p + 1, static_cast<std::uint32_t>(hi));
   write_eight(p + 9, static_cast<std::uint32_t>(d - hi * 100'000'000));
+#endif
 }
 
 // k = -floor(e2 log10 2), the decimal scale of step 1, by 78913 / 2^18 (log10 2
