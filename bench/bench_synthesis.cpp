@@ -90,26 +90,35 @@ std::vector<Eigen::Matrix4d> symmetric_4x4(int count) {
   return out;
 }
 
-/// Arg: 0 Jacobi rotations (core/sym4_eigen.hpp), 1 Eigen's SelfAdjointEigenSolver<Matrix4d>.
-void BM_Sym4Eigenvalues(benchmark::State& state) {
-  const auto set = symmetric_4x4(1024);
+/// Times `ours` (state.range(0) == 0) or `eigens` (1) over every matrix of
+/// `set`, each returning a number that is summed (so nothing is optimised away).
+template <class Ours, class Eigens>
+void time_solvers(benchmark::State& state, const std::vector<Eigen::Matrix4d>& set, Ours ours, Eigens eigens,
+                  const char* our_label, const char* eigen_label) {
   const bool eigen = state.range(0) != 0;
   double sum = 0.0;
   for (auto _ : state) {
-    for (const auto& S : set) {
-      Eigen::Vector4d ev;
-      if (eigen) {
-        const Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d> es(S, Eigen::EigenvaluesOnly);
-        ev = es.eigenvalues();
-      } else {
-        contrail::detail::sym4_eigenvalues(S, ev);
-      }
-      sum += ev(3);
-    }
+    for (const auto& m : set) sum += eigen ? eigens(m) : ours(m);
     benchmark::DoNotOptimize(sum);
   }
-  state.SetLabel(eigen ? "Eigen SelfAdjointEigenSolver" : "Jacobi rotations");
+  state.SetLabel(eigen ? eigen_label : our_label);
   state.SetItemsProcessed(state.iterations() * static_cast<long>(set.size()));
+}
+
+/// Arg: 0 Jacobi rotations (core/sym4_eigen.hpp), 1 Eigen's SelfAdjointEigenSolver<Matrix4d>.
+void BM_Sym4Eigenvalues(benchmark::State& state) {
+  time_solvers(
+      state, symmetric_4x4(1024),
+      [](const Eigen::Matrix4d& S) {
+        Eigen::Vector4d ev;
+        contrail::detail::sym4_eigenvalues(S, ev);
+        return ev(3);
+      },
+      [](const Eigen::Matrix4d& S) {
+        const Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d> es(S, Eigen::EigenvaluesOnly);
+        return es.eigenvalues()(3);
+      },
+      "Jacobi rotations", "Eigen SelfAdjointEigenSolver");
 }
 
 BENCHMARK(BM_Sym4Eigenvalues)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
@@ -140,23 +149,17 @@ std::vector<Eigen::Matrix4d> general_4x4(int count) {
 /// Arg: 0 Hessenberg and Francis steps (core/real4_eigen.hpp), 1 Eigen's
 /// EigenSolver<Matrix4d> without eigenvectors, as spectral_abscissa used it.
 void BM_Real4Eigenvalues(benchmark::State& state) {
-  const auto set = general_4x4(1024);
-  const bool eigen = state.range(0) != 0;
-  double sum = 0.0;
-  for (auto _ : state) {
-    for (const auto& A : set) {
-      if (eigen) {
-        const Eigen::EigenSolver<Eigen::Matrix4d> es(A, false);
-        sum += es.eigenvalues().real().maxCoeff();
-      } else {
+  time_solvers(
+      state, general_4x4(1024),
+      [](const Eigen::Matrix4d& A) {
         Eigen::Vector4d re = Eigen::Vector4d::Zero(), im;
-        if (contrail::detail::real4_eigenvalues(A, re, im)) sum += re.maxCoeff();
-      }
-    }
-    benchmark::DoNotOptimize(sum);
-  }
-  state.SetLabel(eigen ? "Eigen EigenSolver" : "Hessenberg + Francis steps");
-  state.SetItemsProcessed(state.iterations() * static_cast<long>(set.size()));
+        return contrail::detail::real4_eigenvalues(A, re, im) ? re.maxCoeff() : 0.0;
+      },
+      [](const Eigen::Matrix4d& A) {
+        const Eigen::EigenSolver<Eigen::Matrix4d> es(A, false);
+        return es.eigenvalues().real().maxCoeff();
+      },
+      "Hessenberg + Francis steps", "Eigen EigenSolver");
 }
 
 BENCHMARK(BM_Real4Eigenvalues)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
