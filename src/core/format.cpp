@@ -64,6 +64,7 @@ constexpr char kDigitPairs[] =
 // Writes the two digits of x < 100 at p.
 inline void write_pair(char* p, std::uint32_t x) { std::memcpy(p, kDigitPairs + 2 * x, 2); }
 
+#if !defined(__SSE2__)
 // Writes the eight digits of x < 10^8 at p, two at a time without a division:
 // y = x ceil(2^48 / 10^6) is x / 10^6 in 16.48 fixed point, too large by less
 // than 1.1e-7, so its integer part is the first two digits; each step
@@ -80,6 +81,7 @@ inline void write_eight(char* p, std::uint32_t x) {
   y = (y & kMask) * 100;
   write_pair(p + 6, static_cast<std::uint32_t>(y >> 48));
 }
+#endif
 
 #if defined(__SSE2__)
 // Writes the 16 digits of hi and lo (each < 10^8) at p, with SSE2 (in every
