@@ -81,16 +81,21 @@ inline void write_eight(char* p, std::uint32_t x) {
   y = (y & kMask) * 100;
   write_pair(p + 6, static_cast<std::uint32_t>(y >> 48));
 }
-#endif
 
-#if defined(__SSE2__)
+// Writes the 16 digits of hi and lo (each < 10^8) at p: two independent
+// chains of eight.
+inline void write_sixteen(char* p, std::uint32_t hi, std::uint32_t lo) {
+  write_eight(p, hi);
+  write_eight(p + 8, lo);
+}
+#else
 // Writes the 16 digits of hi and lo (each < 10^8) at p, with SSE2 (in every
 // x86-64 processor): the four groups of four digits (by exact multiply-shift
 // divisions, x / 10^4 = x ceil(2^40 / 10^4) >> 40 for x < 10^8), each split in
 // two 16-bit lanes into its two pairs (g / 100 = (g 5243) >> 19 for g < 10^4),
 // each pair into its two digits (q / 10 = (q 103) >> 10 for q < 100), as the
-// bytes of one store. The same digits as two write_eight calls, in about half
-// the instructions.
+// bytes of one store. The same digits as the scalar version's two chains of
+// write_eight, in about half the instructions.
 inline void write_sixteen(char* p, std::uint32_t hi, std::uint32_t lo) {
   const auto split = [](std::uint32_t x, std::uint32_t& a, std::uint32_t& b) {
     a = static_cast<std::uint32_t>((std::uint64_t{x} * 109'951'163) >> 40);
@@ -119,12 +124,7 @@ inline void write_seventeen(char* p, std::uint64_t d) {
   p[0] = static_cast<char>('0' + top);
   d -= top * kPow10[16];
   const std::uint64_t hi = d / 100'000'000;
-#if defined(__SSE2__)
   write_sixteen(p + 1, static_cast<std::uint32_t>(hi), static_cast<std::uint32_t>(d - hi * 100'000'000));
-#else
-  write_eight(p + 1, static_cast<std::uint32_t>(hi));
-  write_eight(p + 9, static_cast<std::uint32_t>(d - hi * 100'000'000));
-#endif
 }
 
 // k = -floor(e2 log10 2), the decimal scale of step 1, by 78913 / 2^18 (log10 2

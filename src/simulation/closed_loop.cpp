@@ -4,6 +4,7 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <type_traits>
 #include <unsupported/Eigen/MatrixFunctions>
 
@@ -27,31 +28,32 @@ namespace {
 // this file's compile time, 88 s at -O3, for robots of 3 and 4 degrees of
 // freedom, whose eigenvalue problems dwarf an allocation: bench/RESULTS.md,
 // session 21.)
-// The 4 x 4 eigenvalues come from core/real4_eigen.hpp (about a quarter of
-// Eigen's cost); Eigen's solver takes the cases it declines (NaN, inf).
-template <class M>
-double max_real_eigenvalue(CMatRef A) {
+// The largest f(lambda) over the eigenvalues lambda of A. The 4 x 4
+// eigenvalues come from core/real4_eigen.hpp (about half of Eigen's cost);
+// Eigen's solver takes the cases it declines (NaN, inf).
+template <class M, class F>
+double max_over_eigenvalues(CMatRef A, F f) {
   const M Am = A;
-  if constexpr (std::is_same_v<M, Eigen::Matrix4d>) {
-    Eigen::Vector4d re, im;
-    if (detail::real4_eigenvalues(Am, re, im)) return re.maxCoeff();
-  }
-  Eigen::EigenSolver<M> es(Am, false);
-  return es.eigenvalues().real().maxCoeff();
-}
-template <class M>
-double max_abs_eigenvalue(CMatRef A) {
-  const M Am = A;
+  double r = -std::numeric_limits<double>::infinity();
   if constexpr (std::is_same_v<M, Eigen::Matrix4d>) {
     Eigen::Vector4d re, im;
     if (detail::real4_eigenvalues(Am, re, im)) {
-      double r = 0.0;
-      for (int i = 0; i < 4; ++i) r = std::max(r, std::hypot(re[i], im[i]));
+      for (int i = 0; i < 4; ++i) r = std::max(r, f(re[i], im[i]));
       return r;
     }
   }
   Eigen::EigenSolver<M> es(Am, false);
-  return es.eigenvalues().cwiseAbs().maxCoeff();
+  for (Eigen::Index i = 0; i < es.eigenvalues().size(); ++i)
+    r = std::max(r, f(es.eigenvalues()[i].real(), es.eigenvalues()[i].imag()));
+  return r;
+}
+template <class M>
+double max_real_eigenvalue(CMatRef A) {
+  return max_over_eigenvalues<M>(A, [](double re, double) { return re; });
+}
+template <class M>
+double max_abs_eigenvalue(CMatRef A) {
+  return max_over_eigenvalues<M>(A, [](double re, double im) { return std::hypot(re, im); });
 }
 /// Largest eigenvalue of the symmetric part of S.
 template <class M>

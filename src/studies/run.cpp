@@ -124,7 +124,9 @@ ControllerRun run_controller(const Problem& problem, const ControllerSpec& spec,
   MetricsAccumulator metrics(n, problem.simulation.t0, problem.simulation.horizon, mo,
                              mo.contraction_stride > 0 ? &loop : nullptr);
   const double grid_rows = output_rows(problem.simulation);  // the output samples the run will see
-  if (grid_rows > 0 && grid_rows < 1e9) metrics.reserve(static_cast<std::size_t>(grid_rows));
+  // What the per-sample lists reserve for (none for an absurd grid, which grows as it goes).
+  const std::size_t reserved_rows = grid_rows > 0 && grid_rows < 1e9 ? static_cast<std::size_t>(grid_rows) : 0;
+  if (reserved_rows > 0) metrics.reserve(reserved_rows);
   auto trajectory = std::make_shared<TrajectoryRecorder>(options.record ? n : 0, plant.input_may_saturate());
   const bool streamed = options.record && options.trajectory_sink;
   double sink_s = 0.0;  // the sink's time: not the simulation's (wall_time_s)
@@ -143,7 +145,7 @@ ControllerRun run_controller(const Problem& problem, const ControllerSpec& spec,
     if (rows > 0) trajectory->reserve(static_cast<std::size_t>(rows) + 1);
   }
   InertiaRatioRecorder inertia(plant, *problem.nominal, 10);
-  if (grid_rows > 0 && grid_rows < 1e9) inertia.reserve(static_cast<std::size_t>(grid_rows));
+  if (reserved_rows > 0) inertia.reserve(reserved_rows);
   Tee tee(options.record ? std::vector<Observer*>{&metrics, trajectory.get(), &inertia, extra}
                          : std::vector<Observer*>{&metrics, extra});
 

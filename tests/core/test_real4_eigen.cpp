@@ -48,20 +48,25 @@ std::vector<C> eigen_double(const M4& A) {
   return v;
 }
 
-// The largest distance from an eigenvalue of `ref` to its partner in `got`,
+// The distance from each eigenvalue of `ref` to its partner in `got`,
 // partners paired greedily by distance (each used once).
-double max_error(const std::vector<C>& got, const std::vector<C>& ref) {
+std::vector<double> paired_distances(const std::vector<C>& got, const std::vector<C>& ref) {
   std::vector<bool> used(got.size(), false);
-  double worst = 0.0;
+  std::vector<double> out;
   for (const C& r : ref) {
     std::size_t best = 0;
     double d = std::numeric_limits<double>::infinity();
     for (std::size_t i = 0; i < got.size(); ++i)
       if (!used[i] && std::abs(got[i] - r) < d) d = std::abs(got[i] - r), best = i;
     used[best] = true;
-    worst = std::max(worst, d);
+    out.push_back(d);
   }
-  return worst;
+  return out;
+}
+
+double max_error(const std::vector<C>& got, const std::vector<C>& ref) {
+  const auto d = paired_distances(got, ref);
+  return *std::max_element(d.begin(), d.end());
 }
 
 // The largest error of `got` (paired greedily with the reference's
@@ -72,18 +77,14 @@ double conditioned_error(const M4& A, const std::vector<C>& got) {
   const Eigen::Matrix<CL, 4, 4> V = es.eigenvectors();
   const Eigen::Matrix<CL, 4, 4> W = V.inverse();  // rows: the left eigenvectors, with W V = I
   const double unit = kEps * A.stableNorm();
-  std::vector<bool> used(got.size(), false);
+  std::vector<C> ref;
+  for (int i = 0; i < 4; ++i)
+    ref.emplace_back(static_cast<double>(es.eigenvalues()[i].real()), static_cast<double>(es.eigenvalues()[i].imag()));
+  const auto d = paired_distances(got, ref);
   double worst = 0.0;
   for (int i = 0; i < 4; ++i) {
-    const CL l = es.eigenvalues()[i];
-    const C r(static_cast<double>(l.real()), static_cast<double>(l.imag()));
     const double kappa = static_cast<double>(V.col(i).norm() * W.row(i).norm());
-    std::size_t best = 0;
-    double d = std::numeric_limits<double>::infinity();
-    for (std::size_t k = 0; k < got.size(); ++k)
-      if (!used[k] && std::abs(got[k] - r) < d) d = std::abs(got[k] - r), best = k;
-    used[best] = true;
-    worst = std::max(worst, d / (kappa * unit));
+    worst = std::max(worst, d[static_cast<std::size_t>(i)] / (kappa * unit));
   }
   return worst;
 }
